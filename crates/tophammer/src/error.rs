@@ -1,0 +1,138 @@
+//! Typed errors of the library.
+//!
+//! Every variant carries the context a user needs to fix the problem: the file, the key, the
+//! offending value and the allowed range (configuration), or the subsystem, quantity and simulated
+//! time (numerical trouble). Programmer errors (dimension mismatches inside the library) are
+//! `assert!`s, not errors.
+
+use std::path::PathBuf;
+
+/// A problem with user input: a scenario file, a `--set` override or a time-series file.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// A file could not be read.
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The TOML text could not be parsed or does not match the scenario structure
+    /// (unknown key, wrong type, missing value). The message carries the line and column.
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// What the parser said, with line and column.
+        message: String,
+    },
+    /// A value is outside its physical or numerical range.
+    #[error("{path}: key `{key}` = {value}: {allowed}")]
+    OutOfRange {
+        /// The file (or `<--set>` for a command-line override).
+        path: PathBuf,
+        /// The dotted key, e.g. `drill_string.rod.area_m2`.
+        key: String,
+        /// The value given, as text.
+        value: String,
+        /// What is allowed, e.g. `must be > 0`.
+        allowed: String,
+    },
+    /// A `--set key=value` override is malformed or names no key of the scenario.
+    #[error("--set {text}: {reason}")]
+    BadOverride {
+        /// The override as given.
+        text: String,
+        /// Why it was refused.
+        reason: String,
+    },
+    /// Several problems in one file, all reported together.
+    #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
+    Many(Vec<ConfigError>),
+}
+
+/// A parameter set that cannot make a model (checked when the model is built).
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// A parameter is outside its allowed range.
+    #[error("parameter `{name}` = {value}: {allowed}")]
+    ParamOutOfRange {
+        /// Dotted parameter name.
+        name: String,
+        /// The value.
+        value: f64,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// A numerical decomposition failed its accuracy check.
+    #[error("{what}: {detail}")]
+    Numerical {
+        /// Which computation (e.g. `generalized eigendecomposition, axial family`).
+        what: String,
+        /// What went wrong, with the measured figure.
+        detail: String,
+    },
+}
+
+/// A failure during a run. The run stops; what was recorded up to then is kept, marked failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// A state or output became NaN or infinite.
+    #[error("{subsystem}: `{quantity}` is not finite ({value}) at t = {t} s")]
+    NonFinite {
+        /// Subsystem, e.g. `drill_string`, `feed_circuit`.
+        subsystem: String,
+        /// The quantity.
+        quantity: String,
+        /// Its value.
+        value: f64,
+        /// Simulated time [s].
+        t: f64,
+    },
+    /// A solver failed.
+    #[error("{subsystem}: solver failed at t = {t} s: {detail}")]
+    Solver {
+        /// Subsystem.
+        subsystem: String,
+        /// Simulated time [s].
+        t: f64,
+        /// Detail.
+        detail: String,
+    },
+    /// Writing results failed.
+    #[error("writing results to {path}: {source}")]
+    Output {
+        /// File.
+        path: PathBuf,
+        /// Underlying error.
+        source: std::io::Error,
+    },
+    /// A model could not be built.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
+/// Checks `value` against an inclusive-exclusive style predicate and produces a
+/// [`ModelError::ParamOutOfRange`] naming the parameter.
+pub fn check_param(name: &str, value: f64, ok: bool, allowed: &str) -> Result<(), ModelError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(ModelError::ParamOutOfRange {
+            name: name.to_string(),
+            value,
+            allowed: allowed.to_string(),
+        })
+    }
+}
+
+/// `value > 0` and finite.
+pub fn check_positive(name: &str, value: f64) -> Result<(), ModelError> {
+    check_param(name, value, value > 0.0, "must be > 0")
+}
+
+/// `value >= 0` and finite.
+pub fn check_non_negative(name: &str, value: f64) -> Result<(), ModelError> {
+    check_param(name, value, value >= 0.0, "must be >= 0")
+}

@@ -1,0 +1,40 @@
+//! # tophammer — a simulator of hydraulic top-hammer rock drills
+//!
+//! This crate implements the model of *Top Hammer Drill Simulation in Varying Rock Conditions*
+//! (the "paper"): hydraulic feed and rotation circuits (section II), a finite-element drill string
+//! reduced to its modes and stepped exactly (section III), percussion, and a rock model
+//! (section IV). Where the paper is wrong or silent the choice made is documented in
+//! `docs/model.md`; equation numbers in the docs, "eq. (n)", are the paper's.
+//!
+//! ## Principal types
+//!
+//! | type | role |
+//! |---|---|
+//! | [`drill_string::DrillStringParams`] | plain serde data: rod, bit, boundary, damping, modes |
+//! | [`drill_string::DrillStringModel`] | assembled FE matrices (eqs. 14-21) and their modes (eq. 27) |
+//! | [`drill_string::ReducedString`] | the reduced, exactly discretised model in complex-diagonal modal form (eqs. 22-28) |
+//! | [`drill_string::StringState`] | the modal state; `Clone`, owned by the caller |
+//!
+//! ## Data flow of the drill string
+//!
+//! ```text
+//! DrillStringParams --assemble--> M, K, D (full FE, per DOF family)
+//!        |                            |
+//!        |                    K phi = w^2 M phi  (eq. 27, per family)
+//!        v                            v
+//!   outputs (gauges) <-- ReducedString: z[k+1] = e^(lambda dt) z[k] + g u[k]
+//!                                      (exact ZOH of eqs. 23-26 in modal form)
+//! ```
+//!
+//! ## Units and signs
+//!
+//! SI everywhere inside (m, kg, s, N, Pa, rad, m^3/s); conversions live in [`units`]. The
+//! string's x axis points from the drill (shank) end toward the bit, so a positive axial force at
+//! the drill end pushes toward the rock. Strain and stress are positive in tension: a compressive
+//! impact gives a negative strain at the gauge.
+
+pub mod drill_string;
+pub mod error;
+pub mod units;
+
+pub use error::{ConfigError, ModelError, SimError};

@@ -1,0 +1,38 @@
+//! SI conversion helpers. Everything inside the library is SI (m, kg, s, Pa, N, rad, m^3/s);
+//! these helpers convert at the edges (scenario files, plots, reports).
+
+/// 1 bar in pascals.
+pub const BAR: f64 = 1.0e5;
+/// 1 MPa in pascals.
+pub const MPA: f64 = 1.0e6;
+/// 1 GPa in pascals.
+pub const GPA: f64 = 1.0e9;
+/// 1 cm^2 in m^2.
+pub const CM2: f64 = 1.0e-4;
+/// 1 litre per minute in m^3/s.
+pub const LPM: f64 = 1.0e-3 / 60.0;
+/// 1 cm^3 in m^3 (displacements are often quoted in cm^3/rev).
+pub const CM3: f64 = 1.0e-6;
+/// 1 rpm in rad/s.
+pub const RPM: f64 = 2.0 * std::f64::consts::PI / 60.0;
+/// 1 m/min in m/s.
+pub const M_PER_MIN: f64 = 1.0 / 60.0;
+
+/// Converts a displacement in cm^3 per revolution to m^3 per radian.
+pub fn cm3_per_rev_to_m3_per_rad(v: f64) -> f64 {
+    v * CM3 / (2.0 * std::f64::consts::PI)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn conversions_are_exact_where_they_should_be() {
+        assert_eq!(100.0 * BAR, 10.0 * MPA);
+        assert!((60.0 * RPM - 2.0 * std::f64::consts::PI).abs() < 1e-15);
+        assert!((60.0 * LPM - 1e-3).abs() < 1e-18);
+        let v = cm3_per_rev_to_m3_per_rad(2.0 * std::f64::consts::PI);
+        assert!((v - 1e-6).abs() < 1e-21);
+    }
+}
