@@ -1,0 +1,324 @@
+//! Parameters of the drill-string model: plain serde data with documented defaults (Table I).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{check_non_negative, check_param, check_positive, ModelError};
+
+/// One uniform segment of the string (the rod or the bit).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentParams {
+    /// L: segment length [m].
+    pub length_m: f64,
+    /// A: cross-section area [m^2].
+    pub area_m2: f64,
+    /// n: number of finite elements in the segment [-].
+    pub n_elements: usize,
+    /// E: Young's modulus [Pa].
+    pub youngs_modulus_pa: f64,
+    /// G: shear modulus [Pa].
+    pub shear_modulus_pa: f64,
+    /// J: polar moment of area [m^4], eq. (14).
+    pub polar_moment_m4: f64,
+    /// I: area moment of inertia [m^4], eq. (14); when absent `J/2` (circular section).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub area_moment_m4: Option<f64>,
+    /// rho: density [kg/m^3].
+    pub density_kg_per_m3: f64,
+}
+
+impl SegmentParams {
+    /// The paper's drill rod, Table I: 17 cm^2, 3.1 m, 90 elements, steel.
+    pub fn paper_rod() -> Self {
+        Self {
+            length_m: 3.1,              // Table I
+            area_m2: 17e-4,             // Table I, 17 cm^2
+            n_elements: 90,             // Table I
+            youngs_modulus_pa: 210e9,   // Table I
+            shear_modulus_pa: 79.3e9,   // Table I
+            polar_moment_m4: 1.2791e-6, // Table I (a 64/44 mm tube)
+            area_moment_m4: None,       // not in the paper: J/2 for a circular tube
+            density_kg_per_m3: 7850.0,  // Table I
+        }
+    }
+
+    /// The paper's bit, Table I: 42 cm^2, 0.15 m. The paper gives no modulus, polar moment or
+    /// element count: steel (the bit body; it makes the bit impedance 170.5 kN s/m of the model
+    /// notes), the polar moment of a tube with the rod's 44 mm bore and 42 cm^2 of steel
+    /// (outer diameter 85.3 mm), and 4 elements (3.75 cm, close to the rod's 3.44 cm).
+    pub fn paper_bit() -> Self {
+        Self {
+            length_m: 0.15,            // Table I
+            area_m2: 42e-4,            // Table I, 42 cm^2
+            n_elements: 4,             // chosen: element length close to the rod's
+            youngs_modulus_pa: 210e9,  // not in the paper: steel bit body
+            shear_modulus_pa: 79.3e9,  // not in the paper: steel bit body
+            polar_moment_m4: 4.84e-6,  // derived: tube 85.3/44 mm
+            area_moment_m4: None,      // J/2
+            density_kg_per_m3: 7850.0, // steel
+        }
+    }
+
+    /// I [m^4]: the given area moment or `J/2`.
+    pub fn area_moment(&self) -> f64 {
+        self.area_moment_m4.unwrap_or(self.polar_moment_m4 / 2.0)
+    }
+
+    /// Bar wave speed `c = sqrt(E/rho)` [m/s].
+    pub fn wave_speed(&self) -> f64 {
+        (self.youngs_modulus_pa / self.density_kg_per_m3).sqrt()
+    }
+
+    /// Axial impedance `Z = EA/c` [N s/m].
+    pub fn impedance(&self) -> f64 {
+        self.youngs_modulus_pa * self.area_m2 / self.wave_speed()
+    }
+
+    fn validate(&self, name: &str) -> Result<(), ModelError> {
+        let k = |f: &str| format!("{name}.{f}");
+        check_positive(&k("length_m"), self.length_m)?;
+        check_positive(&k("area_m2"), self.area_m2)?;
+        check_param(
+            &k("n_elements"),
+            self.n_elements as f64,
+            (1..=20_000).contains(&self.n_elements),
+            "must be an integer in 1..=20000",
+        )?;
+        check_positive(&k("youngs_modulus_pa"), self.youngs_modulus_pa)?;
+        check_positive(&k("shear_modulus_pa"), self.shear_modulus_pa)?;
+        check_positive(&k("polar_moment_m4"), self.polar_moment_m4)?;
+        if let Some(i) = self.area_moment_m4 {
+            check_positive(&k("area_moment_m4"), i)?;
+        }
+        check_positive(&k("density_kg_per_m3"), self.density_kg_per_m3)?;
+        Ok(())
+    }
+}
+
+/// The bit-rock boundary of Fig. 4: spring-damper pairs from the bit-end node to ground.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BoundaryParams {
+    /// k_x: axial spring [N/m] (Table I "300 MNm" read as 300 MN/m).
+    pub k_axial_n_per_m: f64,
+    /// d_x: axial damper [N s/m] (Table I).
+    pub d_axial_n_s_per_m: f64,
+    /// k_y: lateral spring [N/m].
+    pub k_lateral_n_per_m: f64,
+    /// d_y: lateral damper [N s/m].
+    pub d_lateral_n_s_per_m: f64,
+    /// k_R: roll spring [N m/rad].
+    pub k_roll_n_m_per_rad: f64,
+    /// d_R: roll damper [N m s/rad].
+    pub d_roll_n_m_s_per_rad: f64,
+}
+
+impl Default for BoundaryParams {
+    fn default() -> Self {
+        Self {
+            k_axial_n_per_m: 300e6,       // Table I
+            d_axial_n_s_per_m: 4.63e6,    // Table I
+            k_lateral_n_per_m: 300e6,     // Table I
+            d_lateral_n_s_per_m: 4.63e6,  // Table I
+            k_roll_n_m_per_rad: 300e6,    // Table I
+            d_roll_n_m_s_per_rad: 4.63e6, // Table I
+        }
+    }
+}
+
+impl BoundaryParams {
+    /// Spring and damper of one DOF family.
+    pub fn of(&self, family: Family) -> (f64, f64) {
+        match family {
+            Family::Axial => (self.k_axial_n_per_m, self.d_axial_n_s_per_m),
+            Family::Lateral => (self.k_lateral_n_per_m, self.d_lateral_n_s_per_m),
+            Family::Roll => (self.k_roll_n_m_per_rad, self.d_roll_n_m_s_per_rad),
+        }
+    }
+
+    fn validate(&self) -> Result<(), ModelError> {
+        check_non_negative("boundary.k_axial_n_per_m", self.k_axial_n_per_m)?;
+        check_non_negative("boundary.d_axial_n_s_per_m", self.d_axial_n_s_per_m)?;
+        check_non_negative("boundary.k_lateral_n_per_m", self.k_lateral_n_per_m)?;
+        check_non_negative("boundary.d_lateral_n_s_per_m", self.d_lateral_n_s_per_m)?;
+        check_non_negative("boundary.k_roll_n_m_per_rad", self.k_roll_n_m_per_rad)?;
+        check_non_negative("boundary.d_roll_n_m_s_per_rad", self.d_roll_n_m_s_per_rad)?;
+        Ok(())
+    }
+}
+
+/// Rayleigh damping `D = alpha M + beta K`, eq. (21).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RayleighParams {
+    /// alpha: mass-proportional coefficient [1/s].
+    pub alpha_per_s: f64,
+    /// beta: stiffness-proportional coefficient [s].
+    pub beta_s: f64,
+}
+
+impl Default for RayleighParams {
+    fn default() -> Self {
+        Self {
+            alpha_per_s: 76.28e-8, // Table I
+            beta_s: 156.06e-8,     // Table I
+        }
+    }
+}
+
+/// The three decoupled DOF families of the straight string.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Family {
+    /// Axial (x) displacement: the stress wave.
+    Axial,
+    /// Lateral (y) displacement.
+    Lateral,
+    /// Roll (torsion) angle.
+    Roll,
+}
+
+impl Family {
+    /// All families in DOF order.
+    pub const ALL: [Family; 3] = [Family::Axial, Family::Lateral, Family::Roll];
+
+    /// DOF index within a node (0, 1, 2).
+    pub fn index(self) -> usize {
+        match self {
+            Family::Axial => 0,
+            Family::Lateral => 1,
+            Family::Roll => 2,
+        }
+    }
+
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::Axial => "axial",
+            Family::Lateral => "lateral",
+            Family::Roll => "roll",
+        }
+    }
+}
+
+/// How the kept modes are chosen, eq. (28).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModeSelection {
+    /// The `count` lowest natural frequencies over all families (the paper's choice).
+    Lowest,
+    /// The lowest `axial`, `lateral` and `roll` modes of each family.
+    PerFamily,
+}
+
+/// Modal reduction settings, section III.A.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModesParams {
+    /// How modes are chosen.
+    pub selection: ModeSelection,
+    /// r: number of modes kept with `selection = "lowest"` [-].
+    pub count: usize,
+    /// Axial modes kept with `selection = "per_family"` [-].
+    pub axial: usize,
+    /// Lateral modes kept with `selection = "per_family"` [-].
+    pub lateral: usize,
+    /// Roll modes kept with `selection = "per_family"` [-].
+    pub roll: usize,
+    /// Add the static response of the truncated modes to displacement outputs (strain, bit
+    /// displacement, boundary force): the mode-acceleration correction. Not in the paper.
+    pub static_correction: bool,
+}
+
+impl Default for ModesParams {
+    fn default() -> Self {
+        // The paper's r = 50 given to the axial family, which carries the stress wave, plus 5
+        // lateral and 5 roll modes: the lowest 50 overall would be mostly lateral shear-chain
+        // modes and only three axial ones, which cannot carry the stress wave the gauge
+        // measures (docs/model.md, "Mode selection").
+        Self {
+            selection: ModeSelection::PerFamily,
+            count: 50,
+            axial: 50,
+            lateral: 5,
+            roll: 5,
+            static_correction: true,
+        }
+    }
+}
+
+/// All parameters of the drill string.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DrillStringParams {
+    /// The drill rod, from the drill (shank) end.
+    pub rod: SegmentParams,
+    /// The bit, at the rock end.
+    pub bit: SegmentParams,
+    /// Bit-rock boundary springs and dampers (Fig. 4).
+    pub boundary: BoundaryParams,
+    /// Rayleigh damping, eq. (21).
+    pub rayleigh: RayleighParams,
+    /// N: static axial force in every element for eq. (15) [N], negative in compression
+    /// (the static feed force). Default -15 kN: a mid-size rig's feed force (not in the paper).
+    pub static_axial_force_n: f64,
+    /// Modal reduction, eq. (28).
+    pub modes: ModesParams,
+    /// Delta t: the string's time step [s], eq. (25). 1 us resolves a 20 us rise.
+    pub time_step_s: f64,
+    /// Strain-gauge positions measured from the drill end [m]; each must lie on the string.
+    pub gauge_positions_m: Vec<f64>,
+}
+
+impl Default for DrillStringParams {
+    fn default() -> Self {
+        Self {
+            rod: SegmentParams::paper_rod(),
+            bit: SegmentParams::paper_bit(),
+            boundary: BoundaryParams::default(),
+            rayleigh: RayleighParams::default(),
+            static_axial_force_n: -15e3,
+            modes: ModesParams::default(),
+            time_step_s: 1e-6,
+            gauge_positions_m: vec![1.55], // mid-rod; the paper does not say where its gauge is
+        }
+    }
+}
+
+impl DrillStringParams {
+    /// Total length [m].
+    pub fn total_length(&self) -> f64 {
+        self.rod.length_m + self.bit.length_m
+    }
+
+    /// Checks every value and its range; the error names the parameter.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        self.rod.validate("rod")?;
+        self.bit.validate("bit")?;
+        self.boundary.validate()?;
+        check_non_negative("rayleigh.alpha_per_s", self.rayleigh.alpha_per_s)?;
+        check_non_negative("rayleigh.beta_s", self.rayleigh.beta_s)?;
+        check_param(
+            "static_axial_force_n",
+            self.static_axial_force_n,
+            true,
+            "must be finite",
+        )?;
+        check_param(
+            "time_step_s",
+            self.time_step_s,
+            self.time_step_s > 0.0 && self.time_step_s <= 1e-3,
+            "must be in (0, 1e-3] s",
+        )?;
+        let len = self.total_length();
+        for (i, &x) in self.gauge_positions_m.iter().enumerate() {
+            check_param(
+                &format!("gauge_positions_m[{i}]"),
+                x,
+                (0.0..=len).contains(&x),
+                &format!("must lie on the string, in [0, {len}] m"),
+            )?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,680 @@
+//! The reduced string, exactly discretised and stepped in complex-diagonal modal form,
+//! eqs. (20)-(28) and section III.C.
+//!
+//! # Theory
+//!
+//! Per DOF family, with the kept mass-normalised modes `P` (eq. 28):
+//!
+//! ```text
+//! q'' + D_r q' + K_r q = B_r u,   D_r = P^T D P (full: the boundary damper is not proportional),
+//!                                 K_r = P^T K P,  B_r = P^T [e_drill e_bit]
+//! x = [q; q'],   x' = A x + B u,   A = [0 I; -K_r -D_r],  B = [0; B_r]      (eqs. 22-24)
+//! ```
+//!
+//! Eq. (24) prints `B = [0; -M^-1]`; we take `+M^-1` with forces positive along +x (toward the
+//! bit), so a compressive impact at the drill end gives a compressive (negative) strain.
+//!
+//! # Numerical form
+//!
+//! Scaling (III.C): the state is scaled `x_s = [q; q'/w_s]` with `w_s` the largest kept natural
+//! frequency, so both halves have the same size (`A_s = [0 w_s I; -K_r/w_s -D_r]`).
+//! `A_s` is diagonalised once, `A_s = V Lambda V^-1`, and the modal state `z = V^-1 x_s` is
+//! stepped exactly for an input held over the step (zero-order hold, eqs. 25-26):
+//!
+//! ```text
+//! z_i[k+1] = e^(lambda_i dt) z_i[k] + dt phi1(lambda_i dt) (V^-1 B_s)_i u[k],
+//! phi1(x) = (e^x - 1)/x,  phi1(0) = 1
+//! ```
+//!
+//! This is `Phi = exp(A dt)` and `Gamma = int_0^dt exp(A s) ds B` in diagonal coordinates; it
+//! needs no inverse of `A`, so rigid-body modes (`lambda = 0`, a free end) are exact too.
+//! `A_s` is real, so its complex eigenvalues come in conjugate pairs whose modal states stay
+//! conjugate: only the member with `Im lambda > 0` is stepped and outputs are
+//! `y = sum_i w_i Re(h_i z_i)` with `w_i = 2` for a pair and `1` for a real eigenvalue.
+
+use faer::{c64, Mat};
+
+use super::assembly::AssembledString;
+use super::modal::StringModes;
+use super::params::{DrillStringParams, Family};
+use crate::error::ModelError;
+use crate::linalg::{complex_eigen, lu_solve, phi1};
+
+/// External loads on the string, held over a step [N, N m]; positive along +x (toward the bit)
+/// or in the positive roll sense.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StringInputs {
+    /// Axial force at the drill end (impact plus feed) [N].
+    pub drill_axial_force_n: f64,
+    /// Extra axial force at the bit end, e.g. from a nonlinear bit-rock law [N].
+    pub bit_axial_force_n: f64,
+    /// Lateral force at the bit end [N].
+    pub bit_lateral_force_n: f64,
+    /// Roll torque at the bit end [N m].
+    pub bit_roll_torque_n_m: f64,
+}
+
+impl StringInputs {
+    /// The two input columns of a family: (drill-end, bit-end).
+    fn of(&self, f: Family) -> [f64; 2] {
+        match f {
+            Family::Axial => [self.drill_axial_force_n, self.bit_axial_force_n],
+            Family::Lateral => [0.0, self.bit_lateral_force_n],
+            Family::Roll => [0.0, self.bit_roll_torque_n_m],
+        }
+    }
+}
+
+/// The modal state of the reduced string: `Clone`, serializable data owned by the caller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StringState {
+    /// Number of steps taken; the time is `step * dt`.
+    pub step: u64,
+    /// Modal coordinates of every family, concatenated.
+    pub z: Vec<c64>,
+}
+
+/// The reduced, discretised data of one family.
+#[derive(Debug, Clone)]
+struct ReducedFamily {
+    family: Family,
+    /// Kept mode shapes, n x r.
+    shapes: Mat<f64>,
+    k_r: Mat<f64>,
+    d_r: Mat<f64>,
+    /// r x 2: P^T [e_drill, e_bit] (the drill column is zero when the drill end is fixed).
+    b_r: Mat<f64>,
+    w_s: f64,
+    /// Representatives: eigenvalue, weight, e^(lambda dt), the two input gains.
+    lambda: Vec<c64>,
+    weight: Vec<f64>,
+    a: Vec<c64>,
+    g: Vec<[c64; 2]>,
+    /// Modal input gains per unit input, V^-1 B_s (for static equilibria).
+    g_cont: Vec<[c64; 2]>,
+    /// Kept right eigenvectors (2r x m) and rows of V^-1 (m x 2r).
+    v: Mat<c64>,
+    v_inv: Mat<c64>,
+    offset: usize,
+    /// Residual static flexibility of the truncated modes for the two inputs,
+    /// `K^-1 e_j - P K_r^-1 P^T e_j` (n-vectors), or `None` when `K` is singular or no mode is
+    /// truncated.
+    residual_flex: Option<[Vec<f64>; 2]>,
+    /// Diagnostics: residual and condition of the eigendecomposition.
+    residual: f64,
+    condition: f64,
+}
+
+impl ReducedFamily {
+    fn r(&self) -> usize {
+        self.shapes.ncols()
+    }
+    fn m(&self) -> usize {
+        self.lambda.len()
+    }
+}
+
+/// What a linear output measures, in the DOF of one family.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputDef {
+    /// Channel name, e.g. `string.gauge_0.strain`.
+    pub name: String,
+    /// Unit, e.g. `-`, `Pa`, `m/s`.
+    pub unit: String,
+    /// The family whose DOF it reads.
+    pub family: Family,
+    /// `(dof, coefficient)` on displacements.
+    pub displacement: Vec<(usize, f64)>,
+    /// `(dof, coefficient)` on velocities.
+    pub velocity: Vec<(usize, f64)>,
+}
+
+/// A compiled output: `y = Re(sum_i h_i z_i)` over one family's modal states.
+#[derive(Debug, Clone)]
+struct OutputRow {
+    family: usize,
+    h: Vec<c64>,
+    /// Static-correction feedthrough on the family's two inputs.
+    feed: [f64; 2],
+}
+
+/// The reduced drill-string model, ready to step.
+#[derive(Debug, Clone)]
+pub struct ReducedString {
+    dt: f64,
+    families: Vec<ReducedFamily>,
+    outputs: Vec<OutputDef>,
+    rows: Vec<OutputRow>,
+    n_states: usize,
+}
+
+/// Energy terms of the reduced model at one instant.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EnergyTerms {
+    /// Kinetic energy `q'^T q' / 2` [J].
+    pub kinetic_j: f64,
+    /// Strain energy (with the boundary spring) `q^T K_r q / 2` [J].
+    pub potential_j: f64,
+    /// Dissipated power `q'^T D_r q'` (Rayleigh plus boundary damper) [W].
+    pub dissipation_w: f64,
+    /// Power of the inputs `u^T B_r^T q'` [W].
+    pub input_power_w: f64,
+}
+
+impl ReducedString {
+    /// Builds the reduced model with `counts[f]` modes of each family.
+    pub fn new(
+        params: &DrillStringParams,
+        assembled: &AssembledString,
+        modes: &StringModes,
+        counts: [usize; 3],
+    ) -> Result<Self, ModelError> {
+        let dt = params.time_step_s;
+        let mut families = Vec::new();
+        let mut offset = 0;
+        for f in Family::ALL {
+            let r = counts[f.index()];
+            if r == 0 {
+                continue;
+            }
+            let fm = assembled.family(f);
+            let md = modes.family(f);
+            let n = fm.n();
+            let shapes = Mat::<f64>::from_fn(n, r, |i, j| md.shapes[(i, j)]);
+            let k_r = project(&shapes, &fm.k());
+            let d_r = project(&shapes, &fm.d());
+            let bit = fm.bit_dof();
+            let drill = fm.dof_of_node(0);
+            let b_r = Mat::<f64>::from_fn(r, 2, |i, j| match (j, drill) {
+                (0, Some(d0)) => shapes[(d0, i)],
+                (0, None) => 0.0,
+                _ => shapes[(bit, i)],
+            });
+            let flex = if params.modes.static_correction && r < n {
+                residual_flexibility(&fm.k(), &shapes, &k_r, drill, bit)
+            } else {
+                None
+            };
+            let mut rf = ReducedFamily::build(f, shapes, k_r, d_r, b_r, dt, offset)?;
+            rf.residual_flex = flex;
+            offset += rf.m();
+            families.push(rf);
+        }
+        let mut model = Self {
+            dt,
+            families,
+            outputs: Vec::new(),
+            rows: Vec::new(),
+            n_states: offset,
+        };
+        for def in standard_outputs(params, assembled) {
+            model.add_output(def)?;
+        }
+        Ok(model)
+    }
+
+    /// The time step [s].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Number of stepped complex modal states.
+    pub fn n_states(&self) -> usize {
+        self.n_states
+    }
+
+    /// Kept modes of each family (axial, lateral, roll).
+    pub fn kept_counts(&self) -> [usize; 3] {
+        let mut c = [0; 3];
+        for f in &self.families {
+            c[f.family.index()] = f.r();
+        }
+        c
+    }
+
+    /// Largest eigendecomposition residual `||A V - V Lambda|| / ||A||` and condition number
+    /// `||V|| ||V^-1||` over the families.
+    pub fn diagnostics(&self) -> (f64, f64) {
+        self.families.iter().fold((0.0, 0.0), |(r, c), f| {
+            (f64::max(r, f.residual), f64::max(c, f.condition))
+        })
+    }
+
+    /// The eigenvalues of the stepped modal states [1/s] (one per conjugate pair).
+    pub fn eigenvalues(&self) -> Vec<(Family, c64)> {
+        self.families
+            .iter()
+            .flat_map(|f| f.lambda.iter().map(move |&l| (f.family, l)))
+            .collect()
+    }
+
+    /// A zero state (the string at rest, unloaded) at step 0.
+    pub fn zero_state(&self) -> StringState {
+        StringState {
+            step: 0,
+            z: vec![c64::new(0.0, 0.0); self.n_states],
+        }
+    }
+
+    /// The static equilibrium under constant `inputs` (modes with `lambda = 0`, rigid-body
+    /// motion, are left at rest).
+    pub fn static_state(&self, inputs: &StringInputs) -> StringState {
+        let mut s = self.zero_state();
+        for f in &self.families {
+            let u = inputs.of(f.family);
+            for i in 0..f.m() {
+                let l = f.lambda[i];
+                if l.norm() > 0.0 {
+                    let g = f.g_cont[i];
+                    s.z[f.offset + i] = -(g[0] * u[0] + g[1] * u[1]) / l;
+                }
+            }
+        }
+        s
+    }
+
+    /// Advances `state` by one step with `inputs` held over the step. Allocation-free.
+    #[inline]
+    pub fn step(&self, state: &mut StringState, inputs: &StringInputs) {
+        for f in &self.families {
+            let [u0, u1] = inputs.of(f.family);
+            let z = &mut state.z[f.offset..f.offset + f.a.len()];
+            for ((zi, &ai), gi) in z.iter_mut().zip(&f.a).zip(&f.g) {
+                *zi = ai * *zi + gi[0] * u0 + gi[1] * u1;
+            }
+        }
+        state.step += 1;
+    }
+
+    /// Simulated time of a state [s].
+    pub fn time(&self, state: &StringState) -> f64 {
+        state.step as f64 * self.dt
+    }
+
+    /// The output channels, in the order of [`ReducedString::outputs_into`].
+    pub fn outputs(&self) -> &[OutputDef] {
+        &self.outputs
+    }
+
+    /// Index of an output by name.
+    pub fn output_index(&self, name: &str) -> Option<usize> {
+        self.outputs.iter().position(|o| o.name == name)
+    }
+
+    /// Adds an output channel; returns its index.
+    pub fn add_output(&mut self, def: OutputDef) -> Result<usize, ModelError> {
+        let Some(fi) = self.families.iter().position(|f| f.family == def.family) else {
+            return Err(ModelError::ParamOutOfRange {
+                name: format!("modes.{}", def.family.name()),
+                value: 0.0,
+                allowed: format!(
+                    "output `{}` needs at least one {} mode",
+                    def.name,
+                    def.family.name()
+                ),
+            });
+        };
+        let f = &self.families[fi];
+        let r = f.r();
+        // Output in reduced coordinates, then in the scaled state [q; q'/w_s].
+        let mut cx = vec![0.0; 2 * r];
+        for &(dof, c) in &def.displacement {
+            for (j, cj) in cx.iter_mut().take(r).enumerate() {
+                *cj += c * f.shapes[(dof, j)];
+            }
+        }
+        for &(dof, c) in &def.velocity {
+            for j in 0..r {
+                cx[r + j] += c * f.shapes[(dof, j)] * f.w_s;
+            }
+        }
+        let h = (0..f.m())
+            .map(|i| {
+                let s: c64 = (0..2 * r).map(|k| f.v[(k, i)] * cx[k]).sum();
+                s * f.weight[i]
+            })
+            .collect();
+        let feed = match &f.residual_flex {
+            Some(flex) => std::array::from_fn(|j| {
+                def.displacement
+                    .iter()
+                    .map(|&(dof, c)| c * flex[j][dof])
+                    .sum()
+            }),
+            None => [0.0; 2],
+        };
+        self.rows.push(OutputRow {
+            family: fi,
+            h,
+            feed,
+        });
+        self.outputs.push(def);
+        Ok(self.outputs.len() - 1)
+    }
+
+    /// Evaluates output `i` for the state and the inputs last applied (the inputs enter through
+    /// the static correction of the truncated modes).
+    #[inline]
+    pub fn output(&self, state: &StringState, inputs: &StringInputs, i: usize) -> f64 {
+        let row = &self.rows[i];
+        let f = &self.families[row.family];
+        let z = &state.z[f.offset..f.offset + f.m()];
+        let [u0, u1] = inputs.of(f.family);
+        let dynamic: f64 = row
+            .h
+            .iter()
+            .zip(z)
+            .map(|(h, z)| h.re * z.re - h.im * z.im)
+            .sum();
+        dynamic + row.feed[0] * u0 + row.feed[1] * u1
+    }
+
+    /// Evaluates every output into `out` (length = number of outputs). Allocation-free.
+    pub fn outputs_into(&self, state: &StringState, inputs: &StringInputs, out: &mut [f64]) {
+        for (i, o) in out.iter_mut().enumerate().take(self.rows.len()) {
+            *o = self.output(state, inputs, i);
+        }
+    }
+
+    /// The reduced coordinates `(q, q')` of one family, reconstructed from the modal state.
+    pub fn reduced_coordinates(
+        &self,
+        state: &StringState,
+        family: Family,
+    ) -> Option<(Vec<f64>, Vec<f64>)> {
+        let f = self.families.iter().find(|f| f.family == family)?;
+        let r = f.r();
+        let z = &state.z[f.offset..f.offset + f.m()];
+        let mut x = vec![0.0; 2 * r];
+        for (k, xk) in x.iter_mut().enumerate() {
+            *xk = (0..f.m())
+                .map(|i| f.weight[i] * (f.v[(k, i)] * z[i]).re)
+                .sum();
+        }
+        let q = x[..r].to_vec();
+        let qd = x[r..].iter().map(|v| v * f.w_s).collect();
+        Some((q, qd))
+    }
+
+    /// Sets one family's modal state from reduced coordinates `(q, q')` (the inverse of
+    /// [`ReducedString::reduced_coordinates`]); used to start from a given deflection or to carry
+    /// a state across a change of model.
+    pub fn set_reduced_coordinates(
+        &self,
+        state: &mut StringState,
+        family: Family,
+        q: &[f64],
+        qd: &[f64],
+    ) -> Option<()> {
+        let f = self.families.iter().find(|f| f.family == family)?;
+        let r = f.r();
+        assert_eq!(
+            (q.len(), qd.len()),
+            (r, r),
+            "reduced coordinates of the wrong length"
+        );
+        for i in 0..f.m() {
+            let zq: c64 = (0..r).map(|k| f.v_inv[(i, k)] * q[k]).sum();
+            let zv: c64 = (0..r).map(|k| f.v_inv[(i, r + k)] * (qd[k] / f.w_s)).sum();
+            state.z[f.offset + i] = zq + zv;
+        }
+        Some(())
+    }
+
+    /// Displacement and velocity of every DOF of a family (`P q`, `P q'`), for plots and tests.
+    pub fn dof_motion(&self, state: &StringState, family: Family) -> Option<(Vec<f64>, Vec<f64>)> {
+        let f = self.families.iter().find(|f| f.family == family)?;
+        let (q, qd) = self.reduced_coordinates(state, family)?;
+        let n = f.shapes.nrows();
+        let u = (0..n)
+            .map(|i| (0..f.r()).map(|j| f.shapes[(i, j)] * q[j]).sum())
+            .collect();
+        let v = (0..n)
+            .map(|i| (0..f.r()).map(|j| f.shapes[(i, j)] * qd[j]).sum())
+            .collect();
+        Some((u, v))
+    }
+
+    /// Energy terms summed over the families (allocates: for recording, not the inner loop).
+    pub fn energy(&self, state: &StringState, inputs: &StringInputs) -> EnergyTerms {
+        let mut e = EnergyTerms::default();
+        for f in &self.families {
+            let (q, qd) = self
+                .reduced_coordinates(state, f.family)
+                .unwrap_or_default();
+            let r = f.r();
+            let u = inputs.of(f.family);
+            for i in 0..r {
+                e.kinetic_j += 0.5 * qd[i] * qd[i];
+                for j in 0..r {
+                    e.potential_j += 0.5 * q[i] * f.k_r[(i, j)] * q[j];
+                    e.dissipation_w += qd[i] * f.d_r[(i, j)] * qd[j];
+                }
+                e.input_power_w += (f.b_r[(i, 0)] * u[0] + f.b_r[(i, 1)] * u[1]) * qd[i];
+            }
+        }
+        e
+    }
+}
+
+/// Static flexibility of the truncated modes for unit loads at the drill-end and bit-end DOF:
+/// `K^-1 e_j - P K_r^-1 P^T e_j` (the "static correction" or mode-acceleration term). `None`
+/// when `K` is singular (a rigid-body mode: no static response exists).
+fn residual_flexibility(
+    k: &Mat<f64>,
+    p: &Mat<f64>,
+    k_r: &Mat<f64>,
+    drill: Option<usize>,
+    bit: usize,
+) -> Option<[Vec<f64>; 2]> {
+    let n = k.nrows();
+    let r = p.ncols();
+    let e = Mat::<f64>::from_fn(n, 2, |i, j| match j {
+        0 => f64::from(Some(i) == drill),
+        _ => f64::from(i == bit),
+    });
+    let full = lu_solve(k.as_ref(), e.as_ref());
+    let pte = p.transpose() * &e;
+    let qr = lu_solve(k_r.as_ref(), pte.as_ref());
+    let kept = p * &qr;
+    let out: [Vec<f64>; 2] =
+        std::array::from_fn(|j| (0..n).map(|i| full[(i, j)] - kept[(i, j)]).collect());
+    let scale = (0..n).map(|i| full[(i, 1)].abs()).fold(0.0, f64::max);
+    let finite = out.iter().flatten().all(|v| v.is_finite());
+    let _ = r;
+    (finite && scale > 0.0 && scale.is_finite()).then_some(out)
+}
+
+/// `P^T X P`.
+fn project(p: &Mat<f64>, x: &Mat<f64>) -> Mat<f64> {
+    let xp = x * p;
+    p.transpose() * &xp
+}
+
+impl ReducedFamily {
+    fn build(
+        family: Family,
+        shapes: Mat<f64>,
+        k_r: Mat<f64>,
+        d_r: Mat<f64>,
+        b_r: Mat<f64>,
+        dt: f64,
+        offset: usize,
+    ) -> Result<Self, ModelError> {
+        let r = shapes.ncols();
+        let w_s = (0..r)
+            .map(|i| k_r[(i, i)].max(0.0).sqrt())
+            .fold(1.0, f64::max);
+        // Scaled first-order matrices A_s = [0 w_s I; -K_r/w_s -D_r], B_s = [0; B_r/w_s].
+        let a_s = Mat::<f64>::from_fn(2 * r, 2 * r, |i, j| match (i < r, j < r) {
+            (true, true) => 0.0,
+            (true, false) => {
+                if j - r == i {
+                    w_s
+                } else {
+                    0.0
+                }
+            }
+            (false, true) => -k_r[(i - r, j)] / w_s,
+            (false, false) => -d_r[(i - r, j - r)],
+        });
+        let eig = complex_eigen(a_s.as_ref()).map_err(|e| ModelError::Numerical {
+            what: format!("modal form of the {} family", family.name()),
+            detail: e.to_string(),
+        })?;
+        let n2 = 2 * r;
+        let scale = eig
+            .eigenvalues
+            .iter()
+            .map(|l| l.norm())
+            .fold(0.0, f64::max)
+            .max(1.0);
+        let tol = 1e-10 * scale;
+        let mut keep = Vec::new();
+        let (mut n_pos, mut n_neg) = (0, 0);
+        for (i, l) in eig.eigenvalues.iter().enumerate() {
+            if l.im > tol {
+                n_pos += 1;
+                keep.push((i, 2.0));
+            } else if l.im < -tol {
+                n_neg += 1;
+            } else {
+                keep.push((i, 1.0));
+            }
+        }
+        if n_pos != n_neg {
+            return Err(ModelError::Numerical {
+                what: format!("modal form of the {} family", family.name()),
+                detail: format!("{n_pos} eigenvalues above the real axis but {n_neg} below: not conjugate pairs"),
+            });
+        }
+        let m = keep.len();
+        let v = Mat::<c64>::from_fn(n2, m, |k, i| eig.vectors[(k, keep[i].0)]);
+        let v_inv = Mat::<c64>::from_fn(m, n2, |i, k| eig.inverse[(keep[i].0, k)]);
+        let mut lambda = Vec::with_capacity(m);
+        let mut weight = Vec::with_capacity(m);
+        let mut a = Vec::with_capacity(m);
+        let mut g = Vec::with_capacity(m);
+        let mut g_cont = Vec::with_capacity(m);
+        for (i, &(idx, w)) in keep.iter().enumerate() {
+            let mut l = eig.eigenvalues[idx];
+            if w == 1.0 {
+                l.im = 0.0;
+            }
+            // (V^-1 B_s)_i for both inputs: B_s rows r..2r hold B_r / w_s.
+            let gi: [c64; 2] = std::array::from_fn(|col| {
+                (0..r)
+                    .map(|j| v_inv[(i, r + j)] * (b_r[(j, col)] / w_s))
+                    .sum()
+            });
+            let ldt = l * dt;
+            let p1 = phi1(ldt) * dt;
+            lambda.push(l);
+            weight.push(w);
+            a.push(ldt.exp());
+            g.push([gi[0] * p1, gi[1] * p1]);
+            g_cont.push(gi);
+        }
+        Ok(Self {
+            family,
+            shapes,
+            k_r,
+            d_r,
+            b_r,
+            w_s,
+            lambda,
+            weight,
+            a,
+            g,
+            g_cont,
+            v,
+            v_inv,
+            offset,
+            residual_flex: None,
+            residual: eig.residual,
+            condition: eig.condition,
+        })
+    }
+}
+
+/// Gauge strain and stress, bit motion and boundary force, drill-end motion.
+fn standard_outputs(params: &DrillStringParams, s: &AssembledString) -> Vec<OutputDef> {
+    let mesh = &s.mesh;
+    let ax = s.family(Family::Axial);
+    let mut out = Vec::new();
+    // Element strain (u_{e+1} - u_e)/L_e sits at the element centre; a gauge reads the linear
+    // interpolation between the two nearest element centres (second-order accurate in x).
+    let centres: Vec<f64> = (0..mesh.elements.len())
+        .map(|e| 0.5 * (mesh.node_x[e] + mesh.node_x[e + 1]))
+        .collect();
+    let strain_coeffs = |e: usize, w: f64, v: &mut Vec<(usize, f64)>| {
+        let l = mesh.elements[e].length;
+        v.push((e + 1, w / l));
+        v.push((e, -w / l));
+    };
+    for (gi, &x) in params.gauge_positions_m.iter().enumerate() {
+        let j = centres.partition_point(|&c| c <= x);
+        let mut strain = Vec::new();
+        let mut stress = Vec::new();
+        let weights: Vec<(usize, f64)> = if j == 0 {
+            vec![(0, 1.0)]
+        } else if j == centres.len() {
+            vec![(centres.len() - 1, 1.0)]
+        } else {
+            let t = (x - centres[j - 1]) / (centres[j] - centres[j - 1]);
+            vec![(j - 1, 1.0 - t), (j, t)]
+        };
+        for (e, w) in weights {
+            strain_coeffs(e, w, &mut strain);
+            strain_coeffs(e, w * mesh.elements[e].youngs_modulus, &mut stress);
+        }
+        out.push(OutputDef {
+            name: format!("string.gauge_{gi}.strain"),
+            unit: "-".into(),
+            family: Family::Axial,
+            displacement: strain,
+            velocity: vec![],
+        });
+        out.push(OutputDef {
+            name: format!("string.gauge_{gi}.stress"),
+            unit: "Pa".into(),
+            family: Family::Axial,
+            displacement: stress,
+            velocity: vec![],
+        });
+    }
+    let bit = ax.bit_dof();
+    let one = |name: &str, unit: &str, d: Vec<(usize, f64)>, v: Vec<(usize, f64)>| OutputDef {
+        name: name.into(),
+        unit: unit.into(),
+        family: Family::Axial,
+        displacement: d,
+        velocity: v,
+    };
+    out.push(one(
+        "string.bit.displacement",
+        "m",
+        vec![(bit, 1.0)],
+        vec![],
+    ));
+    out.push(one("string.bit.velocity", "m/s", vec![], vec![(bit, 1.0)]));
+    out.push(one(
+        "string.bit.boundary_force",
+        "N",
+        vec![(bit, ax.k_boundary)],
+        vec![(bit, ax.d_boundary)],
+    ));
+    out.push(one(
+        "string.drill_end.displacement",
+        "m",
+        vec![(0, 1.0)],
+        vec![],
+    ));
+    out.push(one(
+        "string.drill_end.velocity",
+        "m/s",
+        vec![],
+        vec![(0, 1.0)],
+    ));
+    out
+}

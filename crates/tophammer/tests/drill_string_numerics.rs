@@ -1,0 +1,300 @@
+//! The reduced, exactly discretised string against independent solutions: a fine-step RK4
+//! integration of the full FE model (nalgebra), the untruncated model, and the energy balance.
+
+use nalgebra::{DMatrix, DVector};
+use tophammer::drill_string::{
+    DrillStringModel, DrillStringParams, Family, ModeSelection, ModesParams, SegmentParams,
+    StringInputs,
+};
+
+fn pulse(t: f64) -> f64 {
+    // 200 kN, 20 us rise, 150 us flat, 20 us fall: a typical top-hammer blow.
+    let (amp, rise, flat) = (2e5, 20e-6, 150e-6);
+    if t <= 0.0 {
+        0.0
+    } else if t < rise {
+        amp * t / rise
+    } else if t < rise + flat {
+        amp
+    } else if t < 2.0 * rise + flat {
+        amp * (2.0 * rise + flat - t) / rise
+    } else {
+        0.0
+    }
+}
+
+fn inputs_at(k: usize, dt: f64) -> StringInputs {
+    StringInputs {
+        drill_axial_force_n: pulse((k as f64 + 0.5) * dt),
+        ..Default::default()
+    }
+}
+
+fn series(model: &DrillStringModel, n: usize, channel: &str) -> Vec<f64> {
+    let s = &model.reduced;
+    let i = s.output_index(channel).unwrap();
+    let mut st = s.zero_state();
+    (0..n)
+        .map(|k| {
+            let inp = inputs_at(k, s.dt());
+            s.step(&mut st, &inp);
+            s.output(&st, &inp, i)
+        })
+        .collect()
+}
+
+fn to_na(m: &faer::Mat<f64>) -> DMatrix<f64> {
+    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}
+
+#[test]
+fn exact_step_matches_fine_rk4_of_the_full_fe_model() {
+    // Coarse mesh (20 + 2 elements) with every axial mode kept, so the only difference from the
+    // continuous FE model is the time discretisation. Reference: classical RK4 on
+    // M u'' + D u' + K u = f with 200 substeps per step (dt/200 = 5 ns, well inside RK4's
+    // stability limit for the stiffest mode and the boundary dashpot), input held over each
+    // step exactly as the ZOH assumes. RK4's global error at that step is ~1e-12 relative,
+    // so the exact discretisation must agree to 1e-7 of the peak (round-off of the modal
+    // transformation of a stiff, non-proportionally damped system).
+    let p = DrillStringParams {
+        rod: SegmentParams {
+            n_elements: 20,
+            ..SegmentParams::paper_rod()
+        },
+        bit: SegmentParams {
+            n_elements: 2,
+            ..SegmentParams::paper_bit()
+        },
+        modes: ModesParams {
+            selection: ModeSelection::PerFamily,
+            count: 0,
+            axial: 23,
+            lateral: 1,
+            roll: 1,
+            ..Default::default()
+        },
+        gauge_positions_m: vec![1.55],
+        ..Default::default()
+    };
+    let model = DrillStringModel::new(&p).unwrap();
+    let ax = model.assembled.family(Family::Axial);
+    let (m, k, d) = (to_na(&ax.m), to_na(&ax.k()), to_na(&ax.d()));
+    let minv = m.clone().try_inverse().unwrap();
+    let n = ax.n();
+    let dt = p.time_step_s;
+    let steps = 900;
+    let sub = 200;
+    let h = dt / sub as f64;
+    let mut u = DVector::<f64>::zeros(n);
+    let mut v = DVector::<f64>::zeros(n);
+    let acc = |u: &DVector<f64>, v: &DVector<f64>, f: &DVector<f64>| &minv * (f - &k * u - &d * v);
+    let out = model.reduced.output_index("string.bit.velocity").unwrap();
+    let s = &model.reduced;
+    let mut st = s.zero_state();
+    let mut worst = 0.0f64;
+    let mut peak = 0.0f64;
+    for step in 0..steps {
+        let inp = inputs_at(step, dt);
+        let mut f = DVector::<f64>::zeros(n);
+        f[0] = inp.drill_axial_force_n;
+        for _ in 0..sub {
+            let k1u = v.clone();
+            let k1v = acc(&u, &v, &f);
+            let k2u = &v + &k1v * (h / 2.0);
+            let k2v = acc(&(&u + &k1u * (h / 2.0)), &k2u, &f);
+            let k3u = &v + &k2v * (h / 2.0);
+            let k3v = acc(&(&u + &k2u * (h / 2.0)), &k3u, &f);
+            let k4u = &v + &k3v * h;
+            let k4v = acc(&(&u + &k3u * h), &k4u, &f);
+            u += (&k1u + &k2u * 2.0 + &k3u * 2.0 + &k4u) * (h / 6.0);
+            v += (&k1v + &k2v * 2.0 + &k3v * 2.0 + &k4v) * (h / 6.0);
+        }
+        s.step(&mut st, &inp);
+        let y = s.output(&st, &inp, out);
+        let y_ref = v[ax.bit_dof()];
+        worst = worst.max((y - y_ref).abs());
+        peak = peak.max(y_ref.abs());
+    }
+    assert!(peak > 1e-3, "the pulse must move the bit (peak {peak} m/s)");
+    assert!(
+        worst <= 1e-7 * peak,
+        "bit velocity: exact ZOH vs RK4 max difference {worst:.3e} m/s, peak {peak:.3e} m/s (tolerance 1e-7 of peak)"
+    );
+}
+
+#[test]
+fn untruncated_modal_model_matches_the_dense_van_loan_discretisation() {
+    // Independent check of the modal machinery: with every axial mode kept, the complex-diagonal
+    // step must equal the dense x <- Phi x + Gamma u of the full first-order FE model, Phi and
+    // Gamma from the augmented (Van Loan) matrix exponential on the scaled state
+    // [u; v / w_s]. Agreement to 1e-8 of the peak strain (both exact; round-off of two
+    // different decompositions of a stiff matrix).
+    let p = DrillStringParams {
+        modes: ModesParams {
+            selection: ModeSelection::PerFamily,
+            count: 0,
+            axial: 95,
+            lateral: 1,
+            roll: 1,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let model = DrillStringModel::new(&p).unwrap();
+    let ax = model.assembled.family(Family::Axial);
+    let n = ax.n();
+    let (m, k, d) = (to_na(&ax.m), to_na(&ax.k()), to_na(&ax.d()));
+    let minv = m.try_inverse().unwrap();
+    let mk = &minv * &k;
+    let md = &minv * &d;
+    let ws = mk.diagonal().iter().cloned().fold(0.0, f64::max).sqrt();
+    let a = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => 0.0,
+        (true, false) => {
+            if j - n == i {
+                ws
+            } else {
+                0.0
+            }
+        }
+        (false, true) => -mk[(i - n, j)] / ws,
+        (false, false) => -md[(i - n, j - n)],
+    });
+    let b = faer::Mat::<f64>::from_fn(
+        2 * n,
+        1,
+        |i, _| if i >= n { minv[(i - n, 0)] / ws } else { 0.0 },
+    );
+    let (phi, gamma) = tophammer::linalg::zoh_discretize(a.as_ref(), b.as_ref(), p.time_step_s);
+    let phi = to_na(&phi);
+    let gamma = to_na(&gamma);
+    let steps = 1500;
+    let y_modal = series(&model, steps, "string.gauge_0.strain");
+    // gauge strain row on u
+    let gauge =
+        &model.reduced.outputs()[model.reduced.output_index("string.gauge_0.strain").unwrap()];
+    let mut x = DVector::<f64>::zeros(2 * n);
+    let mut worst = 0.0f64;
+    let mut peak = 0.0f64;
+    for (step, ym) in y_modal.iter().enumerate() {
+        let f = inputs_at(step, p.time_step_s).drill_axial_force_n;
+        x = &phi * &x + gamma.column(0) * f;
+        let y: f64 = gauge.displacement.iter().map(|&(i, c)| c * x[i]).sum();
+        worst = worst.max((y - ym).abs());
+        peak = peak.max(y.abs());
+    }
+    assert!(
+        worst <= 1e-8 * peak,
+        "gauge strain: modal vs dense Van Loan max difference {worst:.3e}, peak {peak:.3e} (tolerance 1e-8 of peak)"
+    );
+}
+
+#[test]
+fn fifty_mode_model_against_the_full_model() {
+    // The default reduction (50 of the 95 axial modes, up to 43 kHz) against every axial mode,
+    // gauge strain over 3 ms (several round trips). Truncation removes the content of the 20 us
+    // fronts above 43 kHz; the paper's boundary reflects most of each wave, so the full model
+    // keeps that high-frequency content ringing for the whole run and the difference is
+    // spread over it rather than concentrated at the fronts (measured: 2.2 % of peak at worst,
+    // 2.1 % RMS; the static correction of the truncated modes changes it by < 0.1 %). Bounds:
+    // 3 % of the peak strain at any instant and 3 % of the RMS strain in RMS.
+    let p = DrillStringParams::default();
+    let reduced = DrillStringModel::new(&p).unwrap();
+    let mut pf = p.clone();
+    pf.modes.axial = 95;
+    let full = DrillStringModel::new(&pf).unwrap();
+    let n = 3000;
+    let a = series(&reduced, n, "string.gauge_0.strain");
+    let b = series(&full, n, "string.gauge_0.strain");
+    let peak = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let worst = a
+        .iter()
+        .zip(&b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    let rms_d = (a.iter().zip(&b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let rms = (b.iter().map(|y| y * y).sum::<f64>() / n as f64).sqrt();
+    assert!(
+        worst < 0.03 * peak,
+        "max |reduced - full| = {worst:.3e}, peak {peak:.3e}: {:.2} % (tolerance 3 %)",
+        100.0 * worst / peak
+    );
+    assert!(
+        rms_d < 0.03 * rms,
+        "RMS difference {:.2} % of RMS strain (tolerance 3 %)",
+        100.0 * rms_d / rms
+    );
+}
+
+#[test]
+fn energy_balance_over_a_blow() {
+    // Work of the impact force = kinetic + strain energy + energy dissipated by Rayleigh damping
+    // and the boundary damper, within 1 % of the work. The input work over a ZOH step is exact
+    // (u_k times the drill-end displacement increment); dissipation is integrated by the
+    // trapezoidal rule at the 1 us step (its O(dt^2) error is far below 1 %).
+    let p = DrillStringParams::default();
+    let model = DrillStringModel::new(&p).unwrap();
+    let s = &model.reduced;
+    let di = s.output_index("string.drill_end.displacement").unwrap();
+    let mut st = s.zero_state();
+    let mut work = 0.0;
+    let mut dissipated = 0.0;
+    let mut prev = s.energy(&st, &StringInputs::default());
+    let mut x_prev = 0.0;
+    let mut max_work = 0.0f64;
+    for k in 0..3000 {
+        let inp = inputs_at(k, s.dt());
+        s.step(&mut st, &inp);
+        let x = s.output(&st, &inp, di);
+        work += inp.drill_axial_force_n * (x - x_prev);
+        x_prev = x;
+        let e = s.energy(&st, &inp);
+        dissipated += 0.5 * (prev.dissipation_w + e.dissipation_w) * s.dt();
+        prev = e;
+        max_work = max_work.max(work.abs());
+    }
+    let stored = prev.kinetic_j + prev.potential_j;
+    let balance = work - stored - dissipated;
+    assert!(work > 1.0, "the blow must do work ({work} J)");
+    assert!(
+        balance.abs() < 0.01 * work,
+        "work {work:.4} J vs stored {stored:.4} J + dissipated {dissipated:.4} J: imbalance {:.3} % (tolerance 1 %)",
+        100.0 * balance / work
+    );
+    // With the paper's boundary (d = 27 Z_bit) most of the blow is dissipated in the rock
+    // boundary after 3 ms; nothing may be created.
+    assert!(stored >= 0.0 && dissipated > 0.0);
+}
+
+#[test]
+fn reduced_coordinates_round_trip_through_the_modal_state() {
+    // set_reduced_coordinates is the inverse of reduced_coordinates: a state made from (q, q')
+    // must give back (q, q') to round-off (1e-12 of the largest entry).
+    let p = DrillStringParams::default();
+    let model = DrillStringModel::new(&p).unwrap();
+    let s = &model.reduced;
+    let mut st = s.zero_state();
+    for k in 0..300 {
+        s.step(&mut st, &inputs_at(k, s.dt()));
+    }
+    let (q, qd) = s.reduced_coordinates(&st, Family::Axial).unwrap();
+    let mut st2 = s.zero_state();
+    s.set_reduced_coordinates(&mut st2, Family::Axial, &q, &qd)
+        .unwrap();
+    let (q2, qd2) = s.reduced_coordinates(&st2, Family::Axial).unwrap();
+    let scale_q = q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let scale_v = qd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for i in 0..q.len() {
+        assert!(
+            (q[i] - q2[i]).abs() <= 1e-12 * scale_q,
+            "q[{i}]: {} vs {}",
+            q[i],
+            q2[i]
+        );
+        assert!(
+            (qd[i] - qd2[i]).abs() <= 1e-12 * scale_v,
+            "q'[{i}]: {} vs {}",
+            qd[i],
+            qd2[i]
+        );
+    }
+}
