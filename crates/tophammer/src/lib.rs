@@ -35,6 +35,8 @@
 
 pub mod drill_string;
 pub mod error;
+pub mod plot;
+pub mod record;
 pub mod units;
 
 pub use error::{ConfigError, ModelError, SimError};

@@ -1,0 +1,293 @@
+//! Line plots of recorded signals: one or more stacked panels sharing the x axis (the paper's
+//! Fig. 8 and Fig. 10 layout: stress wave on top, boundary damping below).
+//!
+//! ```text
+//! ┌──────────── title ─────────────┐
+//! │ panel 0: y label [unit], series │  legend upper right
+//! ├─────────────────────────────────┤
+//! │ panel 1                          │
+//! └──── x label [unit] (bottom) ────┘
+//! ```
+//!
+//! Output is PNG or SVG, chosen by the file extension. The DejaVu Sans font shipped in
+//! `assets/` is compiled in and registered before drawing, so no system font or fontconfig is
+//! needed. Long series are reduced by [`decimate_min_max`] to at most two points per pixel
+//! column (the smallest and largest value of each column), which keeps every peak visible.
+//! Constant series get a range padded around their value; non-finite points are skipped.
+
+use crate::error::SimError;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// The shipped font (DejaVu Sans, licence in `assets/DejaVuSans-LICENSE.txt`).
+static FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
+
+/// One labelled curve y(x).
+#[derive(Debug, Clone, Copy)]
+pub struct Series<'a> {
+    /// Legend text, e.g. `gauge 0`.
+    pub label: &'a str,
+    /// Abscissae, non-decreasing (usually time [s]).
+    pub x: &'a [f64],
+    /// Ordinates, same length as `x`.
+    pub y: &'a [f64],
+}
+
+/// One panel: its y axis label (with unit) and its curves.
+#[derive(Debug, Clone)]
+pub struct Panel<'a> {
+    /// Y axis label with its unit, e.g. `stress [MPa]`.
+    pub y_label: String,
+    /// The curves, drawn in order with distinct colours and a legend.
+    pub series: Vec<Series<'a>>,
+}
+
+/// A figure: a title and stacked panels sharing one x axis.
+#[derive(Debug, Clone)]
+pub struct Figure<'a> {
+    /// Title above the panels.
+    pub title: String,
+    /// X axis label with its unit, e.g. `t [s]`, written under the bottom panel.
+    pub x_label: String,
+    /// Panels from top to bottom.
+    pub panels: Vec<Panel<'a>>,
+    /// Image width [px].
+    pub width_px: u32,
+    /// Image height [px].
+    pub height_px: u32,
+}
+
+impl<'a> Figure<'a> {
+    /// A 1200 px wide figure, 300 px of height per panel (at least 400 px).
+    pub fn new(title: &str, x_label: &str, panels: Vec<Panel<'a>>) -> Self {
+        let height_px = (300 * panels.len() as u32).max(400);
+        Self {
+            title: title.to_string(),
+            x_label: x_label.to_string(),
+            panels,
+            width_px: 1200,
+            height_px,
+        }
+    }
+}
+
+fn plot_err(path: &Path, message: String) -> SimError {
+    SimError::Output {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(message),
+    }
+}
+
+fn register_font() -> Result<(), String> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+                .map_err(|_| "the shipped font assets/DejaVuSans.ttf could not be read".to_string())
+        })
+        .clone()
+}
+
+/// Writes `fig` to `path`: PNG for `.png`, SVG for `.svg`.
+///
+/// Refuses (with an error, no panic) a figure without panels, a series whose `x` and `y`
+/// lengths differ, a zero image size and any other extension.
+pub fn line_plot(path: impl AsRef<Path>, fig: &Figure) -> Result<(), SimError> {
+    let path = path.as_ref();
+    if fig.panels.is_empty() {
+        return Err(plot_err(path, "the figure has no panel".to_string()));
+    }
+    if fig.width_px < 200 || fig.height_px < 100 * fig.panels.len() as u32 {
+        return Err(plot_err(
+            path,
+            format!(
+                "image {}x{} px is too small: at least 200 px wide and 100 px per panel",
+                fig.width_px, fig.height_px
+            ),
+        ));
+    }
+    for p in &fig.panels {
+        for s in &p.series {
+            if s.x.len() != s.y.len() {
+                return Err(plot_err(
+                    path,
+                    format!(
+                        "series `{}`: {} x values but {} y values",
+                        s.label,
+                        s.x.len(),
+                        s.y.len()
+                    ),
+                ));
+            }
+        }
+    }
+    register_font().map_err(|m| plot_err(path, m))?;
+    let size = (fig.width_px, fig.height_px);
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("png") => {
+            let root = BitMapBackend::new(path, size).into_drawing_area();
+            draw(root, fig).map_err(|m| plot_err(path, m))
+        }
+        Some("svg") => {
+            let root = SVGBackend::new(path, size).into_drawing_area();
+            draw(root, fig).map_err(|m| plot_err(path, m))
+        }
+        _ => Err(plot_err(
+            path,
+            "unknown image type: the file name must end in .png or .svg".to_string(),
+        )),
+    }
+}
+
+/// Finite range of `values` over all `series` (`x` or `y`), padded when flat.
+fn range<'a>(values: impl Iterator<Item = &'a f64>, pad_fraction: f64) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return (0.0, 1.0);
+    }
+    let span = hi - lo;
+    // A flat (constant) series gets a band of ±5 % of its magnitude, or ±1 around zero.
+    if span <= 1e-12 * lo.abs().max(hi.abs()) {
+        let half = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
+        return (lo - half, hi + half);
+    }
+    (lo - pad_fraction * span, hi + pad_fraction * span)
+}
+
+fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Result<(), String> {
+    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| err.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let root = root.titled(&fig.title, ("sans-serif", 24)).map_err(e)?;
+    let (x0, x1) = range(
+        fig.panels
+            .iter()
+            .flat_map(|p| p.series.iter().flat_map(|s| s.x.iter())),
+        0.0,
+    );
+    let areas = root.split_evenly((fig.panels.len(), 1));
+    let n_panels = fig.panels.len();
+    for (i, (area, panel)) in areas.iter().zip(&fig.panels).enumerate() {
+        let last = i + 1 == n_panels;
+        let (y0, y1) = range(panel.series.iter().flat_map(|s| s.y.iter()), 0.05);
+        let mut chart = ChartBuilder::on(area)
+            .margin(12)
+            .x_label_area_size(if last { 45 } else { 25 })
+            .y_label_area_size(90)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc(if last { fig.x_label.as_str() } else { "" })
+            .y_desc(panel.y_label.as_str())
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()
+            .map_err(e)?;
+        // Two points per pixel column of the plotting area keep every peak.
+        let columns = chart.plotting_area().dim_in_pixel().0.max(1) as usize;
+        for (k, s) in panel.series.iter().enumerate() {
+            let color = Palette99::pick(k).to_rgba();
+            let points = decimate_min_max(s.x, s.y, x0, x1, columns);
+            chart
+                .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                .map_err(e)?
+                .label(s.label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+        }
+        if !panel.series.is_empty() {
+            chart
+                .configure_series_labels()
+                .label_font(("sans-serif", 14))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(e)?;
+        }
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Reduces the curve (x, y) to at most two points per column of `columns` equal columns over
+/// `[x_min, x_max]`: in each column the point of smallest and of largest y, in their original
+/// order. Every local extreme that is the extreme of its column survives, so peaks stay visible;
+/// the global minimum and maximum are always kept. Non-finite points are dropped; a curve of at
+/// most `2·columns` points is returned whole. `x` should be non-decreasing.
+pub fn decimate_min_max(
+    x: &[f64],
+    y: &[f64],
+    x_min: f64,
+    x_max: f64,
+    columns: usize,
+) -> Vec<(f64, f64)> {
+    let finite = x
+        .iter()
+        .zip(y)
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .map(|(&a, &b)| (a, b));
+    let columns = columns.max(1);
+    if x.len() <= 2 * columns || x_max.is_nan() || x_min.is_nan() || x_max <= x_min {
+        return finite.collect();
+    }
+    let scale = columns as f64 / (x_max - x_min);
+    let mut out = Vec::with_capacity(2 * columns + 2);
+    let mut current: Option<Column> = None;
+    for (i, p) in finite.enumerate() {
+        let col = (((p.0 - x_min) * scale).floor().max(0.0) as usize).min(columns - 1);
+        match &mut current {
+            Some(c) if c.col == col => {
+                if p.1 < c.lo.1 {
+                    (c.i_lo, c.lo) = (i, p);
+                }
+                if p.1 > c.hi.1 {
+                    (c.i_hi, c.hi) = (i, p);
+                }
+            }
+            _ => {
+                if let Some(c) = current.take() {
+                    c.flush(&mut out);
+                }
+                current = Some(Column {
+                    col,
+                    i_lo: i,
+                    lo: p,
+                    i_hi: i,
+                    hi: p,
+                });
+            }
+        }
+    }
+    if let Some(c) = current {
+        c.flush(&mut out);
+    }
+    out
+}
+
+/// The extremes of one pixel column met so far.
+struct Column {
+    col: usize,
+    i_lo: usize,
+    lo: (f64, f64),
+    i_hi: usize,
+    hi: (f64, f64),
+}
+
+impl Column {
+    /// Emits the column's minimum and maximum in their original order (once if the same point).
+    fn flush(self, out: &mut Vec<(f64, f64)>) {
+        match self.i_lo.cmp(&self.i_hi) {
+            std::cmp::Ordering::Less => out.extend([self.lo, self.hi]),
+            std::cmp::Ordering::Greater => out.extend([self.hi, self.lo]),
+            std::cmp::Ordering::Equal => out.push(self.lo),
+        }
+    }
+}

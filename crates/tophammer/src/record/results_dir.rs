@@ -1,0 +1,468 @@
+//! The results folder: creation, `status.json` and its manifest, `summary.json`, finish.
+
+use super::stream::{self, io_err, RAW_DIR};
+use super::{Backend, Recorder};
+use crate::error::SimError;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Name of the status file inside a results folder.
+pub const STATUS_FILE: &str = "status.json";
+/// Name of the summary file inside a results folder.
+pub const SUMMARY_FILE: &str = "summary.json";
+/// Version of the results-folder layout written in `status.json`.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Which files a results folder gets. CSV, NPZ and MAT can each be switched off, e.g. to keep a
+/// huge run to one binary format.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputFormats {
+    /// One `<group>.csv` per group, written as the run goes.
+    // Default on: the format every tool reads.
+    pub csv: bool,
+    /// One `<group>.npz` per group (NumPy), assembled at finish.
+    // Default on: one-line load in Python.
+    pub npz: bool,
+    /// One `<group>.mat` per group (MATLAB level 5), assembled at finish.
+    // Default on: one-line load in MATLAB.
+    pub mat: bool,
+    /// Largest group, in values (samples × (channels + 1)), written to `.mat`; a larger group's
+    /// `.mat` is skipped and the manifest says why, because the `.mat` writer holds the whole
+    /// group in memory (8 bytes per value).
+    // Default 5e7 values = 400 MB: a 10 s run at 100 kHz with 49 channels, or 10 min at 100 kHz
+    // with none; far inside the 24 GB of the project's machines.
+    pub mat_max_values: u64,
+}
+
+impl Default for OutputFormats {
+    fn default() -> Self {
+        Self {
+            csv: true,
+            npz: true,
+            mat: true,
+            mat_max_values: 50_000_000,
+        }
+    }
+}
+
+/// How a run ended, given to [`ResultsDir::finish`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunStatus {
+    /// The run reached its end condition.
+    Complete,
+    /// The run stopped early on purpose (Ctrl-C, a controller's stop request); the data up to
+    /// then is valid.
+    Partial {
+        /// Why, e.g. `interrupted by Ctrl-C at t = 0.31 s`.
+        reason: String,
+    },
+    /// The run failed; the data up to the failure is kept.
+    Failed {
+        /// The error message.
+        error: String,
+    },
+}
+
+/// The `status` field of `status.json` with its detail (serialized flat:
+/// `{"status": "partial", "reason": "..."}`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "lowercase")]
+pub enum StatusState {
+    /// The run is going on, or the process died before finishing: the files are incomplete.
+    Running,
+    /// Finished normally.
+    Complete,
+    /// Stopped early on purpose.
+    Partial {
+        /// Why.
+        reason: String,
+    },
+    /// Failed.
+    Failed {
+        /// The error.
+        error: String,
+    },
+}
+
+impl From<RunStatus> for StatusState {
+    fn from(s: RunStatus) -> Self {
+        match s {
+            RunStatus::Complete => StatusState::Complete,
+            RunStatus::Partial { reason } => StatusState::Partial { reason },
+            RunStatus::Failed { error } => StatusState::Failed { error },
+        }
+    }
+}
+
+/// The content of `status.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StatusFile {
+    /// `running`, `complete`, `partial` or `failed`, with its reason or error.
+    #[serde(flatten)]
+    pub state: StatusState,
+    /// Layout version ([`FORMAT_VERSION`]).
+    pub format_version: u32,
+    /// Version of the tophammer library that wrote the folder.
+    pub tophammer_version: String,
+    /// Wall-clock time the folder was created [s since 1970-01-01 UTC].
+    pub started_unix_s: f64,
+    /// Wall-clock time the run was finished [s since 1970-01-01 UTC]; absent while running.
+    pub finished_unix_s: Option<f64>,
+    /// What the folder holds.
+    pub manifest: Manifest,
+}
+
+/// The files, groups and channels of a results folder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Files of the folder (names relative to it), once finished; while running, the files
+    /// being written.
+    pub files: Vec<String>,
+    /// The formats asked for.
+    pub formats: OutputFormats,
+    /// The channel groups, in creation order.
+    pub groups: Vec<GroupManifest>,
+}
+
+/// One group in the manifest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GroupManifest {
+    /// Group name (the stem of its files).
+    pub name: String,
+    /// Sampling period T [s]; rows sit on the slots k·T (see `tophammer::record`).
+    pub period_s: f64,
+    /// Rows written.
+    pub n_samples: u64,
+    /// Time of the first row [s].
+    pub t_first_s: Option<f64>,
+    /// Time of the last row [s].
+    pub t_last_s: Option<f64>,
+    /// The CSV file, if written.
+    pub csv: Option<String>,
+    /// The NPZ file, if written.
+    pub npz: Option<String>,
+    /// The MAT file, if written.
+    pub mat: Option<String>,
+    /// Why the MAT file was skipped although asked for.
+    pub mat_skipped: Option<String>,
+    /// The channels, in column order (after `t`).
+    pub channels: Vec<ChannelManifest>,
+}
+
+/// One channel in the manifest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChannelManifest {
+    /// Channel name (CSV header and NPZ key), e.g. `string.strain_gauge_0`.
+    pub name: String,
+    /// Unit, e.g. `Pa`, `m/s`, `-`.
+    pub unit: String,
+    /// Variable name in the `.mat` file, e.g. `string_strain_gauge_0`.
+    pub mat_name: String,
+}
+
+/// A results folder being written. Create it, record through [`ResultsDir::recorder`], then
+/// [`ResultsDir::finish`]. Until `finish` has written `status.json` last, the folder says
+/// `"running"`: a killed process never leaves a folder that looks complete.
+#[derive(Debug)]
+pub struct ResultsDir {
+    path: PathBuf,
+    recorder: Recorder,
+    started_unix_s: f64,
+    summary: bool,
+}
+
+fn now_unix_s() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
+}
+
+fn invalid(path: &Path, kind: std::io::ErrorKind, message: String) -> SimError {
+    io_err(path, std::io::Error::new(kind, message))
+}
+
+/// Writes `bytes` to `dir/name` through a temporary file and a rename, so readers see either the
+/// old or the new file, never a half-written one.
+fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), SimError> {
+    let tmp = dir.join(format!(".{name}.tmp"));
+    let dest = dir.join(name);
+    let mut f = std::fs::File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
+    f.write_all(bytes).map_err(|e| io_err(&tmp, e))?;
+    f.sync_all().map_err(|e| io_err(&tmp, e))?;
+    drop(f);
+    std::fs::rename(&tmp, &dest).map_err(|e| io_err(&dest, e))?;
+    // Best effort: make the rename itself durable.
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+fn manifest(rec: &Recorder, finished: bool, summary: bool) -> Manifest {
+    let formats = match &rec.backend {
+        Backend::Stream { formats, .. } => formats.clone(),
+        Backend::Memory => OutputFormats::default(),
+    };
+    let mut files = vec![STATUS_FILE.to_string()];
+    if summary {
+        files.push(SUMMARY_FILE.to_string());
+    }
+    let mut groups = Vec::new();
+    for g in &rec.groups {
+        let values = g.n_samples * (g.channels.len() as u64 + 1);
+        let mat_skipped = if !formats.mat {
+            None
+        } else if values > formats.mat_max_values {
+            Some(format!(
+                "{values} values exceed mat_max_values = {} (the .mat writer holds a group in memory); load {}.npz or {}.csv instead, or raise mat_max_values",
+                formats.mat_max_values, g.name, g.name
+            ))
+        } else if 8 * g.n_samples + 4096 > u64::from(u32::MAX) {
+            Some(format!(
+                "{} samples exceed what a level-5 .mat variable holds (4 GiB); load {}.npz instead",
+                g.n_samples, g.name
+            ))
+        } else {
+            None
+        };
+        let file = |on: bool, ext: &str| on.then(|| format!("{}.{ext}", g.name));
+        let gm = GroupManifest {
+            name: g.name.clone(),
+            period_s: g.period_s,
+            n_samples: g.n_samples,
+            t_first_s: g.t_first_s,
+            t_last_s: g.t_last_s,
+            csv: file(formats.csv, "csv"),
+            npz: file(formats.npz, "npz"),
+            mat: file(formats.mat && mat_skipped.is_none(), "mat"),
+            mat_skipped,
+            channels: g
+                .channels
+                .iter()
+                .map(|c| ChannelManifest {
+                    name: c.name.clone(),
+                    unit: c.unit.clone(),
+                    mat_name: c.mat_name.clone(),
+                })
+                .collect(),
+        };
+        if finished {
+            files.extend(gm.csv.iter().chain(&gm.npz).chain(&gm.mat).cloned());
+        } else {
+            files.extend(gm.csv.iter().cloned());
+        }
+        groups.push(gm);
+    }
+    files.sort();
+    Manifest {
+        files,
+        formats,
+        groups,
+    }
+}
+
+fn write_status(
+    dir: &Path,
+    state: StatusState,
+    started_unix_s: f64,
+    manifest: Manifest,
+) -> Result<StatusFile, SimError> {
+    let finished_unix_s = (!matches!(state, StatusState::Running)).then(now_unix_s);
+    let file = StatusFile {
+        state,
+        format_version: FORMAT_VERSION,
+        tophammer_version: env!("CARGO_PKG_VERSION").to_string(),
+        started_unix_s,
+        finished_unix_s,
+        manifest,
+    };
+    let mut text = serde_json::to_string_pretty(&file).map_err(|e| {
+        invalid(
+            &dir.join(STATUS_FILE),
+            std::io::ErrorKind::InvalidData,
+            e.to_string(),
+        )
+    })?;
+    text.push('\n');
+    write_atomic(dir, STATUS_FILE, text.as_bytes())?;
+    Ok(file)
+}
+
+/// Rewrites `status.json` (still running) with the frozen layout, so a killed run's folder says
+/// what was being written.
+pub(crate) fn write_running_manifest(rec: &Recorder) -> Result<(), SimError> {
+    if let Backend::Stream {
+        dir,
+        started_unix_s,
+        ..
+    } = &rec.backend
+    {
+        write_status(
+            dir,
+            StatusState::Running,
+            *started_unix_s,
+            manifest(rec, false, false),
+        )?;
+    }
+    Ok(())
+}
+
+impl ResultsDir {
+    /// Creates the results folder `path` with the default [`OutputFormats`] and writes
+    /// `status.json` = `running` at once. See [`ResultsDir::create_with`].
+    pub fn create(path: impl AsRef<Path>, overwrite: bool) -> Result<Self, SimError> {
+        Self::create_with(path, overwrite, OutputFormats::default())
+    }
+
+    /// Creates the results folder `path` (and its parents) and writes `status.json` =
+    /// `running` at once.
+    ///
+    /// An existing non-empty folder is refused unless `overwrite`; with `overwrite` it is
+    /// emptied first, but only if it is a results folder (it holds a `status.json`): a folder
+    /// of other files is never deleted.
+    pub fn create_with(
+        path: impl AsRef<Path>,
+        overwrite: bool,
+        formats: OutputFormats,
+    ) -> Result<Self, SimError> {
+        use std::io::ErrorKind;
+        let path = path.as_ref().to_path_buf();
+        if !(formats.csv || formats.npz || formats.mat) {
+            return Err(invalid(
+                &path,
+                ErrorKind::InvalidInput,
+                "no output format is enabled: turn on at least one of csv, npz, mat".to_string(),
+            ));
+        }
+        if path.exists() {
+            if !path.is_dir() {
+                return Err(invalid(
+                    &path,
+                    ErrorKind::AlreadyExists,
+                    "exists and is not a folder; choose another results path".to_string(),
+                ));
+            }
+            let non_empty = std::fs::read_dir(&path)
+                .map_err(|e| io_err(&path, e))?
+                .next()
+                .is_some();
+            if non_empty {
+                if !overwrite {
+                    return Err(invalid(
+                        &path,
+                        ErrorKind::AlreadyExists,
+                        "the results folder exists and is not empty; choose another folder, or allow overwriting it (overwrite = true; the CLI's overwrite option)".to_string(),
+                    ));
+                }
+                if !path.join(STATUS_FILE).is_file() {
+                    return Err(invalid(
+                        &path,
+                        ErrorKind::AlreadyExists,
+                        format!("the folder is not empty and is not a results folder (no {STATUS_FILE}); it is not deleted even with overwrite: choose another folder"),
+                    ));
+                }
+                std::fs::remove_dir_all(&path).map_err(|e| io_err(&path, e))?;
+            }
+        }
+        std::fs::create_dir_all(&path).map_err(|e| io_err(&path, e))?;
+        let started_unix_s = now_unix_s();
+        let recorder = Recorder::streaming(path.clone(), formats, started_unix_s);
+        write_status(
+            &path,
+            StatusState::Running,
+            started_unix_s,
+            manifest(&recorder, false, false),
+        )?;
+        Ok(Self {
+            path,
+            recorder,
+            started_unix_s,
+            summary: false,
+        })
+    }
+
+    /// The folder.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The streaming recorder writing into this folder.
+    pub fn recorder(&mut self) -> &mut Recorder {
+        &mut self.recorder
+    }
+
+    /// Writes `summary` as pretty JSON to `summary.json` (atomically; a later call replaces it).
+    pub fn write_summary(&mut self, summary: &impl Serialize) -> Result<(), SimError> {
+        let mut text = serde_json::to_string_pretty(summary).map_err(|e| {
+            invalid(
+                &self.path.join(SUMMARY_FILE),
+                std::io::ErrorKind::InvalidData,
+                e.to_string(),
+            )
+        })?;
+        text.push('\n');
+        write_atomic(&self.path, SUMMARY_FILE, text.as_bytes())?;
+        self.summary = true;
+        Ok(())
+    }
+
+    /// Flushes and closes the CSVs, assembles the `.npz` and `.mat` files, removes the raw
+    /// columns, and writes `status.json` last (atomically) with `status` and the manifest.
+    ///
+    /// If finishing itself fails (disk full, ...), `status.json` is written as `failed` with
+    /// both the given status and the error, and the error is returned.
+    pub fn finish(mut self, status: RunStatus) -> Result<StatusFile, SimError> {
+        match self.finish_files() {
+            Ok(()) => write_status(
+                &self.path,
+                status.into(),
+                self.started_unix_s,
+                manifest(&self.recorder, true, self.summary),
+            ),
+            Err(e) => {
+                let described = match status {
+                    RunStatus::Complete => "complete".to_string(),
+                    RunStatus::Partial { reason } => format!("partial ({reason})"),
+                    RunStatus::Failed { error } => format!("failed ({error})"),
+                };
+                let state = StatusState::Failed {
+                    error: format!("run {described}, then finishing the results failed: {e}"),
+                };
+                let _ = write_status(
+                    &self.path,
+                    state,
+                    self.started_unix_s,
+                    manifest(&self.recorder, false, self.summary),
+                );
+                Err(e)
+            }
+        }
+    }
+
+    fn finish_files(&mut self) -> Result<(), SimError> {
+        let rec = &mut self.recorder;
+        rec.freeze()?;
+        for g in &mut rec.groups {
+            if let Some(s) = g.stream.take() {
+                s.close()?;
+            }
+        }
+        let m = manifest(rec, true, false);
+        for (g, gm) in rec.groups.iter().zip(&m.groups) {
+            if gm.npz.is_some() {
+                stream::write_npz(&self.path, g)?;
+            }
+            if gm.mat.is_some() {
+                stream::write_mat(&self.path, g)?;
+            }
+        }
+        let raw = self.path.join(RAW_DIR);
+        if raw.exists() {
+            std::fs::remove_dir_all(&raw).map_err(|e| io_err(&raw, e))?;
+        }
+        Ok(())
+    }
+}
