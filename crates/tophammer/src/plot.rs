@@ -186,6 +186,8 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
             .x_desc(if last { fig.x_label.as_str() } else { "" })
             .y_desc(panel.y_label.as_str())
             .label_style(("sans-serif", 14))
+            .x_label_formatter(&|v| tick_label(*v))
+            .y_label_formatter(&|v| tick_label(*v))
             .axis_desc_style(("sans-serif", 16))
             .draw()
             .map_err(e)?;
@@ -195,11 +197,13 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
             let color = Palette99::pick(k).to_rgba();
             let points = decimate_min_max(s.x, s.y, x0, x1, columns);
             chart
-                .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                // One pixel wide: plotters joins wider polylines with unbounded miters, which
+                // shoot spikes out of the panel where a decimated curve zigzags.
+                .draw_series(LineSeries::new(points, color.stroke_width(1)))
                 .map_err(e)?
                 .label(s.label)
                 .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(1))
                 });
         }
         if !panel.series.is_empty() {
@@ -215,6 +219,28 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
     }
     root.present().map_err(e)?;
     Ok(())
+}
+
+/// Tick text: plain decimals for magnitudes in [1e-3, 1e4), otherwise `1.5e8` style, with no
+/// trailing zeros.
+fn tick_label(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        return "0".to_string();
+    }
+    if (1e-3..1e4).contains(&a) {
+        let text = format!("{v:.4}");
+        let text = text.trim_end_matches('0').trim_end_matches('.');
+        return text.to_string();
+    }
+    let text = format!("{v:.3e}");
+    match text.split_once('e') {
+        Some((m, e)) => {
+            let m = m.trim_end_matches('0').trim_end_matches('.');
+            format!("{m}e{e}")
+        }
+        None => text,
+    }
 }
 
 /// Reduces the curve (x, y) to at most two points per column of `columns` equal columns over
