@@ -21,10 +21,10 @@
 //!
 //! | function | algorithm | reference | accuracy measured in the tests |
 //! |---|---|---|---|
-//! | [`expm`] | scaling and squaring, Padé degree 3/5/7/9/13 chosen by the theta_m bounds | Higham, SIAM J. Matrix Anal. Appl. 26 (2005) 1179-1193, Alg. 2.3 | <= 1e-13 relative (Frobenius) against nalgebra `exp()` and closed forms |
-//! | [`zoh_discretize`] | one exponential of `[[A, B], [0, 0]] dt` | Van Loan, IEEE TAC 23 (1978) 395-404 | 1e-15 on the double integrator (singular A); <= 1e-12 against `A^-1 (Phi - I) B` |
-//! | [`generalized_symmetric_eigen`] | Cholesky `M = L L^T`, tridiagonal QR on `L^-1 K L^-T` (divide and conquer disabled), `Phi = L^-T U` | Golub & Van Loan, Matrix Computations, 4th ed., sec. 8.7 | residual ~1e-16, M-orthogonality ~1e-14, eigenvalues to ~1e-13 relative against the chain closed form and nalgebra, n = 300 |
-//! | [`complex_eigen`] | real Hessenberg-Schur QR, eigenvectors from the Schur form, `V^-1` by LU | faer `linalg::evd::evd_real` | residual ~1e-15; diagonal stepping equals the dense `expm` step to < 1e-10 on a 100-state damped system |
+//! | [`expm`] | scaling and squaring, Padé degree 3/5/7/9/13 chosen by the theta_m bounds | Higham, SIAM J. Matrix Anal. Appl. 26 (2005) 1179-1193, Alg. 2.3 | 4e-14 relative (Frobenius) against nalgebra `exp()` on random matrices up to 1-norm 40; a few u against rotation, nilpotent and diagonal closed forms; 200x200 in ~13 ms on a loaded 2-core machine (nalgebra: 32 ms) |
+//! | [`zoh_discretize`] | one exponential of `[[A, B], [0, 0]] dt` | Van Loan, IEEE TAC 23 (1978) 395-404 | a few u on the double integrator (singular A); 3e-14 relative against `A^-1 (Phi - I) B`; 5e-15 of the static deflection over 3000 steps of a step response |
+//! | [`generalized_symmetric_eigen`] | Cholesky `M = L L^T`, tridiagonal QR on `L^-1 K L^-T` (divide and conquer disabled), `Phi = L^-T U` | Golub & Van Loan, Matrix Computations, 4th ed., sec. 8.7 | residual 3e-17, M-orthogonality ~1e-14, eigenvalues within 20 u max w^2 of the chain closed form and of nalgebra, n = 300 (single and three interleaved chains); vectors within ~40 u max w^2 / gap |
+//! | [`complex_eigen`] | real Hessenberg-Schur QR, eigenvectors from the Schur form, `V^-1` by LU | faer `linalg::evd::evd_real` | residual 2e-15; 200 diagonal steps (one state per conjugate pair) equal dense `expm` stepping to 5e-12 of the state on a 100-state system with full damping |
 //! | [`phi1`] | Taylor series for `|x| < 1e-3`, expm1 form elsewhere | Higham, Functions of Matrices (2008), sec. 10.7.4 | <= 1.3 eps against a double-double series (tolerance 4 eps) |
 //!
 //! Each decomposition checks its own result (residual, orthogonality, inverse error) and returns
