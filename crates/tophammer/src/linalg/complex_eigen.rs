@@ -16,6 +16,11 @@ pub const EIGEN_RESIDUAL_TOL: f64 = 1e-8;
 /// (near-defective `A`, e.g. critically damped modes) for `x = V z` to keep even six digits.
 pub const EIGEN_INVERSE_TOL: f64 = 1e-6;
 
+/// Largest accepted condition estimate `||V||_F ||V^-1||_F`. Modal stepping `x = V z`,
+/// `z = V^-1 x` loses about `cond(V) u` relative accuracy, so 1e8 keeps eight digits; a defective
+/// matrix (a Jordan block, or critically damped modes) gives 1e15 and more.
+pub const EIGEN_CONDITION_MAX: f64 = 1e8;
+
 /// `A = V Lambda V^-1` of a real square matrix.
 ///
 /// Complex eigenvalues of the real matrix come in adjacent pairs `(j, j + 1)` with
@@ -68,8 +73,8 @@ fn numerical(detail: String) -> ModelError {
 /// form, columns normalised to unit length, and `V^-1` by LU.
 ///
 /// Errors ([`ModelError::Numerical`]): a non-finite entry; no convergence; residual above
-/// [`EIGEN_RESIDUAL_TOL`]; `V` singular or `||V V^-1 - I||_F` above [`EIGEN_INVERSE_TOL`]
-/// (a defective or nearly defective matrix). Panics if `a` is not square (a programmer error).
+/// [`EIGEN_RESIDUAL_TOL`]; `V` singular, `||V V^-1 - I||_F` above [`EIGEN_INVERSE_TOL`] or
+/// `||V|| ||V^-1||` above [`EIGEN_CONDITION_MAX`] (a defective or nearly defective matrix). Panics if `a` is not square (a programmer error).
 pub fn complex_eigen(a: MatRef<f64>) -> Result<ComplexEigen, ModelError> {
     let n = a.nrows();
     assert_eq!(
@@ -157,10 +162,14 @@ pub fn complex_eigen(a: MatRef<f64>) -> Result<ComplexEigen, ModelError> {
     let vvi = mul(v.as_ref(), inverse.as_ref());
     let inverse_error = (&vvi - &identity).norm_l2();
     let condition = v.norm_l2() * inverse.norm_l2();
-    if !all_finite(inverse.as_ref()) || exceeds(inverse_error, EIGEN_INVERSE_TOL) {
+    if !all_finite(inverse.as_ref())
+        || exceeds(inverse_error, EIGEN_INVERSE_TOL)
+        || exceeds(condition, EIGEN_CONDITION_MAX)
+    {
         return Err(numerical(format!(
-            "eigenvector matrix is (nearly) singular: ||V V^-1 - I|| = {inverse_error:.3e} > {EIGEN_INVERSE_TOL:.0e}, \
-             cond estimate ||V|| ||V^-1|| = {condition:.3e}"
+            "eigenvector matrix is (nearly) singular, A is (nearly) defective: \
+             ||V V^-1 - I|| = {inverse_error:.3e} (limit {EIGEN_INVERSE_TOL:.0e}), \
+             ||V|| ||V^-1|| = {condition:.3e} (limit {EIGEN_CONDITION_MAX:.0e})"
         )));
     }
     Ok(ComplexEigen {

@@ -9,7 +9,7 @@ use super::dense::{lu_solve, mul, norm_1};
 /// approximant r_m(A) has relative backward error at most the unit roundoff 2^-53.
 const THETA: [(usize, f64); 5] = [
     (3, 1.495585217958292e-2),
-    (5, 2.539_398_330_063_23e-1),
+    (5, 2.53939833006323e-1),
     (7, 9.504178996162932e-1),
     (9, 2.097847961257068e0),
     (13, 5.371920351148152e0),

@@ -24,7 +24,7 @@ fn div(n: c64, d: c64) -> c64 {
 /// For `|x| < 1e-3` the Taylor series `1 + x/2 + x^2/6 + x^3/24 + x^4/120 + x^5/720` is used;
 /// otherwise `e^x - 1` is formed without cancellation as
 /// `(expm1(a) cos b - 2 sin^2(b/2)) + i e^a sin b` for `x = a + i b`, and divided by Smith's
-/// algorithm. Measured error against a double-double evaluation: a few units in the last place
+/// algorithm. Measured error against a double-double evaluation: at most 1.3 eps (|phi_1| + 1)
 /// (see `tests/linalg_expm.rs`). Real `x` gives a real result (`expm1(x) / x`).
 pub fn phi1(x: c64) -> c64 {
     if x.norm() < SERIES_RADIUS {
