@@ -35,6 +35,7 @@
 
 pub mod drill_string;
 pub mod error;
+pub mod hydraulics;
 pub mod units;
 
 pub use error::{ConfigError, ModelError, SimError};

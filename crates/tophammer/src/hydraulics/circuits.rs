@@ -1,0 +1,705 @@
+//! The feed circuit and the rotation circuit of Fig. 1, composed from the components.
+//!
+//! # Topology (both circuits)
+//!
+//! ```text
+//! pump (eqs. 1-3) ──p_S──> compensator (eqs. 4-6) ──p_C──> 4/3 valve (eqs. 7-8) ──p_A/p_B──> actuator
+//!   └─ relief Q_H ─> T        ↑ p_LS                              │ A/B→T
+//!                             └── LS node <─LS orifice── fed work port (A if s > 0, B if s < 0, T if s = 0)
+//!                                   └─ PRV (lookup, eq. 5) ─> T
+//! ```
+//!
+//! The actuator is the feed cylinder (eq. 12-13) or the rotation motor with the rotating inertia
+//! (eqs. 9-11). Each circuit has its own pump. The load-sense (LS) pressure `p_LS` of eq. (4) is
+//! the pressure of the fed work port, taken through a small damping orifice into a small LS
+//! volume which the pressure-reducing valve (PRV) bleeds to tank: the PRV thereby limits `p_LS`,
+//! and the compensator then limits the work-port pressure to about `p_LS,max + p_0` (the
+//! paper's "load pressure controlled by the PRV", section II.B). The LS orifice draws its flow
+//! from the fed work port, so that line's mass balance includes it.
+//!
+//! # Numerical form
+//!
+//! Within [`FeedCircuit::advance`] the inputs are constant and the spool moves on linear segments
+//! (see [`super::valve::SpoolDynamics`]); each segment is integrated by [`TrBdf2`].
+//!
+//! State vectors: feed `[p_S, w, p_C, p_LS, p_A, p_B, x, v, z]`, rotation
+//! `[p_S, w, p_C, p_LS, p_A, p_B, φ, n_M]` (SI units).
+
+use serde::{Deserialize, Serialize};
+
+use super::compensator::{CompensatorParams, PressureCompensator};
+use super::cylinder::{CylinderParams, FeedCylinder};
+use super::integrator::{OdeSystem, SolverParams, TrBdf2};
+use super::motor::{MotorParams, RotationMotor};
+use super::orifice::{Orifice, OrificeParams};
+use super::pressure_valve::{PressureValve, PressureValveParams};
+use super::pump::{Pump, PumpParams};
+use super::valve::{DirectionalValve, DirectionalValveParams, SpoolSegment, SpoolState};
+use crate::error::{check_param, check_positive, ModelError, SimError};
+use crate::units::{BAR, LPM};
+
+/// The load-sense line: damping orifice, volume and the pressure-reducing valve (section II.B).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LoadSenseParams {
+    /// LS damping orifice from the fed work port to the LS node, eq. (5).
+    pub orifice: OrificeParams,
+    /// V_LS: volume of the LS node [m^3].
+    pub volume_m3: f64,
+    /// B_eff of the LS node [Pa].
+    pub bulk_modulus_pa: f64,
+    /// PRV from the LS node to tank (opening lookup, flow by eq. 5).
+    pub prv: PressureValveParams,
+}
+
+impl LoadSenseParams {
+    fn with_prv(opening_bar: f64) -> Self {
+        Self {
+            // 1 L/min at 10 bar: an LS damping orifice of about 0.8 mm
+            orifice: OrificeParams {
+                nominal_flow_m3_per_s: 1.0 * LPM,
+                nominal_pressure_drop_pa: 10.0 * BAR,
+                transition_pressure_pa: 0.1 * BAR,
+            },
+            // 0.05 L: LS drillings and a short pilot hose
+            volume_m3: 5.0e-5,
+            bulk_modulus_pa: 1.0e9,
+            prv: PressureValveParams {
+                opening_pressure_pa: opening_bar * BAR,
+                // a pilot pressure valve opens fully within 5 bar
+                full_opening_pressure_pa: (opening_bar + 5.0) * BAR,
+                // 5 L/min at 100 bar fully open: more than the LS orifice can deliver
+                orifice: OrificeParams {
+                    nominal_flow_m3_per_s: 5.0 * LPM,
+                    nominal_pressure_drop_pa: 100.0 * BAR,
+                    transition_pressure_pa: 0.1 * BAR,
+                },
+            },
+        }
+    }
+}
+
+impl Default for LoadSenseParams {
+    fn default() -> Self {
+        // feed pressure limit: about 130 bar at the cylinder (120 + p_0), 50 kN feed force
+        Self::with_prv(120.0)
+    }
+}
+
+/// Parameters of the feed circuit (pump, PCPDCV, feed cylinder).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeedCircuitParams {
+    /// p_T: tank pressure [Pa] (gauge; all pressures are gauge).
+    pub tank_pressure_pa: f64,
+    /// Pump, supply line and relief valve, eqs. (1)-(3).
+    pub pump: PumpParams,
+    /// Pressure compensator, eqs. (4)-(6).
+    pub compensator: CompensatorParams,
+    /// Load-sense line and PRV, section II.B.
+    pub load_sense: LoadSenseParams,
+    /// 4/3 directional valve, eqs. (7)-(8).
+    pub valve: DirectionalValveParams,
+    /// Feed cylinder, eqs. (12)-(13).
+    pub cylinder: CylinderParams,
+    /// Integrator settings.
+    pub solver: SolverParams,
+}
+
+impl Default for FeedCircuitParams {
+    fn default() -> Self {
+        Self {
+            // gauge pressures: the tank is at atmosphere
+            tank_pressure_pa: 0.0,
+            pump: PumpParams::default(),
+            compensator: CompensatorParams::default(),
+            load_sense: LoadSenseParams::default(),
+            valve: DirectionalValveParams::default(),
+            cylinder: CylinderParams::default(),
+            solver: SolverParams::default(),
+        }
+    }
+}
+
+/// Parameters of the rotation circuit (pump, PCPDCV, motor and rotating inertia).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RotationCircuitParams {
+    /// p_T: tank pressure [Pa] (gauge).
+    pub tank_pressure_pa: f64,
+    /// Pump, supply line and relief valve, eqs. (1)-(3).
+    pub pump: PumpParams,
+    /// Pressure compensator, eqs. (4)-(6).
+    pub compensator: CompensatorParams,
+    /// Load-sense line and PRV, section II.B.
+    pub load_sense: LoadSenseParams,
+    /// 4/3 directional valve, eqs. (7)-(8).
+    pub valve: DirectionalValveParams,
+    /// Motor and rotating inertia, eqs. (9)-(11).
+    pub motor: MotorParams,
+    /// Integrator settings.
+    pub solver: SolverParams,
+}
+
+impl Default for RotationCircuitParams {
+    fn default() -> Self {
+        let path = super::valve::FlowPathParams {
+            // 100 L/min at 10 bar per path: the rotation section must pass 80 L/min
+            // (200 rpm with the 400 cm^3/rev motor) at the compensator's 10 bar
+            orifice: OrificeParams {
+                nominal_flow_m3_per_s: 100.0 * LPM,
+                nominal_pressure_drop_pa: 10.0 * BAR,
+                transition_pressure_pa: 0.1 * BAR,
+            },
+            lap: 0.0,
+        };
+        Self {
+            tank_pressure_pa: 0.0,
+            pump: PumpParams::default(),
+            compensator: CompensatorParams::default(),
+            // rotation pressure limit about 160 bar at the motor: 1 kN m torque limit
+            load_sense: LoadSenseParams::with_prv(150.0),
+            valve: DirectionalValveParams {
+                p_to_a: path.clone(),
+                a_to_t: path.clone(),
+                p_to_b: path.clone(),
+                b_to_t: path,
+                ..DirectionalValveParams::default()
+            },
+            motor: MotorParams::default(),
+            solver: SolverParams::default(),
+        }
+    }
+}
+
+/// Inputs of the feed circuit, held constant over one [`FeedCircuit::advance`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FeedInputs {
+    /// Valve command [-] in [−1, 1] (> 0 extends the cylinder).
+    pub valve_command: f64,
+    /// p_RS: requested supply pressure of the pump [Pa], eq. (2).
+    pub requested_supply_pressure_pa: f64,
+    /// F_ext: external axial force on the rod [N], positive resisting extension.
+    pub external_force_n: f64,
+}
+
+/// Inputs of the rotation circuit, held constant over one [`RotationCircuit::advance`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RotationInputs {
+    /// Valve command [-] in [−1, 1] (> 0 rotates forward).
+    pub valve_command: f64,
+    /// p_RS: requested supply pressure of the pump [Pa], eq. (2).
+    pub requested_supply_pressure_pa: f64,
+    /// T_load: external torque on the motor shaft [N m], positive resisting rotation.
+    pub load_torque_nm: f64,
+}
+
+/// Everything observable in the supply part (pump, compensator, LS line, valve).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct SectionOutputs {
+    /// p_S: supply pressure [Pa].
+    pub p_s: f64,
+    /// p_C: compensated pressure [Pa].
+    pub p_c: f64,
+    /// p_LS: load-sense pressure [Pa].
+    pub p_ls: f64,
+    /// p_A: work-port pressure A [Pa].
+    pub p_a: f64,
+    /// p_B: work-port pressure B [Pa].
+    pub p_b: f64,
+    /// ε: pump angle [-].
+    pub pump_angle: f64,
+    /// Q_P: pump flow [m^3/s].
+    pub q_pump: f64,
+    /// Q_H: relief flow [m^3/s].
+    pub q_relief: f64,
+    /// u_C: compensator opening [-].
+    pub compensator_opening: f64,
+    /// Q_C: compensator flow [m^3/s].
+    pub q_compensator: f64,
+    /// Q_LS of eq. (6): flow into the valve's P port [m^3/s].
+    pub q_valve_p: f64,
+    /// Flow from the fed work port into the LS line [m^3/s].
+    pub q_ls_orifice: f64,
+    /// Flow through the PRV to tank [m^3/s].
+    pub q_prv: f64,
+    /// s: spool position [-].
+    pub spool: f64,
+    /// Net flow into actuator line A (valve plus LS tap) [m^3/s].
+    pub q_a: f64,
+    /// Net flow into actuator line B (valve plus LS tap) [m^3/s].
+    pub q_b: f64,
+    /// Net flow from the valve to tank [m^3/s].
+    pub q_tank: f64,
+}
+
+/// Outputs of the feed circuit.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct FeedOutputs {
+    /// Pump, compensator, LS line and valve.
+    pub section: SectionOutputs,
+    /// x: cylinder extension [m].
+    pub position: f64,
+    /// v: cylinder velocity [m/s].
+    pub velocity: f64,
+    /// F_f: friction force [N].
+    pub friction_force: f64,
+    /// F_stop: end-stop force [N].
+    pub stop_force: f64,
+    /// p_A A_A − p_B A_B [N].
+    pub hydraulic_force: f64,
+}
+
+/// Outputs of the rotation circuit.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct RotationOutputs {
+    /// Pump, compensator, LS line and valve.
+    pub section: SectionOutputs,
+    /// φ: shaft angle [rad].
+    pub angle: f64,
+    /// n_M: motor speed [rad/s].
+    pub speed: f64,
+    /// T_M: motor torque [N m].
+    pub torque: f64,
+    /// Q_M: flow through the motor A→B [m^3/s].
+    pub q_motor: f64,
+}
+
+/// State of the feed circuit; owned by the caller, `Clone` and serialisable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FeedState {
+    /// Simulated time [s].
+    pub t: f64,
+    /// `[p_S, w, p_C, p_LS, p_A, p_B, x, v, z]` [Pa, Pa, Pa, Pa, Pa, Pa, m, m/s, m].
+    pub y: [f64; 9],
+    /// Spool position and its delay line.
+    pub spool: SpoolState,
+    /// Step size to try next [s].
+    pub step_s: f64,
+}
+
+/// State of the rotation circuit; owned by the caller, `Clone` and serialisable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RotationState {
+    /// Simulated time [s].
+    pub t: f64,
+    /// `[p_S, w, p_C, p_LS, p_A, p_B, φ, n_M]` [Pa, Pa, Pa, Pa, Pa, Pa, rad, rad/s].
+    pub y: [f64; 8],
+    /// Spool position and its delay line.
+    pub spool: SpoolState,
+    /// Step size to try next [s].
+    pub step_s: f64,
+}
+
+/// The supply part shared by both circuits.
+#[derive(Debug, Clone)]
+struct Section {
+    p_t: f64,
+    pump: Pump,
+    comp: PressureCompensator,
+    ls_orifice: Orifice,
+    ls_prv: PressureValve,
+    ls_stiffness: f64,
+    valve: DirectionalValve,
+}
+
+/// Rates of the section's own states.
+struct SectionRates {
+    dp_s: f64,
+    dw: f64,
+    dp_c: f64,
+    dp_ls: f64,
+}
+
+impl Section {
+    fn new(
+        p_t: f64,
+        pump: &PumpParams,
+        comp: &CompensatorParams,
+        ls: &LoadSenseParams,
+        valve: &DirectionalValveParams,
+    ) -> Result<Self, ModelError> {
+        check_param("tank_pressure_pa", p_t, true, "must be finite")?;
+        check_positive("load_sense.volume_m3", ls.volume_m3)?;
+        check_positive("load_sense.bulk_modulus_pa", ls.bulk_modulus_pa)?;
+        Ok(Self {
+            p_t,
+            pump: Pump::new(pump.clone())?,
+            comp: PressureCompensator::new(comp.clone())?,
+            ls_orifice: Orifice::new(ls.orifice.clone())?,
+            ls_prv: PressureValve::new(ls.prv.clone())?,
+            ls_stiffness: ls.bulk_modulus_pa / ls.volume_m3,
+            valve: DirectionalValve::new(valve.clone())?,
+        })
+    }
+
+    /// y[0..6] = [p_S, w, p_C, p_LS, p_A, p_B].
+    #[inline]
+    fn eval(&self, y: &[f64], s: f64, p_rs: f64) -> (SectionRates, SectionOutputs) {
+        let (p_s, w, p_c, p_ls, p_a, p_b) = (y[0], y[1], y[2], y[3], y[4], y[5]);
+        let p_t = self.p_t;
+        let vf = self.valve.flows(s, p_c, p_a, p_b, p_t);
+        let p_src = if s > 0.0 {
+            p_a
+        } else if s < 0.0 {
+            p_b
+        } else {
+            p_t
+        };
+        let q_ls_orifice = self.ls_orifice.flow(p_src - p_ls, 1.0);
+        let q_prv = self.ls_prv.flow(p_ls, p_t);
+        let (tap_a, tap_b) = if s > 0.0 {
+            (q_ls_orifice, 0.0)
+        } else if s < 0.0 {
+            (0.0, q_ls_orifice)
+        } else {
+            (0.0, 0.0)
+        };
+        let u_c = self.comp.opening(p_ls, p_c);
+        let q_c = self.comp.flow(p_s, p_c, p_ls);
+        let pr = self.pump.rhs(p_s, w, p_rs, q_c, p_t);
+        let rates = SectionRates {
+            dp_s: pr.dp_s,
+            dw: pr.dw,
+            dp_c: self.comp.pressure_rate(q_c, vf.q_p),
+            dp_ls: self.ls_stiffness * (q_ls_orifice - q_prv),
+        };
+        let out = SectionOutputs {
+            p_s,
+            p_c,
+            p_ls,
+            p_a,
+            p_b,
+            pump_angle: pr.angle,
+            q_pump: pr.q_pump,
+            q_relief: pr.q_relief,
+            compensator_opening: u_c,
+            q_compensator: q_c,
+            q_valve_p: vf.q_p,
+            q_ls_orifice,
+            q_prv,
+            spool: s,
+            q_a: vf.q_a - tap_a,
+            q_b: vf.q_b - tap_b,
+            q_tank: vf.q_t,
+        };
+        (rates, out)
+    }
+}
+
+fn check_finite(subsystem: &str, quantity: &str, value: f64, t: f64) -> Result<(), SimError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(SimError::NonFinite {
+            subsystem: subsystem.to_string(),
+            quantity: quantity.to_string(),
+            value,
+            t,
+        })
+    }
+}
+
+const FEED_NAMES: [&str; 9] = ["p_s", "w", "p_c", "p_ls", "p_a", "p_b", "x", "v", "z"];
+const ROT_NAMES: [&str; 8] = ["p_s", "w", "p_c", "p_ls", "p_a", "p_b", "phi", "omega"];
+
+/// The composed feed model (no solver): evaluates rates and outputs.
+#[derive(Debug, Clone)]
+pub struct FeedModel {
+    section: Section,
+    /// The feed cylinder.
+    pub cylinder: FeedCylinder,
+}
+
+impl FeedModel {
+    /// Rates `dy` and outputs at state `y`, spool position `s` and inputs.
+    pub fn eval(&self, y: &[f64], s: f64, inp: &FeedInputs, dy: &mut [f64]) -> FeedOutputs {
+        let (r, mut sec) = self.section.eval(y, s, inp.requested_supply_pressure_pa);
+        let c = self.cylinder.rhs(
+            y[4],
+            y[5],
+            y[6],
+            y[7],
+            y[8],
+            sec.q_a,
+            sec.q_b,
+            inp.external_force_n,
+        );
+        dy[0] = r.dp_s;
+        dy[1] = r.dw;
+        dy[2] = r.dp_c;
+        dy[3] = r.dp_ls;
+        dy[4] = c.dp_a;
+        dy[5] = c.dp_b;
+        dy[6] = c.dx;
+        dy[7] = c.dv;
+        dy[8] = c.dz;
+        sec.spool = s;
+        FeedOutputs {
+            section: sec,
+            position: y[6],
+            velocity: y[7],
+            friction_force: c.friction_force,
+            stop_force: c.stop_force,
+            hydraulic_force: c.hydraulic_force,
+        }
+    }
+}
+
+struct FeedOde<'a> {
+    model: &'a FeedModel,
+    seg: SpoolSegment,
+    inp: &'a FeedInputs,
+}
+
+impl OdeSystem for FeedOde<'_> {
+    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.model.eval(y, self.seg.position(t), self.inp, dy);
+    }
+}
+
+/// The feed circuit with its integrator.
+#[derive(Debug, Clone)]
+pub struct FeedCircuit {
+    /// The parameters it was built from.
+    pub params: FeedCircuitParams,
+    /// The composed model.
+    pub model: FeedModel,
+    solver: TrBdf2,
+}
+
+impl FeedCircuit {
+    /// Builds and validates all components.
+    pub fn new(params: FeedCircuitParams) -> Result<Self, ModelError> {
+        let section = Section::new(
+            params.tank_pressure_pa,
+            &params.pump,
+            &params.compensator,
+            &params.load_sense,
+            &params.valve,
+        )?;
+        let cylinder = FeedCylinder::new(params.cylinder.clone())?;
+        let typical = [1e7, 1e6, 1e7, 1e7, 1e7, 1e7, 1.0, 0.1, 1e-4];
+        let solver = TrBdf2::new(&typical, params.solver.clone(), "feed_circuit")?;
+        Ok(Self {
+            params,
+            model: FeedModel { section, cylinder },
+            solver,
+        })
+    }
+
+    /// A state at time `t` [s]: all pressures at tank, lag state zero, spool centred, the
+    /// cylinder at rest at `position_m` [m].
+    pub fn initial_state(&self, t: f64, position_m: f64) -> FeedState {
+        let p_t = self.params.tank_pressure_pa;
+        FeedState {
+            t,
+            y: [p_t, 0.0, p_t, p_t, p_t, p_t, position_m, 0.0, 0.0],
+            spool: SpoolState::at_rest(t, 0.0),
+            step_s: self.params.solver.initial_step_s,
+        }
+    }
+
+    /// The outputs at `state` for `inputs`.
+    pub fn outputs(&self, state: &FeedState, inputs: &FeedInputs) -> FeedOutputs {
+        let mut dy = [0.0; 9];
+        self.model
+            .eval(&state.y, state.spool.position, inputs, &mut dy)
+    }
+
+    /// Work counters of the integrator.
+    pub fn solver_stats(&self) -> super::integrator::SolverStats {
+        self.solver.stats
+    }
+
+    /// Integrates from `state.t` to `t_end` with `inputs` held constant.
+    pub fn advance(
+        &mut self,
+        state: &mut FeedState,
+        t_end: f64,
+        inputs: &FeedInputs,
+    ) -> Result<(), SimError> {
+        check_finite(
+            "feed_circuit",
+            "valve_command",
+            inputs.valve_command,
+            state.t,
+        )?;
+        check_finite(
+            "feed_circuit",
+            "requested_supply_pressure_pa",
+            inputs.requested_supply_pressure_pa,
+            state.t,
+        )?;
+        check_finite(
+            "feed_circuit",
+            "external_force_n",
+            inputs.external_force_n,
+            state.t,
+        )?;
+        let spool = self.model.section.valve.spool;
+        spool.command(&mut state.spool, state.t, inputs.valve_command);
+        while state.t < t_end {
+            let seg = spool.segment(&mut state.spool, state.t, t_end);
+            let ode = FeedOde {
+                model: &self.model,
+                seg,
+                inp: inputs,
+            };
+            let mut t = state.t;
+            self.solver
+                .integrate(&ode, &mut t, &mut state.y, &mut state.step_s, seg.t1)?;
+            state.t = seg.t1;
+            state.spool.position = seg.s1;
+        }
+        for (v, name) in state.y.iter().zip(FEED_NAMES) {
+            check_finite("feed_circuit", name, *v, state.t)?;
+        }
+        Ok(())
+    }
+}
+
+/// The composed rotation model (no solver): evaluates rates and outputs.
+#[derive(Debug, Clone)]
+pub struct RotationModel {
+    section: Section,
+    /// The rotation motor and rotating inertia.
+    pub motor: RotationMotor,
+}
+
+impl RotationModel {
+    /// Rates `dy` and outputs at state `y`, spool position `s` and inputs.
+    pub fn eval(&self, y: &[f64], s: f64, inp: &RotationInputs, dy: &mut [f64]) -> RotationOutputs {
+        let (r, sec) = self.section.eval(y, s, inp.requested_supply_pressure_pa);
+        let m = self
+            .motor
+            .rhs(y[4], y[5], y[7], sec.q_a, sec.q_b, inp.load_torque_nm);
+        dy[0] = r.dp_s;
+        dy[1] = r.dw;
+        dy[2] = r.dp_c;
+        dy[3] = r.dp_ls;
+        dy[4] = m.dp_a;
+        dy[5] = m.dp_b;
+        dy[6] = y[7];
+        dy[7] = m.domega;
+        RotationOutputs {
+            section: sec,
+            angle: y[6],
+            speed: y[7],
+            torque: m.torque,
+            q_motor: m.q_motor,
+        }
+    }
+}
+
+struct RotationOde<'a> {
+    model: &'a RotationModel,
+    seg: SpoolSegment,
+    inp: &'a RotationInputs,
+}
+
+impl OdeSystem for RotationOde<'_> {
+    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.model.eval(y, self.seg.position(t), self.inp, dy);
+    }
+}
+
+/// The rotation circuit with its integrator.
+#[derive(Debug, Clone)]
+pub struct RotationCircuit {
+    /// The parameters it was built from.
+    pub params: RotationCircuitParams,
+    /// The composed model.
+    pub model: RotationModel,
+    solver: TrBdf2,
+}
+
+impl RotationCircuit {
+    /// Builds and validates all components.
+    pub fn new(params: RotationCircuitParams) -> Result<Self, ModelError> {
+        let section = Section::new(
+            params.tank_pressure_pa,
+            &params.pump,
+            &params.compensator,
+            &params.load_sense,
+            &params.valve,
+        )?;
+        let motor = RotationMotor::new(params.motor.clone())?;
+        let typical = [1e7, 1e6, 1e7, 1e7, 1e7, 1e7, 1.0, 10.0];
+        let solver = TrBdf2::new(&typical, params.solver.clone(), "rotation_circuit")?;
+        Ok(Self {
+            params,
+            model: RotationModel { section, motor },
+            solver,
+        })
+    }
+
+    /// A state at time `t` [s]: all pressures at tank, spool centred, shaft at rest.
+    pub fn initial_state(&self, t: f64) -> RotationState {
+        let p_t = self.params.tank_pressure_pa;
+        RotationState {
+            t,
+            y: [p_t, 0.0, p_t, p_t, p_t, p_t, 0.0, 0.0],
+            spool: SpoolState::at_rest(t, 0.0),
+            step_s: self.params.solver.initial_step_s,
+        }
+    }
+
+    /// The outputs at `state` for `inputs`.
+    pub fn outputs(&self, state: &RotationState, inputs: &RotationInputs) -> RotationOutputs {
+        let mut dy = [0.0; 8];
+        self.model
+            .eval(&state.y, state.spool.position, inputs, &mut dy)
+    }
+
+    /// Work counters of the integrator.
+    pub fn solver_stats(&self) -> super::integrator::SolverStats {
+        self.solver.stats
+    }
+
+    /// Integrates from `state.t` to `t_end` with `inputs` held constant.
+    pub fn advance(
+        &mut self,
+        state: &mut RotationState,
+        t_end: f64,
+        inputs: &RotationInputs,
+    ) -> Result<(), SimError> {
+        check_finite(
+            "rotation_circuit",
+            "valve_command",
+            inputs.valve_command,
+            state.t,
+        )?;
+        check_finite(
+            "rotation_circuit",
+            "requested_supply_pressure_pa",
+            inputs.requested_supply_pressure_pa,
+            state.t,
+        )?;
+        check_finite(
+            "rotation_circuit",
+            "load_torque_nm",
+            inputs.load_torque_nm,
+            state.t,
+        )?;
+        let spool = self.model.section.valve.spool;
+        spool.command(&mut state.spool, state.t, inputs.valve_command);
+        while state.t < t_end {
+            let seg = spool.segment(&mut state.spool, state.t, t_end);
+            let ode = RotationOde {
+                model: &self.model,
+                seg,
+                inp: inputs,
+            };
+            let mut t = state.t;
+            self.solver
+                .integrate(&ode, &mut t, &mut state.y, &mut state.step_s, seg.t1)?;
+            state.t = seg.t1;
+            state.spool.position = seg.s1;
+        }
+        for (v, name) in state.y.iter().zip(ROT_NAMES) {
+            check_finite("rotation_circuit", name, *v, state.t)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,448 @@
+//! A small adaptive implicit integrator for the stiff hydraulic circuits: TR-BDF2.
+//!
+//! # Why not diffsol
+//!
+//! `/work/shared/stack.md` chose `diffsol` 0.19. Its solvers (`Bdf<'a, ..>`, `Sdirk<'a, ..>`)
+//! borrow their `OdeSolverProblem` and own the state vector. A circuit that must own its solver
+//! and be advanced on a caller-owned, `Clone` state (checkpointing, co-simulation) would have to
+//! be self-referential or leak the problem, and would copy the state in and out and re-initialise
+//! the solver at every exchange. A one-step method owns no history, so the caller's state is the
+//! whole truth and "re-initialise after a discontinuity" is automatic. For the 8-9 states of one
+//! circuit a dense LU on the stack-sized matrix is cheaper than any sparse or generic machinery.
+//!
+//! # Method
+//!
+//! TR-BDF2 (Bank et al. 1985; Hosea and Shampine 1996, the method of MATLAB's `ode23tb`), an
+//! L-stable, stiffly accurate, second-order ESDIRK with γ = 2 − √2, d = γ/2, w = √2/4:
+//!
+//! ```text
+//! z   = y_n + d h ( f(t_n, y_n) + f(t_n + γh, z) )                 (trapezoid to t_n + γh)
+//! y_1 = y_n + w h ( f(t_n, y_n) + f(t_n + γh, z) ) + d h f(t_n + h, y_1)   (BDF2)
+//! e   = h [ (w − (1−w)/3) f_n + (w − (3w+1)/3) f_γ + (2d/3) f_1 ]   (embedded 3rd-order estimate)
+//! ```
+//!
+//! Both stages solve with the same Newton matrix `M = I − d h J`. `J` is a forward-difference
+//! Jacobian formed at the start of every step (n + 1 evaluations; cheap at n ≈ 9 and robust
+//! across the valve, friction and end-stop kinks). The error estimate is filtered by `M^-1`
+//! (as in Radau5) so that stiff components do not reject steps needlessly. The weighted RMS
+//! norm uses `atol_i + rtol |y_i|`; step control `h ← h · clamp(0.9 err^(-1/3), 0.2, 5)`.
+//!
+//! The integrator owns only scratch memory, allocated in [`TrBdf2::new`]; a step allocates
+//! nothing. Same input, same output, bit for bit.
+
+// Dense numerical kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{check_param, check_positive, ModelError, SimError};
+
+/// A first-order ODE system `y' = f(t, y)`.
+pub trait OdeSystem {
+    /// Writes `f(t, y)` into `dy` (same length as `y`).
+    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]);
+}
+
+/// Settings of the TR-BDF2 integrator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverParams {
+    /// rtol: relative tolerance of the local error [-].
+    pub relative_tolerance: f64,
+    /// Scale of the absolute tolerances [-]: each state's `atol` is this times its typical
+    /// magnitude (set by the circuit: pressures 1e7 Pa, positions 1 m, ...).
+    pub absolute_tolerance_scale: f64,
+    /// Largest step [s].
+    pub max_step_s: f64,
+    /// Smallest step before the run fails [s].
+    pub min_step_s: f64,
+    /// First step tried [s].
+    pub initial_step_s: f64,
+    /// Most steps (accepted or rejected) in one call to `integrate`.
+    pub max_steps_per_call: u64,
+}
+
+impl Default for SolverParams {
+    fn default() -> Self {
+        Self {
+            // 1e-6: pressures to about 10 Pa out of 10 MPa, far below any physical uncertainty
+            relative_tolerance: 1.0e-6,
+            absolute_tolerance_scale: 1.0e-6,
+            // 1 ms: the longest exchange interval of the coupled simulation
+            max_step_s: 1.0e-3,
+            min_step_s: 1.0e-13,
+            initial_step_s: 1.0e-6,
+            max_steps_per_call: 1_000_000,
+        }
+    }
+}
+
+/// Work counters (cumulative).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SolverStats {
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Steps rejected by the error test.
+    pub rejected: u64,
+    /// Steps rejected because Newton failed to converge.
+    pub newton_failures: u64,
+    /// Evaluations of the right-hand side.
+    pub rhs_evaluations: u64,
+}
+
+const SQRT2: f64 = std::f64::consts::SQRT_2;
+const GAMMA: f64 = 2.0 - SQRT2;
+const D: f64 = GAMMA / 2.0;
+const W: f64 = SQRT2 / 4.0;
+const NEWTON_MAX_ITER: usize = 10;
+const NEWTON_TOL: f64 = 0.02;
+
+enum StepOutcome {
+    Accepted(f64),
+    Rejected(f64),
+    NewtonFailed,
+}
+
+/// The TR-BDF2 integrator with its scratch memory.
+#[derive(Debug, Clone)]
+pub struct TrBdf2 {
+    n: usize,
+    params: SolverParams,
+    atol: Vec<f64>,
+    f0: Vec<f64>,
+    fg: Vec<f64>,
+    f1: Vec<f64>,
+    z: Vec<f64>,
+    y1: Vec<f64>,
+    r: Vec<f64>,
+    tmp: Vec<f64>,
+    jac: Vec<f64>,
+    piv: Vec<usize>,
+    /// Work counters.
+    pub stats: SolverStats,
+    subsystem: &'static str,
+}
+
+impl TrBdf2 {
+    /// An integrator for `typical.len()` states whose typical magnitudes are `typical`;
+    /// `subsystem` names it in errors.
+    pub fn new(
+        typical: &[f64],
+        params: SolverParams,
+        subsystem: &'static str,
+    ) -> Result<Self, ModelError> {
+        check_positive("solver.relative_tolerance", params.relative_tolerance)?;
+        check_positive(
+            "solver.absolute_tolerance_scale",
+            params.absolute_tolerance_scale,
+        )?;
+        check_positive("solver.max_step_s", params.max_step_s)?;
+        check_positive("solver.min_step_s", params.min_step_s)?;
+        check_positive("solver.initial_step_s", params.initial_step_s)?;
+        check_param(
+            "solver.max_steps_per_call",
+            params.max_steps_per_call as f64,
+            params.max_steps_per_call > 0,
+            "must be > 0",
+        )?;
+        for &s in typical {
+            check_positive("typical state magnitude", s)?;
+        }
+        let n = typical.len();
+        Ok(Self {
+            n,
+            atol: typical
+                .iter()
+                .map(|s| s * params.absolute_tolerance_scale)
+                .collect(),
+            params,
+            f0: vec![0.0; n],
+            fg: vec![0.0; n],
+            f1: vec![0.0; n],
+            z: vec![0.0; n],
+            y1: vec![0.0; n],
+            r: vec![0.0; n],
+            tmp: vec![0.0; n],
+            jac: vec![0.0; n * n],
+            piv: vec![0; n],
+            stats: SolverStats::default(),
+            subsystem,
+        })
+    }
+
+    /// The settings.
+    pub fn params(&self) -> &SolverParams {
+        &self.params
+    }
+
+    /// Integrates `y` from `*t` to `t_end` (exactly), adapting the step; `*h` is the step to try
+    /// first and returns the step to try next.
+    pub fn integrate<S: OdeSystem>(
+        &mut self,
+        sys: &S,
+        t: &mut f64,
+        y: &mut [f64],
+        h: &mut f64,
+        t_end: f64,
+    ) -> Result<(), SimError> {
+        assert_eq!(
+            y.len(),
+            self.n,
+            "state length does not match the integrator"
+        );
+        if !(*h > 0.0 && h.is_finite()) {
+            *h = self.params.initial_step_s;
+        }
+        let mut count = 0u64;
+        while *t < t_end {
+            count += 1;
+            if count > self.params.max_steps_per_call {
+                return Err(SimError::Solver {
+                    subsystem: self.subsystem.to_string(),
+                    t: *t,
+                    detail: format!(
+                        "more than {} steps in one call (raise solver.max_steps_per_call)",
+                        self.params.max_steps_per_call
+                    ),
+                });
+            }
+            let remaining = t_end - *t;
+            let h_try = h.min(self.params.max_step_s);
+            let (hs, last) = if h_try >= remaining {
+                (remaining, true)
+            } else if h_try > 0.5 * remaining {
+                (0.5 * remaining, false)
+            } else {
+                (h_try, false)
+            };
+            match self.try_step(sys, *t, y, hs) {
+                StepOutcome::Accepted(err) => {
+                    self.stats.accepted += 1;
+                    y.copy_from_slice(&self.y1);
+                    *t = if last { t_end } else { *t + hs };
+                    let fac = (0.9 * err.max(1e-10).powf(-1.0 / 3.0)).clamp(0.2, 5.0);
+                    let proposed = hs * fac;
+                    *h = if hs < h_try && fac >= 1.0 {
+                        h_try.max(proposed)
+                    } else {
+                        proposed
+                    };
+                }
+                StepOutcome::Rejected(err) => {
+                    self.stats.rejected += 1;
+                    let fac = if err.is_finite() {
+                        (0.9 * err.powf(-1.0 / 3.0)).clamp(0.1, 0.9)
+                    } else {
+                        0.1
+                    };
+                    *h = hs * fac;
+                }
+                StepOutcome::NewtonFailed => {
+                    self.stats.newton_failures += 1;
+                    *h = hs * 0.25;
+                }
+            }
+            if *h < self.params.min_step_s {
+                return Err(SimError::Solver {
+                    subsystem: self.subsystem.to_string(),
+                    t: *t,
+                    detail: format!(
+                        "step size {:e} s below solver.min_step_s = {:e} s",
+                        *h, self.params.min_step_s
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn eval<S: OdeSystem>(stats: &mut SolverStats, sys: &S, t: f64, y: &[f64], out: &mut [f64]) {
+        stats.rhs_evaluations += 1;
+        sys.rhs(t, y, out);
+    }
+
+    /// Forms `M = I − d h J` by forward differences at (t, y) and LU-factorises it in place.
+    /// Returns false if M is singular or not finite.
+    fn form_newton_matrix<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) -> bool {
+        let n = self.n;
+        let rtol = self.params.relative_tolerance;
+        self.tmp.copy_from_slice(y);
+        for j in 0..n {
+            let yj = y[j];
+            let del = f64::EPSILON.sqrt() * yj.abs().max(self.atol[j] / rtol);
+            self.tmp[j] = yj + del;
+            let del = self.tmp[j] - yj;
+            Self::eval(&mut self.stats, sys, t, &self.tmp, &mut self.r);
+            self.tmp[j] = yj;
+            for i in 0..n {
+                self.jac[i * n + j] = -D * h * (self.r[i] - self.f0[i]) / del;
+            }
+            self.jac[j * n + j] += 1.0;
+        }
+        lu_factor(&mut self.jac, &mut self.piv, n)
+    }
+
+    /// Newton iteration for `x = base + d h f(tn, x)`; `x` holds the predictor on entry.
+    /// `fx` receives f at the converged x.
+    fn newton<S: OdeSystem>(
+        &mut self,
+        sys: &S,
+        tn: f64,
+        h: f64,
+        which_z: bool,
+        base_y: &[f64],
+    ) -> bool {
+        let n = self.n;
+        let mut prev = f64::INFINITY;
+        for it in 0..NEWTON_MAX_ITER {
+            let (x, fx) = if which_z {
+                (&self.z, &mut self.fg)
+            } else {
+                (&self.y1, &mut self.f1)
+            };
+            self.stats.rhs_evaluations += 1;
+            sys.rhs(tn, x, fx);
+            // residual r = x − base − d h f(x); base is in self.tmp
+            for i in 0..n {
+                self.r[i] = -(x[i] - self.tmp[i] - D * h * fx[i]);
+            }
+            lu_solve(&self.jac, &self.piv, n, &mut self.r);
+            let x = if which_z { &mut self.z } else { &mut self.y1 };
+            for i in 0..n {
+                x[i] += self.r[i];
+            }
+            let nrm = {
+                let rtol = self.params.relative_tolerance;
+                let mut s = 0.0;
+                for i in 0..n {
+                    let sc = self.atol[i] + rtol * base_y[i].abs().max(x[i].abs());
+                    let q = self.r[i] / sc;
+                    s += q * q;
+                }
+                (s / n as f64).sqrt()
+            };
+            if !nrm.is_finite() {
+                return false;
+            }
+            if nrm <= NEWTON_TOL {
+                let (x, fx) = if which_z {
+                    (&self.z, &mut self.fg)
+                } else {
+                    (&self.y1, &mut self.f1)
+                };
+                self.stats.rhs_evaluations += 1;
+                sys.rhs(tn, x, fx);
+                return fx.iter().all(|v| v.is_finite());
+            }
+            if it >= 2 && nrm > 0.9 * prev {
+                return false;
+            }
+            prev = nrm;
+        }
+        false
+    }
+
+    fn try_step<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) -> StepOutcome {
+        let n = self.n;
+        Self::eval(&mut self.stats, sys, t, y, &mut self.f0);
+        if !self.f0.iter().all(|v| v.is_finite()) {
+            return StepOutcome::Rejected(f64::NAN);
+        }
+        if !self.form_newton_matrix(sys, t, y, h) {
+            return StepOutcome::NewtonFailed;
+        }
+        // Stage 1: trapezoid to t + γh. base = y + d h f0, predictor y + γ h f0.
+        for i in 0..n {
+            self.tmp[i] = y[i] + D * h * self.f0[i];
+            self.z[i] = y[i] + GAMMA * h * self.f0[i];
+        }
+        if !self.newton(sys, t + GAMMA * h, h, true, y) {
+            return StepOutcome::NewtonFailed;
+        }
+        // Stage 2: BDF2 to t + h. base = y + w h (f0 + fg), predictor base + d h fg.
+        for i in 0..n {
+            self.tmp[i] = y[i] + W * h * (self.f0[i] + self.fg[i]);
+            self.y1[i] = self.tmp[i] + D * h * self.fg[i];
+        }
+        if !self.newton(sys, t + h, h, false, y) {
+            return StepOutcome::NewtonFailed;
+        }
+        // Embedded error estimate, filtered by M^-1.
+        let c0 = W - (1.0 - W) / 3.0;
+        let cg = W - (3.0 * W + 1.0) / 3.0;
+        let c1 = D - D / 3.0;
+        for i in 0..n {
+            self.r[i] = h * (c0 * self.f0[i] + cg * self.fg[i] + c1 * self.f1[i]);
+        }
+        lu_solve(&self.jac, &self.piv, n, &mut self.r);
+        let rtol = self.params.relative_tolerance;
+        let mut s = 0.0;
+        for i in 0..n {
+            let sc = self.atol[i] + rtol * y[i].abs().max(self.y1[i].abs());
+            let q = self.r[i] / sc;
+            s += q * q;
+        }
+        let err = (s / n as f64).sqrt();
+        if err.is_finite() && err <= 1.0 {
+            StepOutcome::Accepted(err)
+        } else {
+            StepOutcome::Rejected(err)
+        }
+    }
+}
+
+/// In-place LU factorisation with partial pivoting of the row-major `n × n` matrix `a`.
+fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[k * n + k].abs();
+        for i in k + 1..n {
+            let v = a[i * n + k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best > 0.0 && best.is_finite()) {
+            return false;
+        }
+        piv[k] = p;
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+        }
+        let inv = 1.0 / a[k * n + k];
+        for i in k + 1..n {
+            let l = a[i * n + k] * inv;
+            a[i * n + k] = l;
+            if l != 0.0 {
+                for j in k + 1..n {
+                    a[i * n + j] -= l * a[k * n + j];
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Solves `LU x = P b` in place.
+fn lu_solve(a: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    for k in 0..n {
+        b.swap(k, piv[k]);
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for j in 0..i {
+            s -= a[i * n + j] * b[j];
+        }
+        b[i] = s;
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for j in i + 1..n {
+            s -= a[i * n + j] * b[j];
+        }
+        b[i] = s / a[i * n + i];
+    }
+}
