@@ -238,11 +238,12 @@ pub struct SpoolState {
 }
 
 impl SpoolState {
-    /// A spool at rest at `position` with that command in force since `t`.
-    pub fn at_rest(t: f64, position: f64) -> Self {
+    /// A spool at rest at `position`, that command having been issued long before (its time is
+    /// recorded as `f64::MIN`); `_t` is the current time, kept for symmetry with other states.
+    pub fn at_rest(_t: f64, position: f64) -> Self {
         let position = position.clamp(-1.0, 1.0);
         let mut history = VecDeque::with_capacity(SpoolDynamics::HISTORY_CAPACITY);
-        history.push_back((t, position));
+        history.push_back((f64::MIN, position));
         Self { position, history }
     }
 }
