@@ -195,7 +195,12 @@ impl OdeSystem for Prothero {
 
 #[test]
 fn tr_bdf2_is_accurate_on_stiff_problems_with_closed_forms() {
-    let mut s = TrBdf2::new(&[1.0, 1.0, 1.0], SolverParams::default(), "test").unwrap();
+    // no step cap: the steps are limited by accuracy alone
+    let params = SolverParams {
+        max_step_s: 1.0,
+        ..Default::default()
+    };
+    let mut s = TrBdf2::new(&[1.0, 1.0, 1.0], params, "test").unwrap();
     let (mut t, mut y, mut h) = (0.0, [2.0, 1.0, 1.0], 1e-6);
     for k in 1..=20 {
         let te = 0.25 * k as f64;

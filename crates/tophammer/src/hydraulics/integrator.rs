@@ -68,8 +68,10 @@ impl Default for SolverParams {
             // 1e-6: pressures to about 10 Pa out of 10 MPa, far below any physical uncertainty
             relative_tolerance: 1.0e-6,
             absolute_tolerance_scale: 1.0e-6,
-            // 1 ms: the longest exchange interval of the coupled simulation
-            max_step_s: 1.0e-3,
+            // 0.1 ms: at steps near 1 ms the M^-1-filtered error estimate underrates the error of
+            // the lightly damped 10 Hz compensator/LS mode (measured: feed speed error 5.8e-5 m/s
+            // at 1 ms, 2.2e-6 m/s at 0.1 ms against an rtol 1e-10 reference)
+            max_step_s: 1.0e-4,
             min_step_s: 1.0e-13,
             initial_step_s: 1.0e-6,
             max_steps_per_call: 1_000_000,

@@ -47,4 +47,6 @@ pub use circuits::{
     FeedCircuit, FeedCircuitParams, FeedInputs, FeedOutputs, FeedState, RotationCircuit,
     RotationCircuitParams, RotationInputs, RotationOutputs, RotationState,
 };
-pub use runner::{run_circuits, write_csv, CircuitCommands, CircuitRun, CircuitScenario, Signal};
+pub use runner::{
+    run_circuits, write_csv, write_csv_to, CircuitCommands, CircuitRun, CircuitScenario, Signal,
+};
