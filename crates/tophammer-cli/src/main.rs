@@ -1,1 +1,2 @@
+//! The `tophammer` command line.
 fn main() {}
