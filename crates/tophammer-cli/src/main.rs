@@ -1,2 +1,413 @@
-//! The `tophammer` command line.
-fn main() {}
+//! The `tophammer` command line: runs scenarios of the tophammer rock-drill simulator and writes
+//! results folders (CSV, NPZ, MAT, plots, `summary.json`, `status.json`).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+
+use tophammer::drill_string::DrillStringModel;
+use tophammer::hydraulics::runner::run_circuits;
+use tophammer::impact::{run_impact, IMPACT_GROUP};
+use tophammer::plot::{line_plot, Figure, Panel, Series};
+use tophammer::record::{ResultsDir, RunStatus, StopFlag};
+use tophammer::scenario::Scenario;
+
+#[derive(Parser)]
+#[command(
+    name = "tophammer",
+    version,
+    about = "Simulator of hydraulic top-hammer rock drills"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Args, Clone)]
+struct ScenarioArgs {
+    /// The scenario file (TOML).
+    scenario: PathBuf,
+    /// Override a scenario key, e.g. `--set drill_string.boundary.k_axial_n_per_m=315e6`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+#[derive(Args, Clone)]
+struct OutArgs {
+    /// The results folder to create.
+    #[arg(long)]
+    out: PathBuf,
+    /// Replace an existing results folder.
+    #[arg(long)]
+    overwrite: bool,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the natural frequencies of the drill string with the DOF family of each mode.
+    Modes {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// Also write the table as CSV to this file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Show only the first N modes.
+        #[arg(long, default_value_t = 60)]
+        show: usize,
+    },
+    /// Simulate one percussion pulse on the drill string (paper Fig. 7).
+    Impact {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        #[command(flatten)]
+        out: OutArgs,
+    },
+    /// Run the hydraulic feed and rotation circuits alone with the scenario's commands.
+    Circuits {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        #[command(flatten)]
+        out: OutArgs,
+    },
+    /// Check a scenario file and its overrides without running it.
+    Validate {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+    },
+}
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Modes {
+            scenario,
+            csv,
+            show,
+        } => modes(&scenario, csv.as_deref(), show),
+        Command::Impact { scenario, out } => impact(&scenario, &out),
+        Command::Circuits { scenario, out } => circuits(&scenario, &out),
+        Command::Validate { scenario } => {
+            load(&scenario)?;
+            println!("{}: ok", scenario.scenario.display());
+            Ok(())
+        }
+    }
+}
+
+fn load(a: &ScenarioArgs) -> Result<Scenario> {
+    Ok(Scenario::load(&a.scenario, &a.set)?)
+}
+
+fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
+    let sc = load(a)?;
+    let model = DrillStringModel::new(&sc.drill_string)
+        .with_context(|| format!("{}: building the drill string", a.scenario.display()))?;
+    let counts = model.reduced.kept_counts();
+    let mut seen = [0usize; 3];
+    let rows: Vec<(usize, &str, usize, f64, bool)> = model
+        .modes
+        .all_sorted()
+        .into_iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let f = m.family.index();
+            seen[f] += 1;
+            (
+                i + 1,
+                m.family.name(),
+                m.index + 1,
+                m.frequency_hz,
+                seen[f] <= counts[f],
+            )
+        })
+        .collect();
+    println!(
+        "{} modes in all; kept: {} axial, {} lateral, {} roll",
+        rows.len(),
+        counts[0],
+        counts[1],
+        counts[2]
+    );
+    println!(
+        "{:>5}  {:<8} {:>6}  {:>14}  kept",
+        "mode", "family", "index", "frequency [Hz]"
+    );
+    for (i, fam, j, f, kept) in rows.iter().take(show) {
+        println!(
+            "{i:>5}  {fam:<8} {j:>6}  {f:>14.2}  {}",
+            if *kept { "yes" } else { "no" }
+        );
+    }
+    if rows.len() > show {
+        println!(
+            "... ({} more; --show N for more, --csv FILE for all)",
+            rows.len() - show
+        );
+    }
+    if let Some(path) = csv {
+        let mut w =
+            csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
+        w.write_record(["mode", "family", "family_index", "frequency [Hz]", "kept"])?;
+        for (i, fam, j, f, kept) in &rows {
+            w.write_record([
+                i.to_string(),
+                fam.to_string(),
+                j.to_string(),
+                format!("{f}"),
+                kept.to_string(),
+            ])?;
+        }
+        w.flush()?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// A stop flag raised by Ctrl-C.
+fn ctrl_c_flag() -> StopFlag {
+    let flag = StopFlag::new();
+    let f = flag.clone();
+    // A second handler cannot be installed in one process; ignoring that error keeps the first.
+    let _ = ctrlc::set_handler(move || f.request_stop());
+    flag
+}
+
+fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
+    let sc = load(a)?;
+    let name = sc.display_name(&a.scenario);
+    let model = DrillStringModel::new(&sc.drill_string)
+        .with_context(|| format!("{}: building the drill string", a.scenario.display()))?;
+    let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
+    let stop = ctrl_c_flag();
+    let result = run_impact(&model, &sc.impact, dir.recorder(), Some(&stop));
+    let summary = match result {
+        Ok(s) => s,
+        Err(e) => {
+            dir.finish(RunStatus::Failed {
+                error: e.to_string(),
+            })?;
+            return Err(e.into());
+        }
+    };
+    dir.write_summary(&summary)?;
+    let status = if summary.interrupted {
+        RunStatus::Partial {
+            reason: format!("interrupted at t = {} s", summary.simulated_s),
+        }
+    } else {
+        RunStatus::Complete
+    };
+    let out = dir.path().to_path_buf();
+    dir.finish(status)?;
+    plot_impact(&out, &name).context("plotting")?;
+    println!(
+        "{name}: {} steps, blow energy {:.1} J, {:.1} % reached the rock, peak gauge stress {:.1} MPa",
+        summary.steps,
+        summary.blow_energy_j,
+        100.0 * summary.rock_energy_fraction,
+        summary.peak_gauge_stress_pa / 1e6
+    );
+    println!("results in {}", out.display());
+    Ok(())
+}
+
+/// Reads the columns of a results CSV (header `t [s],name [unit],...`).
+fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
+    let mut r =
+        csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
+    let header: Vec<String> = r.headers()?.iter().map(str::to_string).collect();
+    let mut cols = vec![Vec::new(); header.len()];
+    for rec in r.records() {
+        let rec = rec?;
+        for (c, v) in cols.iter_mut().zip(rec.iter()) {
+            c.push(v.parse::<f64>()?);
+        }
+    }
+    Ok((header, cols))
+}
+
+fn column<'a>(header: &[String], cols: &'a [Vec<f64>], name: &str) -> Option<&'a [f64]> {
+    header
+        .iter()
+        .position(|h| h.split(" [").next() == Some(name))
+        .map(|i| cols[i].as_slice())
+}
+
+fn plot_impact(out: &Path, name: &str) -> Result<()> {
+    let (h, cols) = read_csv(&out.join(format!("{IMPACT_GROUP}.csv")))?;
+    let t_ms: Vec<f64> = cols[0].iter().map(|t| t * 1e3).collect();
+    let scaled = |n: &str, s: f64| {
+        column(&h, &cols, n).map(|c| c.iter().map(|v| v * s).collect::<Vec<f64>>())
+    };
+    let mut stresses = Vec::new();
+    for i in 0.. {
+        match scaled(&format!("string.gauge_{i}.stress"), 1e-6) {
+            Some(c) => stresses.push((format!("gauge {i}"), c)),
+            None => break,
+        }
+    }
+    let force = scaled("string.drill_end.force", 1e-3).unwrap_or_default();
+    let fb = scaled("string.bit.boundary_force", 1e-3).unwrap_or_default();
+    let fig = Figure::new(
+        &format!("{name}: stress wave of one blow"),
+        "t [ms]",
+        vec![
+            Panel {
+                y_label: "gauge stress [MPa]".into(),
+                series: stresses
+                    .iter()
+                    .map(|(l, y)| Series {
+                        label: l,
+                        x: &t_ms,
+                        y,
+                    })
+                    .collect(),
+            },
+            Panel {
+                y_label: "force [kN]".into(),
+                series: vec![
+                    Series {
+                        label: "impact force (drill end)",
+                        x: &t_ms,
+                        y: &force,
+                    },
+                    Series {
+                        label: "bit-rock boundary force",
+                        x: &t_ms,
+                        y: &fb,
+                    },
+                ],
+            },
+        ],
+    );
+    line_plot(out.join("stress_wave.png"), &fig)?;
+    Ok(())
+}
+
+fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
+    let sc = load(a)?;
+    let name = sc.display_name(&a.scenario);
+    let c = &sc.circuits;
+    let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
+    let run = match run_circuits(&c.params, &c.commands, c.t_end_s, c.sample_period_s) {
+        Ok(r) => r,
+        Err(e) => {
+            dir.finish(RunStatus::Failed {
+                error: e.to_string(),
+            })?;
+            return Err(e.into());
+        }
+    };
+    {
+        let rec = dir.recorder();
+        let g = rec.add_group("circuits", c.sample_period_s)?;
+        for (n, u) in &run.channels {
+            rec.add_channel(g, n, u)?;
+        }
+        for (t, row) in run.t.iter().zip(&run.rows) {
+            rec.record(g, *t, row)?;
+        }
+    }
+    let out = dir.path().to_path_buf();
+    dir.finish(RunStatus::Complete)?;
+    let col = |n: &str| run.column(n).unwrap_or_default();
+    let bar = |n: &str| col(n).iter().map(|p| p / 1e5).collect::<Vec<f64>>();
+    let (ps, pa, pb) = (bar("feed.p_s"), bar("feed.p_a"), bar("feed.p_b"));
+    let (rps, rpa, rpb) = (
+        bar("rotation.p_s"),
+        bar("rotation.p_a"),
+        bar("rotation.p_b"),
+    );
+    let x = col("feed.x");
+    let v: Vec<f64> = col("feed.v").iter().map(|v| v * 60.0).collect();
+    let rpm: Vec<f64> = col("rotation.speed")
+        .iter()
+        .map(|w| w * 60.0 / (2.0 * std::f64::consts::PI))
+        .collect();
+    let t = &run.t;
+    let fig = Figure::new(
+        &format!("{name}: feed and rotation circuits"),
+        "t [s]",
+        vec![
+            Panel {
+                y_label: "feed pressure [bar]".into(),
+                series: vec![
+                    Series {
+                        label: "supply p_S",
+                        x: t,
+                        y: &ps,
+                    },
+                    Series {
+                        label: "side A",
+                        x: t,
+                        y: &pa,
+                    },
+                    Series {
+                        label: "side B",
+                        x: t,
+                        y: &pb,
+                    },
+                ],
+            },
+            Panel {
+                y_label: "position [m]".into(),
+                series: vec![Series {
+                    label: "cylinder x",
+                    x: t,
+                    y: &x,
+                }],
+            },
+            Panel {
+                y_label: "feed speed [m/min]".into(),
+                series: vec![Series {
+                    label: "cylinder v",
+                    x: t,
+                    y: &v,
+                }],
+            },
+            Panel {
+                y_label: "rotation pressure [bar]".into(),
+                series: vec![
+                    Series {
+                        label: "supply p_S",
+                        x: t,
+                        y: &rps,
+                    },
+                    Series {
+                        label: "port A",
+                        x: t,
+                        y: &rpa,
+                    },
+                    Series {
+                        label: "port B",
+                        x: t,
+                        y: &rpb,
+                    },
+                ],
+            },
+            Panel {
+                y_label: "rotation speed [rpm]".into(),
+                series: vec![Series {
+                    label: "motor",
+                    x: t,
+                    y: &rpm,
+                }],
+            },
+        ],
+    );
+    line_plot(out.join("circuits.png"), &fig).context("plotting")?;
+    println!(
+        "{name}: {} samples; results in {}",
+        run.t.len(),
+        out.display()
+    );
+    Ok(())
+}

@@ -36,9 +36,11 @@
 pub mod drill_string;
 pub mod error;
 pub mod hydraulics;
+pub mod impact;
 pub mod linalg;
 pub mod plot;
 pub mod record;
+pub mod scenario;
 pub mod units;
 
 pub use error::{ConfigError, ModelError, SimError};

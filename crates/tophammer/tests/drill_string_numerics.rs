@@ -6,21 +6,17 @@ use tophammer::drill_string::{
     DrillStringModel, DrillStringParams, Family, ModeSelection, ModesParams, SegmentParams,
     StringInputs,
 };
+use tophammer::impact::PulseSpec;
 
 fn pulse(t: f64) -> f64 {
     // 200 kN, 20 us rise, 150 us flat, 20 us fall: a typical top-hammer blow.
-    let (amp, rise, flat) = (2e5, 20e-6, 150e-6);
-    if t <= 0.0 {
-        0.0
-    } else if t < rise {
-        amp * t / rise
-    } else if t < rise + flat {
-        amp
-    } else if t < 2.0 * rise + flat {
-        amp * (2.0 * rise + flat - t) / rise
-    } else {
-        0.0
+    PulseSpec::Trapezoid {
+        amplitude_n: 2e5,
+        rise_time_s: 20e-6,
+        flat_time_s: 150e-6,
+        fall_time_s: 20e-6,
     }
+    .force(t)
 }
 
 fn inputs_at(k: usize, dt: f64) -> StringInputs {

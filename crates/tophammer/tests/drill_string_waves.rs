@@ -7,20 +7,17 @@ use tophammer::drill_string::{
     BoundaryParams, DrillStringModel, DrillStringParams, ModeSelection, ModesParams,
     RayleighParams, SegmentParams, StringInputs,
 };
+use tophammer::impact::PulseSpec;
 
 /// A trapezoidal force pulse: linear rise over `rise`, flat `flat`, linear fall over `rise`.
 fn trapezoid(t: f64, amp: f64, rise: f64, flat: f64) -> f64 {
-    if t <= 0.0 {
-        0.0
-    } else if t < rise {
-        amp * t / rise
-    } else if t < rise + flat {
-        amp
-    } else if t < 2.0 * rise + flat {
-        amp * (2.0 * rise + flat - t) / rise
-    } else {
-        0.0
+    PulseSpec::Trapezoid {
+        amplitude_n: amp,
+        rise_time_s: rise,
+        flat_time_s: flat,
+        fall_time_s: rise,
     }
+    .force(t)
 }
 
 /// Runs `n` steps with the drill-end force `force(t)` (sampled at the step midpoint, held over

@@ -64,7 +64,9 @@ fn csv_time_series_is_read_with_its_header() {
 #[test]
 fn example_scenario_runs_and_writes_csv_with_units() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/circuits.toml");
-    let mut sc = CircuitScenario::load(&path).unwrap();
+    let mut sc = tophammer::scenario::Scenario::load(&path, &[])
+        .unwrap()
+        .circuits;
     sc.t_end_s = 0.5; // keep the test short; the scenario's own length is 2 s
     let run = sc.run().unwrap();
     assert_eq!(run.t.len(), 501, "samples at 0, 1 ms, ..., 0.5 s");

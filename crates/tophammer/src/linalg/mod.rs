@@ -44,7 +44,7 @@ pub use complex_eigen::{
     complex_eigen, pair_conjugates, ComplexEigen, ModeKind, EIGEN_CONDITION_MAX, EIGEN_INVERSE_TOL,
     EIGEN_RESIDUAL_TOL,
 };
+pub(crate) use dense::lu_solve;
 pub use expm::{expm, zoh_discretize};
 pub use phi::phi1;
-pub(crate) use dense::lu_solve;
 pub use sym_eigen::{generalized_symmetric_eigen, SymEigen, SYMMETRY_TOL, SYM_EIGEN_TOL};

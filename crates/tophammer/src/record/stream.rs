@@ -200,15 +200,17 @@ pub(crate) fn write_mat(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
     }
     matrw::save_matfile_v7(path_str, mat, false)
         .map_err(|err| invalid(format!("matrw could not write the file: {err:?}")))?;
-    // matrw 0.1 ignores write errors: check at least that every value reached the file.
-    let len = std::fs::metadata(&path)
-        .map_err(|err| io_err(&path, err))?
-        .len();
-    let least = 128 + 8 * n * (g.channels.len() as u64 + 1);
-    if len < least {
-        return Err(invalid(format!(
-            "the written .mat file has {len} bytes, fewer than the {least} its data needs (disk full?)"
-        )));
+    // matrw 0.1 ignores write errors, and it may store a lossless column in a smaller type, so
+    // the file size says little: read the file back and check every variable and its shape.
+    let back = matrw::load_matfile(path_str)
+        .map_err(|err| invalid(format!("the written .mat file does not read back: {err:?}")))?;
+    let names = std::iter::once("t").chain(g.channels.iter().map(|c| c.mat_name.as_str()));
+    for name in names {
+        if !back.contains(name) || back[name].dim() != vec![n as usize, 1] {
+            return Err(invalid(format!(
+                "the written .mat file lacks `{name}` as a {n}x1 column (disk full?)"
+            )));
+        }
     }
     Ok(path)
 }

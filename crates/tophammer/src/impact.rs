@@ -1,0 +1,380 @@
+//! One percussion pulse on the drill string alone (`tophammer impact`), as in the paper's Fig. 7:
+//! the gauge strain and stress, bit motion, boundary force and the energy split of the blow.
+//!
+//! # Energy split
+//!
+//! ```text
+//! W_blow   = sum_k F_k (x_drill[k+1] - x_drill[k])        work of the impact force (exact for ZOH)
+//! W_rock   = integral F_boundary v_bit dt                  work done on the bit-rock boundary
+//! E_string = kinetic + strain energy left in the string at the end
+//! W_damp   = W_blow - W_rock - E_string                   Rayleigh damping in the string
+//! ```
+//!
+//! `W_rock / W_blow` is the fraction of the blow that reached the rock by the end of the run;
+//! the rest was reflected back into the string and is either still there or was damped.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::drill_string::{DrillStringModel, StringInputs};
+use crate::error::{check_param, check_positive, ConfigError, ModelError, SimError};
+use crate::record::{Recorder, StopFlag};
+use crate::scenario::resolve_path;
+
+/// The force pulse at the drill end.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PulseSpec {
+    /// Linear rise, flat top, linear fall.
+    Trapezoid {
+        /// Peak force [N].
+        amplitude_n: f64,
+        /// Rise time [s].
+        rise_time_s: f64,
+        /// Duration of the flat top [s].
+        flat_time_s: f64,
+        /// Fall time [s].
+        fall_time_s: f64,
+    },
+    /// Points `[t [s], F [N]]`, linearly interpolated, zero outside.
+    Table {
+        /// The points, times increasing.
+        points: Vec<[f64; 2]>,
+    },
+    /// A CSV file with header `t [s],force [N]`; loaded into a `Table` when the scenario is read.
+    TableFile {
+        /// Path, relative to the scenario file.
+        path: PathBuf,
+    },
+}
+
+impl Default for PulseSpec {
+    fn default() -> Self {
+        // 200 MPa incident stress on the 17 cm^2 rod (model-notes: 150-300 MPa), 200 us long
+        // with 20 us ramps: about 300 J, a large drifter's blow.
+        PulseSpec::Trapezoid {
+            amplitude_n: 200e6 * 17e-4,
+            rise_time_s: 20e-6,
+            flat_time_s: 160e-6,
+            fall_time_s: 20e-6,
+        }
+    }
+}
+
+impl PulseSpec {
+    /// The force at time `t` after the start of the pulse [N].
+    pub fn force(&self, t: f64) -> f64 {
+        match self {
+            PulseSpec::Trapezoid {
+                amplitude_n,
+                rise_time_s,
+                flat_time_s,
+                fall_time_s,
+            } => {
+                let (a, r, f, d) = (*amplitude_n, *rise_time_s, *flat_time_s, *fall_time_s);
+                if t <= 0.0 || t >= r + f + d {
+                    0.0
+                } else if t < r {
+                    a * t / r
+                } else if t <= r + f {
+                    a
+                } else {
+                    a * (r + f + d - t) / d
+                }
+            }
+            PulseSpec::Table { points } => interpolate(points, t),
+            PulseSpec::TableFile { .. } => f64::NAN,
+        }
+    }
+
+    /// Duration of the pulse [s].
+    pub fn duration(&self) -> f64 {
+        match self {
+            PulseSpec::Trapezoid {
+                rise_time_s,
+                flat_time_s,
+                fall_time_s,
+                ..
+            } => rise_time_s + flat_time_s + fall_time_s,
+            PulseSpec::Table { points } => points.last().map_or(0.0, |p| p[0]),
+            PulseSpec::TableFile { .. } => 0.0,
+        }
+    }
+
+    fn validate(&self) -> Result<(), ModelError> {
+        match self {
+            PulseSpec::Trapezoid {
+                amplitude_n,
+                rise_time_s,
+                flat_time_s,
+                fall_time_s,
+            } => {
+                check_param("pulse.amplitude_n", *amplitude_n, true, "must be finite")?;
+                check_positive("pulse.rise_time_s", *rise_time_s)?;
+                check_param(
+                    "pulse.flat_time_s",
+                    *flat_time_s,
+                    *flat_time_s >= 0.0,
+                    "must be >= 0",
+                )?;
+                check_positive("pulse.fall_time_s", *fall_time_s)
+            }
+            PulseSpec::Table { points } => {
+                check_param(
+                    "pulse.points",
+                    points.len() as f64,
+                    points.len() >= 2,
+                    "needs at least two [t, F] points",
+                )?;
+                for (i, w) in points.windows(2).enumerate() {
+                    check_param(
+                        &format!("pulse.points[{}][0]", i + 1),
+                        w[1][0],
+                        w[1][0] > w[0][0],
+                        "times must increase",
+                    )?;
+                }
+                for (i, p) in points.iter().enumerate() {
+                    check_param(
+                        &format!("pulse.points[{i}][1]"),
+                        p[1],
+                        true,
+                        "must be finite",
+                    )?;
+                }
+                Ok(())
+            }
+            PulseSpec::TableFile { .. } => Ok(()),
+        }
+    }
+}
+
+fn interpolate(points: &[[f64; 2]], t: f64) -> f64 {
+    let (Some(first), Some(last)) = (points.first(), points.last()) else {
+        return 0.0;
+    };
+    if t < first[0] || t > last[0] {
+        return 0.0;
+    }
+    let i = points
+        .partition_point(|p| p[0] <= t)
+        .clamp(1, points.len() - 1);
+    let (a, b) = (points[i - 1], points[i]);
+    a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
+}
+
+/// Settings of the single-pulse experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImpactParams {
+    /// The pulse.
+    pub pulse: PulseSpec,
+    /// Simulated time [s].
+    pub duration_s: f64,
+    /// Recording period [s] (at least the string's time step).
+    pub sample_period_s: f64,
+}
+
+impl Default for ImpactParams {
+    fn default() -> Self {
+        Self {
+            pulse: PulseSpec::default(),
+            duration_s: 3e-3, // two and a half round trips of the 3.25 m string
+            sample_period_s: 1e-6,
+        }
+    }
+}
+
+impl ImpactParams {
+    /// Loads a `table_file` pulse into a `table`.
+    pub fn resolve_files(&mut self, base: &Path) -> Result<(), ConfigError> {
+        if let PulseSpec::TableFile { path } = &self.pulse {
+            let full = resolve_path(base, path);
+            let points = read_pulse_csv(&full)?;
+            self.pulse = PulseSpec::Table { points };
+        }
+        Ok(())
+    }
+
+    /// Checks the ranges.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        self.pulse.validate()?;
+        check_param(
+            "duration_s",
+            self.duration_s,
+            self.duration_s > 0.0 && self.duration_s <= 10.0,
+            "must be in (0, 10] s",
+        )?;
+        check_positive("sample_period_s", self.sample_period_s)
+    }
+}
+
+/// Reads `t [s],force [N]` rows.
+fn read_pulse_csv(path: &Path) -> Result<Vec<[f64; 2]>, ConfigError> {
+    let err = |message: String| ConfigError::Parse {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mut rdr = csv::Reader::from_path(path).map_err(|e| err(e.to_string()))?;
+    let headers = rdr.headers().map_err(|e| err(e.to_string()))?.clone();
+    let h: Vec<&str> = headers.iter().map(str::trim).collect();
+    if h != ["t [s]", "force [N]"] {
+        return Err(err(format!(
+            "header must be `t [s],force [N]`, found `{}`",
+            h.join(",")
+        )));
+    }
+    let mut points = Vec::new();
+    for (i, rec) in rdr.records().enumerate() {
+        let rec = rec.map_err(|e| err(e.to_string()))?;
+        let parse = |j: usize| -> Result<f64, ConfigError> {
+            rec.get(j)
+                .and_then(|s| s.trim().parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    err(format!(
+                        "row {}: column {} is not a finite number",
+                        i + 2,
+                        j + 1
+                    ))
+                })
+        };
+        points.push([parse(0)?, parse(1)?]);
+    }
+    Ok(points)
+}
+
+/// Figures of one blow.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ImpactSummary {
+    /// Most compressive stress at the first gauge [Pa] (negative: compression).
+    pub peak_gauge_stress_pa: f64,
+    /// Work of the impact force [J].
+    pub blow_energy_j: f64,
+    /// Work done on the bit-rock boundary by the end of the run [J].
+    pub rock_energy_j: f64,
+    /// `rock_energy / blow_energy` [-].
+    pub rock_energy_fraction: f64,
+    /// Kinetic plus strain energy left in the string [J].
+    pub string_energy_end_j: f64,
+    /// Energy dissipated by Rayleigh damping in the string [J].
+    pub rayleigh_dissipated_j: f64,
+    /// Simulated time [s].
+    pub simulated_s: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Whether the run was stopped before its end.
+    pub interrupted: bool,
+}
+
+/// The name of the recording group of [`run_impact`].
+pub const IMPACT_GROUP: &str = "string";
+
+/// Simulates one pulse and records every string output plus the drill-end force in group
+/// [`IMPACT_GROUP`]. Stops early (and says so in the summary) when `stop` is raised.
+pub fn run_impact(
+    model: &DrillStringModel,
+    params: &ImpactParams,
+    recorder: &mut Recorder,
+    stop: Option<&StopFlag>,
+) -> Result<ImpactSummary, SimError> {
+    let s = &model.reduced;
+    let dt = s.dt();
+    let group = recorder.add_group(IMPACT_GROUP, params.sample_period_s)?;
+    recorder.add_channel(group, "string.drill_end.force", "N")?;
+    for o in s.outputs() {
+        recorder.add_channel(group, &o.name, &o.unit)?;
+    }
+    let n_out = s.outputs().len();
+    let mut values = vec![0.0; n_out + 1];
+    let idx = |name: &str| {
+        s.output_index(name)
+            .unwrap_or_else(|| panic!("standard output {name} missing"))
+    };
+    let (i_x, i_v, i_fb) = (
+        idx("string.drill_end.displacement"),
+        idx("string.bit.velocity"),
+        idx("string.bit.boundary_force"),
+    );
+    let i_stress = s.output_index("string.gauge_0.stress");
+    let mut st = s.zero_state();
+    let n_steps = (params.duration_s / dt).round() as u64;
+    let mut sum = ImpactSummary::default();
+    let mut x_prev = 0.0;
+    let mut p_rock_prev = 0.0;
+    let mut inputs = StringInputs::default();
+    // record the initial state
+    values[0] = 0.0;
+    s.outputs_into(&st, &inputs, &mut values[1..]);
+    recorder.record_if_due(group, 0.0, &values)?;
+    for k in 0..n_steps {
+        if stop.is_some_and(StopFlag::is_stop_requested) {
+            sum.interrupted = true;
+            break;
+        }
+        let f = params.pulse.force((k as f64 + 0.5) * dt);
+        inputs.drill_axial_force_n = f;
+        s.step(&mut st, &inputs);
+        let t = s.time(&st);
+        s.outputs_into(&st, &inputs, &mut values[1..]);
+        values[0] = f;
+        let y = &values[1..];
+        if let Some((i, v)) = y.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(SimError::NonFinite {
+                subsystem: "drill_string".into(),
+                quantity: s.outputs()[i].name.clone(),
+                value: *v,
+                t,
+            });
+        }
+        sum.blow_energy_j += f * (y[i_x] - x_prev);
+        x_prev = y[i_x];
+        let p_rock = y[i_fb] * y[i_v];
+        sum.rock_energy_j += 0.5 * (p_rock + p_rock_prev) * dt;
+        p_rock_prev = p_rock;
+        if let Some(i) = i_stress {
+            sum.peak_gauge_stress_pa = sum.peak_gauge_stress_pa.min(y[i]);
+        }
+        recorder.record_if_due(group, t, &values)?;
+        sum.steps = k + 1;
+    }
+    let e = s.energy(&st, &inputs);
+    sum.string_energy_end_j = e.kinetic_j + e.potential_j;
+    sum.rayleigh_dissipated_j = sum.blow_energy_j - sum.rock_energy_j - sum.string_energy_end_j;
+    sum.rock_energy_fraction = if sum.blow_energy_j != 0.0 {
+        sum.rock_energy_j / sum.blow_energy_j
+    } else {
+        0.0
+    };
+    sum.simulated_s = s.time(&st);
+    Ok(sum)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trapezoid_and_table_agree() {
+        let tr = PulseSpec::default();
+        let PulseSpec::Trapezoid {
+            amplitude_n: a,
+            rise_time_s: r,
+            flat_time_s: f,
+            fall_time_s: d,
+        } = tr
+        else {
+            unreachable!()
+        };
+        let table = PulseSpec::Table {
+            points: vec![[0.0, 0.0], [r, a], [r + f, a], [r + f + d, 0.0]],
+        };
+        for i in 0..300 {
+            let t = i as f64 * 1e-6;
+            let (x, y) = (tr.force(t), table.force(t));
+            assert!((x - y).abs() <= 1e-9 * a, "t = {t}: {x} vs {y}");
+        }
+        assert_eq!(tr.duration(), table.duration());
+    }
+}
