@@ -70,6 +70,8 @@ enum Command {
         #[command(flatten)]
         out: OutArgs,
     },
+    /// Print the complete default scenario (every key with its default value) as TOML.
+    Defaults,
     /// Check a scenario file and its overrides without running it.
     Validate {
         #[command(flatten)]
@@ -94,6 +96,10 @@ fn run() -> Result<()> {
         } => modes(&scenario, csv.as_deref(), show),
         Command::Impact { scenario, out } => impact(&scenario, &out),
         Command::Circuits { scenario, out } => circuits(&scenario, &out),
+        Command::Defaults => {
+            print!("{}", toml::to_string_pretty(&Scenario::default())?);
+            Ok(())
+        }
         Command::Validate { scenario } => {
             load(&scenario)?;
             println!("{}: ok", scenario.scenario.display());
