@@ -233,9 +233,9 @@ pub struct ModesParams {
 impl Default for ModesParams {
     fn default() -> Self {
         // The paper's r = 50 given to the axial family, which carries the stress wave, plus 5
-        // lateral and 5 roll modes: the lowest 50 overall would be mostly lateral shear-chain
-        // modes and only three axial ones, which cannot carry the stress wave the gauge
-        // measures (docs/model.md, "Mode selection").
+        // lateral and 5 roll modes: the lowest 50 overall are 25 roll, 8 lateral and only 17
+        // axial modes (up to 13 kHz), too few for the 20 us fronts the gauge measures
+        // (docs/model.md, deviations).
         Self {
             selection: ModeSelection::PerFamily,
             count: 50,
