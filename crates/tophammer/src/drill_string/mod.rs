@@ -22,6 +22,7 @@
 //! Fig. 4), [`modal`] (eq. 27), [`reduced`] (eqs. 22-26, 28 and III.C).
 
 pub mod assembly;
+pub mod dense;
 pub mod element;
 pub mod modal;
 pub mod params;

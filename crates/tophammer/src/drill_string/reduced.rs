@@ -177,26 +177,8 @@ impl ReducedString {
             if r == 0 {
                 continue;
             }
-            let fm = assembled.family(f);
-            let md = modes.family(f);
-            let n = fm.n();
-            let shapes = Mat::<f64>::from_fn(n, r, |i, j| md.shapes[(i, j)]);
-            let k_r = project(&shapes, &fm.k());
-            let d_r = project(&shapes, &fm.d());
-            let bit = fm.bit_dof();
-            let drill = fm.dof_of_node(0);
-            let b_r = Mat::<f64>::from_fn(r, 2, |i, j| match (j, drill) {
-                (0, Some(d0)) => shapes[(d0, i)],
-                (0, None) => 0.0,
-                _ => shapes[(bit, i)],
-            });
-            let flex = if params.modes.static_correction && r < n {
-                residual_flexibility(&fm.k(), &shapes, &k_r, drill, bit)
-            } else {
-                None
-            };
-            let mut rf = ReducedFamily::build(f, shapes, k_r, d_r, b_r, dt, offset)?;
-            rf.residual_flex = flex;
+            let red = ReducedMatrices::new(params, assembled, modes, f, r);
+            let rf = ReducedFamily::build(red, dt, offset)?;
             offset += rf.m();
             families.push(rf);
         }
@@ -304,45 +286,17 @@ impl ReducedString {
     /// Adds an output channel; returns its index.
     pub fn add_output(&mut self, def: OutputDef) -> Result<usize, ModelError> {
         let Some(fi) = self.families.iter().position(|f| f.family == def.family) else {
-            return Err(ModelError::ParamOutOfRange {
-                name: format!("modes.{}", def.family.name()),
-                value: 0.0,
-                allowed: format!(
-                    "output `{}` needs at least one {} mode",
-                    def.name,
-                    def.family.name()
-                ),
-            });
+            return Err(no_modes_for_output(&def));
         };
         let f = &self.families[fi];
         let r = f.r();
-        // Output in reduced coordinates, then in the scaled state [q; q'/w_s].
-        let mut cx = vec![0.0; 2 * r];
-        for &(dof, c) in &def.displacement {
-            for (j, cj) in cx.iter_mut().take(r).enumerate() {
-                *cj += c * f.shapes[(dof, j)];
-            }
-        }
-        for &(dof, c) in &def.velocity {
-            for j in 0..r {
-                cx[r + j] += c * f.shapes[(dof, j)] * f.w_s;
-            }
-        }
+        let (cx, feed) = output_coefficients(&f.shapes, f.w_s, f.residual_flex.as_ref(), &def);
         let h = (0..f.m())
             .map(|i| {
                 let s: c64 = (0..2 * r).map(|k| f.v[(k, i)] * cx[k]).sum();
                 s * f.weight[i]
             })
             .collect();
-        let feed = match &f.residual_flex {
-            Some(flex) => std::array::from_fn(|j| {
-                def.displacement
-                    .iter()
-                    .map(|&(dof, c)| c * flex[j][dof])
-                    .sum()
-            }),
-            None => [0.0; 2],
-        };
         self.rows.push(OutputRow {
             family: fi,
             h,
@@ -457,6 +411,141 @@ impl ReducedString {
     }
 }
 
+/// The reduced second-order matrices of one family, eq. (28), shared by the modal
+/// [`ReducedString`] and the dense baseline [`super::dense::DenseReducedString`], so that both
+/// step exactly the same system.
+#[derive(Debug, Clone)]
+pub(crate) struct ReducedMatrices {
+    pub(crate) family: Family,
+    /// Kept mode shapes `P`, n x r.
+    pub(crate) shapes: Mat<f64>,
+    /// `K_r = P^T K P` (boundary spring included).
+    pub(crate) k_r: Mat<f64>,
+    /// `D_r = P^T D P` (full: Rayleigh plus the boundary damper).
+    pub(crate) d_r: Mat<f64>,
+    /// r x 2: `P^T [e_drill, e_bit]` (the drill column is zero when the drill end is fixed).
+    pub(crate) b_r: Mat<f64>,
+    /// Velocity scale `w_s`: the largest `sqrt(K_r,ii)` (at least 1) [rad/s].
+    pub(crate) w_s: f64,
+    /// Residual static flexibility of the truncated modes (see [`residual_flexibility`]).
+    pub(crate) residual_flex: Option<[Vec<f64>; 2]>,
+}
+
+impl ReducedMatrices {
+    /// Projects family `family` of the assembled string on its `r` lowest modes.
+    pub(crate) fn new(
+        params: &DrillStringParams,
+        assembled: &AssembledString,
+        modes: &StringModes,
+        family: Family,
+        r: usize,
+    ) -> Self {
+        let fm = assembled.family(family);
+        let md = modes.family(family);
+        let n = fm.n();
+        let shapes = Mat::<f64>::from_fn(n, r, |i, j| md.shapes[(i, j)]);
+        let k_r = project(&shapes, &fm.k());
+        let d_r = project(&shapes, &fm.d());
+        let bit = fm.bit_dof();
+        let drill = fm.dof_of_node(0);
+        let b_r = Mat::<f64>::from_fn(r, 2, |i, j| match (j, drill) {
+            (0, Some(d0)) => shapes[(d0, i)],
+            (0, None) => 0.0,
+            _ => shapes[(bit, i)],
+        });
+        let residual_flex = if params.modes.static_correction && r < n {
+            residual_flexibility(&fm.k(), &shapes, &k_r, drill, bit)
+        } else {
+            None
+        };
+        let w_s = (0..r)
+            .map(|i| k_r[(i, i)].max(0.0).sqrt())
+            .fold(1.0, f64::max);
+        Self {
+            family,
+            shapes,
+            k_r,
+            d_r,
+            b_r,
+            w_s,
+            residual_flex,
+        }
+    }
+
+    /// The scaled first-order matrices `A_s = [0 w_s I; -K_r/w_s -D_r]` (2r x 2r) and
+    /// `B_s = [0; B_r/w_s]` (2r x 2) of the state `x_s = [q; q'/w_s]`.
+    pub(crate) fn scaled_first_order(&self) -> (Mat<f64>, Mat<f64>) {
+        let r = self.shapes.ncols();
+        let w_s = self.w_s;
+        let a_s = Mat::<f64>::from_fn(2 * r, 2 * r, |i, j| match (i < r, j < r) {
+            (true, true) => 0.0,
+            (true, false) => {
+                if j - r == i {
+                    w_s
+                } else {
+                    0.0
+                }
+            }
+            (false, true) => -self.k_r[(i - r, j)] / w_s,
+            (false, false) => -self.d_r[(i - r, j - r)],
+        });
+        let b_s = Mat::<f64>::from_fn(2 * r, 2, |i, j| {
+            if i < r {
+                0.0
+            } else {
+                self.b_r[(i - r, j)] / w_s
+            }
+        });
+        (a_s, b_s)
+    }
+}
+
+/// The error for an output on a family that keeps no mode.
+pub(crate) fn no_modes_for_output(def: &OutputDef) -> ModelError {
+    ModelError::ParamOutOfRange {
+        name: format!("modes.{}", def.family.name()),
+        value: 0.0,
+        allowed: format!(
+            "output `{}` needs at least one {} mode",
+            def.name,
+            def.family.name()
+        ),
+    }
+}
+
+/// An output in the scaled reduced state `x_s = [q; q'/w_s]` of its family: the 2r
+/// coefficients `c` and the static-correction feedthrough on the family's two inputs, so that
+/// `y = c . x_s + feed . u`.
+pub(crate) fn output_coefficients(
+    shapes: &Mat<f64>,
+    w_s: f64,
+    residual_flex: Option<&[Vec<f64>; 2]>,
+    def: &OutputDef,
+) -> (Vec<f64>, [f64; 2]) {
+    let r = shapes.ncols();
+    let mut cx = vec![0.0; 2 * r];
+    for &(dof, c) in &def.displacement {
+        for (j, cj) in cx.iter_mut().take(r).enumerate() {
+            *cj += c * shapes[(dof, j)];
+        }
+    }
+    for &(dof, c) in &def.velocity {
+        for j in 0..r {
+            cx[r + j] += c * shapes[(dof, j)] * w_s;
+        }
+    }
+    let feed = match residual_flex {
+        Some(flex) => std::array::from_fn(|j| {
+            def.displacement
+                .iter()
+                .map(|&(dof, c)| c * flex[j][dof])
+                .sum()
+        }),
+        None => [0.0; 2],
+    };
+    (cx, feed)
+}
+
 /// Static flexibility of the truncated modes for unit loads at the drill-end and bit-end DOF:
 /// `K^-1 e_j - P K_r^-1 P^T e_j` (the "static correction" or mode-acceleration term). `None`
 /// when `K` is singular (a rigid-body mode: no static response exists).
@@ -492,32 +581,18 @@ fn project(p: &Mat<f64>, x: &Mat<f64>) -> Mat<f64> {
 }
 
 impl ReducedFamily {
-    fn build(
-        family: Family,
-        shapes: Mat<f64>,
-        k_r: Mat<f64>,
-        d_r: Mat<f64>,
-        b_r: Mat<f64>,
-        dt: f64,
-        offset: usize,
-    ) -> Result<Self, ModelError> {
+    fn build(red: ReducedMatrices, dt: f64, offset: usize) -> Result<Self, ModelError> {
+        let (a_s, b_s) = red.scaled_first_order();
+        let ReducedMatrices {
+            family,
+            shapes,
+            k_r,
+            d_r,
+            b_r,
+            w_s,
+            residual_flex,
+        } = red;
         let r = shapes.ncols();
-        let w_s = (0..r)
-            .map(|i| k_r[(i, i)].max(0.0).sqrt())
-            .fold(1.0, f64::max);
-        // Scaled first-order matrices A_s = [0 w_s I; -K_r/w_s -D_r], B_s = [0; B_r/w_s].
-        let a_s = Mat::<f64>::from_fn(2 * r, 2 * r, |i, j| match (i < r, j < r) {
-            (true, true) => 0.0,
-            (true, false) => {
-                if j - r == i {
-                    w_s
-                } else {
-                    0.0
-                }
-            }
-            (false, true) => -k_r[(i - r, j)] / w_s,
-            (false, false) => -d_r[(i - r, j - r)],
-        });
         let eig = complex_eigen(a_s.as_ref()).map_err(|e| ModelError::Numerical {
             what: format!("modal form of the {} family", family.name()),
             detail: e.to_string(),
@@ -561,11 +636,9 @@ impl ReducedFamily {
             if w == 1.0 {
                 l.im = 0.0;
             }
-            // (V^-1 B_s)_i for both inputs: B_s rows r..2r hold B_r / w_s.
+            // (V^-1 B_s)_i for both inputs: only rows r..2r of B_s (B_r / w_s) are non-zero.
             let gi: [c64; 2] = std::array::from_fn(|col| {
-                (0..r)
-                    .map(|j| v_inv[(i, r + j)] * (b_r[(j, col)] / w_s))
-                    .sum()
+                (0..r).map(|j| v_inv[(i, r + j)] * b_s[(r + j, col)]).sum()
             });
             let ldt = l * dt;
             let p1 = phi1(ldt) * dt;
@@ -590,7 +663,7 @@ impl ReducedFamily {
             v,
             v_inv,
             offset,
-            residual_flex: None,
+            residual_flex,
             residual: eig.residual,
             condition: eig.condition,
         })
@@ -598,7 +671,7 @@ impl ReducedFamily {
 }
 
 /// Gauge strain and stress, bit motion and boundary force, drill-end motion.
-fn standard_outputs(params: &DrillStringParams, s: &AssembledString) -> Vec<OutputDef> {
+pub(crate) fn standard_outputs(params: &DrillStringParams, s: &AssembledString) -> Vec<OutputDef> {
     let mesh = &s.mesh;
     let ax = s.family(Family::Axial);
     let mut out = Vec::new();
