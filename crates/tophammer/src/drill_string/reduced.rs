@@ -32,11 +32,13 @@
 //! conjugate: only the member with `Im lambda > 0` is stepped and outputs are
 //! `y = sum_i w_i Re(h_i z_i)` with `w_i = 2` for a pair and `1` for a real eigenvalue.
 
+use std::sync::Arc;
+
 use faer::{c64, Mat};
 
 use super::assembly::AssembledString;
 use super::modal::StringModes;
-use super::params::{DrillStringParams, Family};
+use super::params::{BoundaryParams, DrillStringParams, Family};
 use crate::error::ModelError;
 use crate::linalg::{complex_eigen, lu_solve, phi1};
 
@@ -142,6 +144,9 @@ struct OutputRow {
 #[derive(Debug, Clone)]
 pub struct ReducedString {
     dt: f64,
+    /// What the model was built from, kept so the boundary can be changed cheaply.
+    params: DrillStringParams,
+    assembled: Arc<AssembledString>,
     families: Vec<ReducedFamily>,
     outputs: Vec<OutputDef>,
     rows: Vec<OutputRow>,
@@ -182,17 +187,80 @@ impl ReducedString {
             offset += rf.m();
             families.push(rf);
         }
+        Self::assemble(
+            params.clone(),
+            Arc::new(assembled.clone()),
+            families,
+            offset,
+        )
+    }
+
+    fn assemble(
+        params: DrillStringParams,
+        assembled: Arc<AssembledString>,
+        families: Vec<ReducedFamily>,
+        n_states: usize,
+    ) -> Result<Self, ModelError> {
+        let defs = standard_outputs(&params, &assembled);
         let mut model = Self {
-            dt,
+            dt: params.time_step_s,
+            params,
+            assembled,
             families,
             outputs: Vec::new(),
             rows: Vec::new(),
-            n_states: offset,
+            n_states,
         };
-        for def in standard_outputs(params, assembled) {
+        for def in defs {
             model.add_output(def)?;
         }
         Ok(model)
+    }
+
+    /// The same reduced model with other bit-rock boundary values: the kept mode shapes `P` are
+    /// those of the original boundary, `K_r = P^T K P` and `D_r = P^T D P` are projected anew
+    /// and only the small reduced first-order matrix of each family is decomposed again (no
+    /// finite-element eigenproblem). The state layout is unchanged, so a state carries over with
+    /// [`ReducedString::transfer_state`]. Outputs added with [`ReducedString::add_output`] beyond
+    /// the standard ones must be added again.
+    pub fn with_boundary(&self, boundary: &BoundaryParams) -> Result<Self, ModelError> {
+        let mut params = self.params.clone();
+        params.boundary = *boundary;
+        params.validate()?;
+        let mut assembled = (*self.assembled).clone();
+        for fm in assembled.families.iter_mut() {
+            let (k, d) = boundary.of(fm.family);
+            fm.k_boundary = k;
+            fm.d_boundary = d;
+        }
+        let mut families = Vec::with_capacity(self.families.len());
+        let mut offset = 0;
+        for f in &self.families {
+            let red = ReducedMatrices::from_shapes(&params, &assembled, f.family, f.shapes.clone());
+            let rf = ReducedFamily::build(red, self.dt, offset)?;
+            offset += rf.m();
+            families.push(rf);
+        }
+        Self::assemble(params, Arc::new(assembled), families, offset)
+    }
+
+    /// The boundary values this model was built with.
+    pub fn boundary(&self) -> &BoundaryParams {
+        &self.params.boundary
+    }
+
+    /// Carries a state of `from` (a model with the same kept mode shapes, e.g. made by
+    /// [`ReducedString::with_boundary`]) over to this model: the reduced coordinates `(q, q')`,
+    /// hence displacements and velocities, are continuous.
+    pub fn transfer_state(&self, from: &ReducedString, state: &StringState) -> StringState {
+        let mut out = self.zero_state();
+        out.step = state.step;
+        for f in &self.families {
+            if let Some((q, qd)) = from.reduced_coordinates(state, f.family) {
+                self.set_reduced_coordinates(&mut out, f.family, &q, &qd);
+            }
+        }
+        out
     }
 
     /// The time step [s].
@@ -440,10 +508,22 @@ impl ReducedMatrices {
         family: Family,
         r: usize,
     ) -> Self {
-        let fm = assembled.family(family);
         let md = modes.family(family);
-        let n = fm.n();
+        let n = assembled.family(family).n();
         let shapes = Mat::<f64>::from_fn(n, r, |i, j| md.shapes[(i, j)]);
+        Self::from_shapes(params, assembled, family, shapes)
+    }
+
+    /// Projects family `family` of the assembled string on the given mode shapes (n x r).
+    pub(crate) fn from_shapes(
+        params: &DrillStringParams,
+        assembled: &AssembledString,
+        family: Family,
+        shapes: Mat<f64>,
+    ) -> Self {
+        let fm = assembled.family(family);
+        let n = fm.n();
+        let r = shapes.ncols();
         let k_r = project(&shapes, &fm.k());
         let d_r = project(&shapes, &fm.d());
         let bit = fm.bit_dof();
