@@ -39,6 +39,7 @@ pub mod hydraulics;
 pub mod linalg;
 pub mod plot;
 pub mod record;
+pub mod signal;
 pub mod units;
 
 pub use error::{ConfigError, ModelError, SimError};

@@ -11,7 +11,7 @@
 //! simulator will do).
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
@@ -19,121 +19,9 @@ use super::circuits::{
     FeedCircuit, FeedCircuitParams, FeedInputs, FeedOutputs, FeedState, RotationCircuit,
     RotationCircuitParams, RotationInputs, RotationOutputs, RotationState, SectionOutputs,
 };
-use crate::error::{check_non_negative, check_param, ConfigError, ModelError, SimError};
+use crate::error::{check_non_negative, ConfigError, SimError};
+pub use crate::signal::Signal;
 use crate::units::BAR;
-
-/// A command signal.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
-pub enum Signal {
-    /// A constant value.
-    Constant(f64),
-    /// Steps `[t [s], value]`, times non-decreasing.
-    Steps(Vec<[f64; 2]>),
-    /// A time series `[t [s], value]`, times increasing, linearly interpolated.
-    Series(Vec<[f64; 2]>),
-    /// A CSV file with header `t [s],value [-]`; replaced by a `Series` in
-    /// [`CircuitCommands::resolve_files`].
-    CsvFile(PathBuf),
-}
-
-impl Signal {
-    /// The value at time `t` [s]. A `CsvFile` not yet loaded gives NaN (rejected by the run).
-    pub fn value_at(&self, t: f64) -> f64 {
-        match self {
-            Signal::Constant(v) => *v,
-            Signal::Steps(s) => {
-                let mut v = s.first().map_or(0.0, |e| e[1]);
-                for e in s {
-                    if e[0] <= t {
-                        v = e[1];
-                    } else {
-                        break;
-                    }
-                }
-                v
-            }
-            Signal::Series(s) => {
-                let (Some(first), Some(last)) = (s.first(), s.last()) else {
-                    return 0.0;
-                };
-                if t <= first[0] {
-                    return first[1];
-                }
-                if t >= last[0] {
-                    return last[1];
-                }
-                let k = s.partition_point(|e| e[0] <= t);
-                let (a, b) = (s[k - 1], s[k]);
-                a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
-            }
-            Signal::CsvFile(_) => f64::NAN,
-        }
-    }
-
-    fn validate(&self, name: &str) -> Result<(), ModelError> {
-        let check = |s: &Vec<[f64; 2]>, strict: bool| -> Result<(), ModelError> {
-            for w in s.windows(2) {
-                let ok = if strict {
-                    w[1][0] > w[0][0]
-                } else {
-                    w[1][0] >= w[0][0]
-                };
-                check_param(&format!("{name} time"), w[1][0], ok, "times must increase")?;
-            }
-            for e in s {
-                check_param(&format!("{name} value"), e[1], true, "must be finite")?;
-                check_param(&format!("{name} time"), e[0], true, "must be finite")?;
-            }
-            Ok(())
-        };
-        match self {
-            Signal::Constant(v) => check_param(name, *v, true, "must be finite"),
-            Signal::Steps(s) => check(s, false),
-            Signal::Series(s) => check(s, true),
-            Signal::CsvFile(p) => Err(ModelError::ParamOutOfRange {
-                name: format!("{name} ({})", p.display()),
-                value: f64::NAN,
-                allowed: "time-series file not loaded: call CircuitCommands::resolve_files"
-                    .to_string(),
-            }),
-        }
-    }
-
-    /// Reads a CSV time series with columns `t [s]`, `value [-]`.
-    pub fn load_csv(path: &Path) -> Result<Signal, ConfigError> {
-        let parse_err = |message: String| ConfigError::Parse {
-            path: path.to_path_buf(),
-            message,
-        };
-        let mut rdr = csv::Reader::from_path(path).map_err(|e| parse_err(e.to_string()))?;
-        let headers = rdr.headers().map_err(|e| parse_err(e.to_string()))?.clone();
-        if headers.len() != 2 || headers[0].trim() != "t [s]" {
-            return Err(parse_err(format!(
-                "expected the header `t [s],value [-]`, found `{}`",
-                headers.iter().collect::<Vec<_>>().join(",")
-            )));
-        }
-        let mut s = Vec::new();
-        for (i, rec) in rdr.records().enumerate() {
-            let rec = rec.map_err(|e| parse_err(e.to_string()))?;
-            let num = |j: usize| -> Result<f64, ConfigError> {
-                rec[j]
-                    .trim()
-                    .parse::<f64>()
-                    .map_err(|e| parse_err(format!("line {}: column {}: {e}", i + 2, j + 1)))
-            };
-            s.push([num(0)?, num(1)?]);
-        }
-        Ok(Signal::Series(s))
-    }
-
-    fn step_times(&self, out: &mut Vec<f64>) {
-        if let Signal::Steps(s) = self {
-            out.extend(s.iter().map(|e| e[0]));
-        }
-    }
-}
 
 /// The commands of a standalone circuit run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -192,10 +80,7 @@ impl CircuitCommands {
             &mut self.rotation_supply_pressure_pa,
             &mut self.rotation_load_torque_nm,
         ] {
-            if let Signal::CsvFile(p) = s {
-                let full = base_dir.join(p.as_path());
-                *s = Signal::load_csv(&full)?;
-            }
+            s.resolve_file(base_dir)?;
         }
         Ok(())
     }
