@@ -37,6 +37,7 @@ pub mod drill_string;
 pub mod error;
 pub mod hydraulics;
 pub mod linalg;
+pub mod percussion;
 pub mod plot;
 pub mod record;
 pub mod signal;
