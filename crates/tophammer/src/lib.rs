@@ -40,6 +40,7 @@ pub mod linalg;
 pub mod percussion;
 pub mod plot;
 pub mod record;
+pub mod rock;
 pub mod signal;
 pub mod units;
 
