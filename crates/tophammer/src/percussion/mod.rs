@@ -115,10 +115,10 @@ pub fn default_frequency_table() -> Vec<[f64; 2]> {
 }
 
 /// The default stress-amplitude correlation (Fig. 6 not reproduced): rows `[m^3/s, Pa]`,
-/// 210 MPa at 80 L/min (about 290 J per blow with the default pulse on the Table I rod).
+/// 210 MPa at 80 L/min (255 J per blow with the default pulse on the Table I rod).
 pub fn default_stress_table() -> Vec<[f64; 2]> {
-    // incident stress 150-300 MPa (model-notes); 290 J per blow at 60 Hz ≈ 17 kW, the
-    // "300 J at 60 Hz, 18-19 kW" large drill of the model-notes
+    // incident stress 150-300 MPa (model-notes); 255 J per blow at 60 Hz = 15 kW, a little
+    // below the "300 J at 60 Hz, 18-19 kW" large drill of the model-notes (a mid-size drifter)
     [
         [0.0, 0.0],
         [30.0, 100.0],
