@@ -38,9 +38,12 @@ pub mod error;
 pub mod hydraulics;
 pub mod impact;
 pub mod linalg;
+pub mod percussion;
 pub mod plot;
 pub mod record;
+pub mod rock;
 pub mod scenario;
+pub mod signal;
 pub mod units;
 
 pub use error::{ConfigError, ModelError, SimError};
