@@ -294,3 +294,50 @@ fn reduced_coordinates_round_trip_through_the_modal_state() {
         );
     }
 }
+
+#[test]
+fn boundary_change_on_kept_modes_matches_a_full_rebuild() {
+    // Fig. 7's change (k + 5 %, d - 0.02 %) and a soft layer (k / 3, d / 10) applied with
+    // with_boundary (old mode shapes, re-projected K and D, no FE eigenproblem) against a model
+    // rebuilt from scratch with the new boundary. The Galerkin basis differs only near the bit;
+    // the gauge strain must agree to 1 % of its peak (Fig. 7) and 3 % (soft layer) over 3 ms.
+    let p = DrillStringParams::default();
+    let base = DrillStringModel::new(&p).unwrap();
+    let same = base.reduced.with_boundary(&p.boundary).unwrap();
+    let gauge = "string.gauge_0.strain";
+    let run = |s: &tophammer::drill_string::ReducedString, n: usize| -> Vec<f64> {
+        let i = s.output_index(gauge).unwrap();
+        let mut st = s.zero_state();
+        (0..n)
+            .map(|k| {
+                let inp = inputs_at(k, s.dt());
+                s.step(&mut st, &inp);
+                s.output(&st, &inp, i)
+            })
+            .collect()
+    };
+    let a = run(&base.reduced, 500);
+    let b = run(&same, 500);
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() <= 1e-9 * 1e-3, "same boundary must give the same model: {x} vs {y}");
+    }
+    for (label, kf, df, tol) in [("Fig. 7", 1.05, 0.9998, 0.01), ("soft layer", 1.0 / 3.0, 0.1, 0.03)] {
+        let mut b2 = p.boundary;
+        b2.k_axial_n_per_m *= kf;
+        b2.d_axial_n_s_per_m *= df;
+        let quick = base.reduced.with_boundary(&b2).unwrap();
+        let mut p2 = p.clone();
+        p2.boundary = b2;
+        let full = DrillStringModel::new(&p2).unwrap();
+        let y_q = run(&quick, 3000);
+        let y_f = run(&full.reduced, 3000);
+        let peak = y_f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = y_q.iter().zip(&y_f).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(
+            worst <= tol * peak,
+            "{label}: with_boundary vs rebuild differ by {:.3} % of peak (tolerance {} %)",
+            100.0 * worst / peak,
+            100.0 * tol
+        );
+    }
+}
