@@ -12,6 +12,7 @@ use tophammer::impact::{run_impact, IMPACT_GROUP};
 use tophammer::plot::{line_plot, Figure, Panel, Series};
 use tophammer::record::{ResultsDir, RunStatus, StopFlag};
 use tophammer::scenario::Scenario;
+use tophammer::simulator::{Drill, DRILL_GROUP, STRAIN_GROUP};
 
 #[derive(Parser)]
 #[command(
@@ -63,6 +64,17 @@ enum Command {
         #[command(flatten)]
         out: OutArgs,
     },
+    /// Drill: the coupled simulation of hydraulics, percussion, rock and drill string
+    /// (paper sections II-V, Figs. 8-10).
+    Run {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        #[command(flatten)]
+        out: OutArgs,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Run the hydraulic feed and rotation circuits alone with the scenario's commands.
     Circuits {
         #[command(flatten)]
@@ -96,6 +108,11 @@ fn run() -> Result<()> {
         } => modes(&scenario, csv.as_deref(), show),
         Command::Impact { scenario, out } => impact(&scenario, &out),
         Command::Circuits { scenario, out } => circuits(&scenario, &out),
+        Command::Run {
+            scenario,
+            out,
+            quiet,
+        } => drill(&scenario, &out, quiet),
         Command::Defaults => {
             print!("{}", toml::to_string_pretty(&Scenario::default())?);
             Ok(())
@@ -415,5 +432,195 @@ fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
         run.t.len(),
         out.display()
     );
+    Ok(())
+}
+
+fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
+    let sc = load(a)?;
+    let name = sc.display_name(&a.scenario);
+    let model = DrillStringModel::new(&sc.drill_string)
+        .with_context(|| format!("{}: building the drill string", a.scenario.display()))?;
+    let drill = Drill::new(
+        model,
+        sc.circuits.params.clone(),
+        sc.percussion.clone(),
+        sc.rock.clone(),
+        sc.rock_profile.clone(),
+        sc.drilling.clone(),
+    )
+    .with_context(|| format!("{}: building the drill", a.scenario.display()))?;
+    let mut state = drill.initial_state()?;
+    let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
+    let stop = ctrl_c_flag();
+    let duration = sc.drilling.duration_s;
+    let bar = if quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {percent:>3}% simulated {msg} [{elapsed_precise} < {eta_precise}]",
+            )
+            .expect("valid template"),
+        );
+        b
+    };
+    let mut last = 0u64;
+    let result = drill.run(&mut state, dir.recorder(), Some(&stop), |t| {
+        let pos = (1000.0 * t / duration) as u64;
+        if pos > last {
+            last = pos;
+            bar.set_position(pos);
+            bar.set_message(format!("{t:.3} s"));
+        }
+    });
+    bar.finish_and_clear();
+    let summary = match result {
+        Ok(s) => s,
+        Err(e) => {
+            dir.finish(RunStatus::Failed {
+                error: e.to_string(),
+            })?;
+            return Err(e.into());
+        }
+    };
+    dir.write_summary(&summary)?;
+    let status = if summary.interrupted {
+        RunStatus::Partial {
+            reason: format!("interrupted at t = {} s", summary.simulated_s),
+        }
+    } else {
+        RunStatus::Complete
+    };
+    let out = dir.path().to_path_buf();
+    dir.finish(status)?;
+    plot_drill(&out, &name).context("plotting")?;
+    println!(
+        "{name}: {:.3} s drilled to {:.4} m, {:.2} m/min, {:.0} rpm, {} blows of {:.0} J, {:.1} % of the wave energy not delivered to the rock{}",
+        summary.simulated_s,
+        summary.final_depth_m,
+        summary.penetration_rate_m_per_min,
+        summary.mean_rotation_speed_rpm,
+        summary.blows,
+        summary.energy_per_blow_j,
+        100.0 * summary.reflected_energy_fraction,
+        if summary.interrupted { " (interrupted: results marked partial)" } else { "" }
+    );
+    println!("results in {}", out.display());
+    Ok(())
+}
+
+fn plot_drill(out: &Path, name: &str) -> Result<()> {
+    let (h, cols) = read_csv(&out.join(format!("{DRILL_GROUP}.csv")))?;
+    let t = &cols[0];
+    let get = |n: &str, s: f64| -> Vec<f64> {
+        column(&h, &cols, n)
+            .map(|c| c.iter().map(|v| v * s).collect())
+            .unwrap_or_default()
+    };
+    let rpm = 60.0 / (2.0 * std::f64::consts::PI);
+    let (x, v, w, d, k) = (
+        get("feed.x", 1.0),
+        get("feed.v", 60.0),
+        get("rotation.speed", rpm),
+        get("rock.d_axial", 1e-6),
+        get("rock.k_axial", 1e-6),
+    );
+    let fig10 = Figure::new(
+        &format!("{name}: plunger position and velocity, rotation speed (Fig. 10)"),
+        "t [s]",
+        vec![
+            Panel {
+                y_label: "position [m]".into(),
+                series: vec![Series {
+                    label: "feed cylinder x",
+                    x: t,
+                    y: &x,
+                }],
+            },
+            Panel {
+                y_label: "velocity [m/min]".into(),
+                series: vec![Series {
+                    label: "feed cylinder v",
+                    x: t,
+                    y: &v,
+                }],
+            },
+            Panel {
+                y_label: "rotation [rpm]".into(),
+                series: vec![Series {
+                    label: "motor speed",
+                    x: t,
+                    y: &w,
+                }],
+            },
+            Panel {
+                y_label: "boundary d [MN s/m]".into(),
+                series: vec![Series {
+                    label: "d_x",
+                    x: t,
+                    y: &d,
+                }],
+            },
+        ],
+    );
+    line_plot(out.join("drilling.png"), &fig10)?;
+    let (hs, cs) = read_csv(&out.join(format!("{STRAIN_GROUP}.csv")))?;
+    let ts = &cs[0];
+    let stress: Vec<f64> = column(&hs, &cs, "string.gauge_0.stress")
+        .map(|c| c.iter().map(|v| v * 1e-6).collect())
+        .unwrap_or_default();
+    let fig8 = Figure::new(
+        &format!("{name}: stress wave during drilling and the boundary values (Fig. 8)"),
+        "t [s]",
+        vec![
+            Panel {
+                y_label: "gauge stress [MPa]".into(),
+                series: vec![Series {
+                    label: "gauge 0",
+                    x: ts,
+                    y: &stress,
+                }],
+            },
+            Panel {
+                y_label: "boundary [MN/m], [MN s/m]".into(),
+                series: vec![
+                    Series {
+                        label: "k_x",
+                        x: t,
+                        y: &k,
+                    },
+                    Series {
+                        label: "d_x",
+                        x: t,
+                        y: &d,
+                    },
+                ],
+            },
+        ],
+    );
+    line_plot(out.join("stress_wave_run.png"), &fig8)?;
+    // Fig. 9: one impact cycle, from the last blow that fits in the record.
+    let force = column(&hs, &cs, "percussion.force").unwrap_or_default();
+    let starts: Vec<usize> = (1..force.len())
+        .filter(|&i| force[i] > 0.0 && force[i - 1] <= 0.0)
+        .collect();
+    if starts.len() >= 3 {
+        let (i0, i1) = (starts[starts.len() - 3], starts[starts.len() - 2]);
+        let tz: Vec<f64> = ts[i0..i1].iter().map(|v| (v - ts[i0]) * 1e3).collect();
+        let fig9 = Figure::new(
+            &format!("{name}: one impact cycle (Fig. 9)"),
+            "time since the blow [ms]",
+            vec![Panel {
+                y_label: "gauge stress [MPa]".into(),
+                series: vec![Series {
+                    label: "gauge 0",
+                    x: &tz,
+                    y: &stress[i0..i1],
+                }],
+            }],
+        );
+        line_plot(out.join("impact_cycle.png"), &fig9)?;
+    }
     Ok(())
 }

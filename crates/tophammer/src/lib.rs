@@ -44,6 +44,7 @@ pub mod record;
 pub mod rock;
 pub mod scenario;
 pub mod signal;
+pub mod simulator;
 pub mod units;
 
 pub use error::{ConfigError, ModelError, SimError};

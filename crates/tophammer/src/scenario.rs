@@ -17,7 +17,10 @@ use crate::drill_string::DrillStringParams;
 use crate::error::{ConfigError, ModelError};
 use crate::hydraulics::runner::CircuitScenario;
 use crate::impact::ImpactParams;
+use crate::percussion::PercussionParams;
 use crate::record::OutputFormats;
+use crate::rock::{RockModelParams, RockProfile};
+use crate::simulator::DrillingParams;
 
 /// Name and description of a scenario.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -39,8 +42,17 @@ pub struct Scenario {
     pub drill_string: DrillStringParams,
     /// One percussion pulse on the string alone (`tophammer impact`).
     pub impact: ImpactParams,
-    /// The hydraulic circuits and their commands (`tophammer circuits`).
+    /// The hydraulic circuits and their commands (`tophammer circuits`); `circuits.params`
+    /// are also the circuits of the coupled drill.
     pub circuits: CircuitScenario,
+    /// Percussion, section III.E.
+    pub percussion: PercussionParams,
+    /// Rock model, section IV, eqs. (29)-(30).
+    pub rock: RockModelParams,
+    /// The rock along the hole and its variation in time.
+    pub rock_profile: RockProfile,
+    /// The coupled drill (`tophammer run`): duration, exchange and recording periods, commands.
+    pub drilling: DrillingParams,
     /// Which result files are written.
     pub output: OutputFormats,
 }
@@ -152,6 +164,18 @@ impl Scenario {
     fn resolve_files(&mut self, base: &Path) -> Result<(), ConfigError> {
         self.circuits.commands.resolve_files(base)?;
         self.impact.resolve_files(base)?;
+        self.percussion.resolve_files(base)?;
+        self.rock_profile.resolve_files(base)?;
+        for s in [
+            &mut self.drilling.commands.feed_valve,
+            &mut self.drilling.commands.feed_supply_pressure_pa,
+            &mut self.drilling.commands.rotation_valve,
+            &mut self.drilling.commands.rotation_supply_pressure_pa,
+            &mut self.drilling.commands.percussion_flow_m3_per_s,
+            &mut self.drilling.commands.percussion_pressure_pa,
+        ] {
+            s.resolve_file(base)?;
+        }
         Ok(())
     }
 
@@ -163,6 +187,12 @@ impl Scenario {
         }
         if let Err(e) = self.impact.validate() {
             errors.push(locate_model_error(path, "impact", e));
+        }
+        if let Err(e) = self.rock_profile.validate() {
+            errors.push(locate_model_error(path, "rock_profile", e));
+        }
+        if let Err(e) = self.drilling.validate(self.drill_string.time_step_s) {
+            errors.push(locate_model_error(path, "drilling", e));
         }
         if self.impact.sample_period_s < self.drill_string.time_step_s * (1.0 - 1e-9) {
             errors.push(ConfigError::OutOfRange {

@@ -319,9 +319,15 @@ fn boundary_change_on_kept_modes_matches_a_full_rebuild() {
     let a = run(&base.reduced, 500);
     let b = run(&same, 500);
     for (x, y) in a.iter().zip(&b) {
-        assert!((x - y).abs() <= 1e-9 * 1e-3, "same boundary must give the same model: {x} vs {y}");
+        assert!(
+            (x - y).abs() <= 1e-9 * 1e-3,
+            "same boundary must give the same model: {x} vs {y}"
+        );
     }
-    for (label, kf, df, tol) in [("Fig. 7", 1.05, 0.9998, 0.01), ("soft layer", 1.0 / 3.0, 0.1, 0.03)] {
+    for (label, kf, df, tol) in [
+        ("Fig. 7", 1.05, 0.9998, 0.01),
+        ("soft layer", 1.0 / 3.0, 0.1, 0.03),
+    ] {
         let mut b2 = p.boundary;
         b2.k_axial_n_per_m *= kf;
         b2.d_axial_n_s_per_m *= df;
@@ -332,7 +338,10 @@ fn boundary_change_on_kept_modes_matches_a_full_rebuild() {
         let y_q = run(&quick, 3000);
         let y_f = run(&full.reduced, 3000);
         let peak = y_f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let worst = y_q.iter().zip(&y_f).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        let worst = y_q
+            .iter()
+            .zip(&y_f)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
         assert!(
             worst <= tol * peak,
             "{label}: with_boundary vs rebuild differ by {:.3} % of peak (tolerance {} %)",

@@ -173,7 +173,7 @@ impl Default for RotationCircuitParams {
 }
 
 /// Inputs of the feed circuit, held constant over one [`FeedCircuit::advance`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct FeedInputs {
     /// Valve command [-] in [−1, 1] (> 0 extends the cylinder).
     pub valve_command: f64,
@@ -184,7 +184,7 @@ pub struct FeedInputs {
 }
 
 /// Inputs of the rotation circuit, held constant over one [`RotationCircuit::advance`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct RotationInputs {
     /// Valve command [-] in [−1, 1] (> 0 rotates forward).
     pub valve_command: f64,

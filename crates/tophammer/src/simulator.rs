@@ -1,0 +1,554 @@
+//! The coupled drill (`tophammer run`): hydraulic feed and rotation circuits, percussion, rock
+//! model, rock that varies with depth and time, and the FE drill string, stepped together.
+//!
+//! # Coupling scheme
+//!
+//! Time advances in exchange intervals `H` (`drilling.exchange_period_s`, default 0.1 ms).
+//! At the start of each interval, with everything known at that instant:
+//!
+//! 1. the rock under the bit is looked up at the current depth and time
+//!    (`RockProfile::at`); if its bit-rock boundary differs from the string model's by more than
+//!    `drilling.boundary_update_rel`, the string model is re-projected for the new boundary
+//!    (`ReducedString::with_boundary`, cached) and its state carried over; the remaining small
+//!    difference `(dk, dd)` acts as a bit-end force `-(dk u_b + dd v_b)` from the previous string
+//!    step (explicit, one step of lag);
+//! 2. the operator commands and the percussion flow and pressure are read from their signals;
+//! 3. the rock's resisting force on the feed, `F_rock(v)` (eq. 29 solved for the force that
+//!    makes its steady penetration rate equal the feed speed `v`), and its load torque on the
+//!    motor, `T_load(w)` (eq. 30), are evaluated at the current feed speed and rotation speed
+//!    and held over the interval (ZOH);
+//! 4. the feed and rotation circuits advance over `H` (TR-BDF2, adaptive inside `H`);
+//! 5. the drill string takes `H / dt` exact steps; at each, the drill-end force is the
+//!    percussion force plus the feed force `F_rock` transmitted through the string.
+//!
+//! The hold in step 3 is explicit: the rock's damping on the feed, `dF_rock/dv` (about
+//! 6.4e6 N s/m with the defaults), against the feed's moving mass limits `H` for stability to
+//! about 0.19 ms (`docs/model/rock.md`); the default 0.1 ms is inside it, and
+//! `DrillingParams::validate` refuses an `H` beyond the limit of the scenario's own values.
+//! The string and percussion do not feed back on the hydraulics (the paper's assumption of
+//! constant contact); their coupling to the rock is through the boundary values.
+//!
+//! The depth is `initial_depth_m` plus the cylinder's travel since the start.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::drill_string::{DrillStringModel, ReducedString, StringInputs, StringState};
+use crate::error::{check_param, check_positive, ModelError, SimError};
+use crate::hydraulics::circuits::{
+    FeedCircuit, FeedInputs, FeedState, RotationCircuit, RotationInputs, RotationState,
+};
+use crate::hydraulics::runner::CircuitsParams;
+use crate::percussion::{Percussion, PercussionParams, PercussionState};
+use crate::record::{GroupId, Recorder, StopFlag};
+use crate::rock::{RockInputs, RockModel, RockModelParams, RockProfile, RockProperties};
+use crate::signal::Signal;
+use crate::units::{BAR, LPM};
+
+/// What the operator (or a controller) sets, as time signals.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DrillCommands {
+    /// Feed valve command [-] in [-1, 1].
+    pub feed_valve: Signal,
+    /// Requested supply pressure of the feed pump [Pa].
+    pub feed_supply_pressure_pa: Signal,
+    /// Rotation valve command [-] in [-1, 1].
+    pub rotation_valve: Signal,
+    /// Requested supply pressure of the rotation pump [Pa].
+    pub rotation_supply_pressure_pa: Signal,
+    /// Q_perc: percussion flow [m^3/s] (a measured record can be replayed as a CSV series).
+    pub percussion_flow_m3_per_s: Signal,
+    /// p_perc: percussion pressure [Pa].
+    pub percussion_pressure_pa: Signal,
+}
+
+impl Default for DrillCommands {
+    fn default() -> Self {
+        Self {
+            feed_valve: Signal::Constant(1.0),
+            feed_supply_pressure_pa: Signal::Constant(160.0 * BAR),
+            rotation_valve: Signal::Constant(0.8),
+            rotation_supply_pressure_pa: Signal::Constant(190.0 * BAR),
+            percussion_flow_m3_per_s: Signal::Constant(80.0 * LPM),
+            percussion_pressure_pa: Signal::Constant(180.0 * BAR),
+        }
+    }
+}
+
+/// Run settings of the coupled simulation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DrillingParams {
+    /// Simulated time [s].
+    pub duration_s: f64,
+    /// H: exchange interval between hydraulics, rock and string [s].
+    pub exchange_period_s: f64,
+    /// Depth of the bit at the start [m].
+    pub initial_depth_m: f64,
+    /// Relative change of k or d that triggers a re-projection of the string model [-].
+    pub boundary_update_rel: f64,
+    /// Recording period of the fast group (gauge strain and stress, forces) [s].
+    pub strain_period_s: f64,
+    /// Recording period of the slow group (hydraulics, depth, rock) [s].
+    pub drill_period_s: f64,
+    /// The operator's commands.
+    pub commands: DrillCommands,
+}
+
+impl Default for DrillingParams {
+    fn default() -> Self {
+        Self {
+            duration_s: 1.0,
+            exchange_period_s: 1e-4,
+            initial_depth_m: 0.0,
+            boundary_update_rel: 1e-3,
+            strain_period_s: 1e-6,
+            drill_period_s: 1e-3,
+            commands: DrillCommands::default(),
+        }
+    }
+}
+
+impl DrillingParams {
+    /// Checks ranges (the string's step is needed to check the periods).
+    pub fn validate(&self, string_dt: f64) -> Result<(), ModelError> {
+        check_param(
+            "duration_s",
+            self.duration_s,
+            self.duration_s > 0.0 && self.duration_s <= 3600.0,
+            "must be in (0, 3600] s",
+        )?;
+        check_param(
+            "exchange_period_s",
+            self.exchange_period_s,
+            self.exchange_period_s >= string_dt && self.exchange_period_s <= 1e-3,
+            &format!("must be in [drill_string.time_step_s = {string_dt} s, 1e-3 s]"),
+        )?;
+        let n = self.exchange_period_s / string_dt;
+        check_param(
+            "exchange_period_s",
+            self.exchange_period_s,
+            (n - n.round()).abs() < 1e-6,
+            &format!("must be a whole multiple of drill_string.time_step_s = {string_dt} s"),
+        )?;
+        check_param(
+            "initial_depth_m",
+            self.initial_depth_m,
+            self.initial_depth_m >= 0.0,
+            "must be >= 0",
+        )?;
+        check_param(
+            "boundary_update_rel",
+            self.boundary_update_rel,
+            self.boundary_update_rel > 0.0 && self.boundary_update_rel <= 0.1,
+            "must be in (0, 0.1]",
+        )?;
+        check_param(
+            "strain_period_s",
+            self.strain_period_s,
+            self.strain_period_s >= string_dt * (1.0 - 1e-9),
+            &format!("must be >= drill_string.time_step_s = {string_dt} s"),
+        )?;
+        check_positive("drill_period_s", self.drill_period_s)?;
+        for (name, s) in [
+            ("commands.feed_valve", &self.commands.feed_valve),
+            ("commands.rotation_valve", &self.commands.rotation_valve),
+        ] {
+            s.validate_values(name, |v| (-1.0..=1.0).contains(&v), "must be in [-1, 1]")?;
+        }
+        for (name, s) in [
+            (
+                "commands.feed_supply_pressure_pa",
+                &self.commands.feed_supply_pressure_pa,
+            ),
+            (
+                "commands.rotation_supply_pressure_pa",
+                &self.commands.rotation_supply_pressure_pa,
+            ),
+            (
+                "commands.percussion_flow_m3_per_s",
+                &self.commands.percussion_flow_m3_per_s,
+            ),
+            (
+                "commands.percussion_pressure_pa",
+                &self.commands.percussion_pressure_pa,
+            ),
+        ] {
+            s.validate_values(name, |v| v >= 0.0, "must be >= 0")?;
+        }
+        Ok(())
+    }
+}
+
+/// Figures of a coupled run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DrillSummary {
+    /// Simulated time [s].
+    pub simulated_s: f64,
+    /// Depth at the end [m].
+    pub final_depth_m: f64,
+    /// Mean penetration rate over the run [m/min].
+    pub penetration_rate_m_per_min: f64,
+    /// Mean rotation speed [rpm].
+    pub mean_rotation_speed_rpm: f64,
+    /// Standard deviation of the rotation speed [rpm].
+    pub rotation_speed_std_rpm: f64,
+    /// Blows struck.
+    pub blows: u64,
+    /// Mean work of the percussion force per blow [J].
+    pub energy_per_blow_j: f64,
+    /// Work of the percussion force [J].
+    pub percussion_energy_j: f64,
+    /// Dynamic work done on the bit-rock boundary [J].
+    pub rock_energy_j: f64,
+    /// `1 - rock / percussion`: the fraction of the incident wave energy not delivered to the
+    /// rock (reflected, then damped in the string or still in it) [-].
+    pub reflected_energy_fraction: f64,
+    /// Most compressive gauge stress [Pa].
+    pub peak_gauge_stress_pa: f64,
+    /// Highest feed side-A pressure [Pa].
+    pub peak_feed_pressure_pa: f64,
+    /// Highest rotation port-A pressure [Pa].
+    pub peak_rotation_pressure_pa: f64,
+    /// Re-projections of the string for new boundary values.
+    pub boundary_updates: u64,
+    /// Whether the run was stopped before its end.
+    pub interrupted: bool,
+}
+
+/// The coupled drill: models built once, then [`Drill::run`].
+pub struct Drill {
+    string_model: DrillStringModel,
+    hydraulics: CircuitsParams,
+    percussion: Percussion,
+    rock: RockModel,
+    profile: RockProfile,
+    params: DrillingParams,
+}
+
+/// The complete state of a coupled run (`Clone`: a run can be forked from a warmed-up state).
+#[derive(Debug, Clone)]
+pub struct DrillState {
+    /// Time [s].
+    pub t: f64,
+    /// Feed circuit.
+    pub feed: FeedState,
+    /// Rotation circuit.
+    pub rotation: RotationState,
+    /// Percussion.
+    pub percussion: PercussionState,
+    /// Drill string (modal state of the model in force).
+    pub string: StringState,
+    /// Cylinder position at the start [m].
+    pub x0: f64,
+}
+
+/// Names of the recording groups of [`Drill::run`].
+pub const STRAIN_GROUP: &str = "strain";
+/// See [`STRAIN_GROUP`].
+pub const DRILL_GROUP: &str = "drill";
+
+impl Drill {
+    /// Builds every model; the percussion force acts on the rod's area.
+    pub fn new(
+        string_model: DrillStringModel,
+        hydraulics: CircuitsParams,
+        mut percussion: PercussionParams,
+        rock: RockModelParams,
+        profile: RockProfile,
+        params: DrillingParams,
+    ) -> Result<Self, ModelError> {
+        params.validate(string_model.params.time_step_s)?;
+        profile.validate()?;
+        percussion.rod_area_m2 = string_model.params.rod.area_m2;
+        Ok(Self {
+            percussion: Percussion::new(percussion)?,
+            rock: RockModel::new(rock)?,
+            string_model,
+            hydraulics,
+            profile,
+            params,
+        })
+    }
+
+    /// The state at t = 0: circuits at rest, the string statically loaded by nothing.
+    pub fn initial_state(&self) -> Result<DrillState, SimError> {
+        let feed = FeedCircuit::new(self.hydraulics.feed.clone())?;
+        let rot = RotationCircuit::new(self.hydraulics.rotation.clone())?;
+        Ok(DrillState {
+            t: 0.0,
+            feed: feed.initial_state(0.0, self.hydraulics.initial_position_m),
+            rotation: rot.initial_state(0.0),
+            percussion: self.percussion.initial_state(),
+            string: self.string_model.reduced.zero_state(),
+            x0: self.hydraulics.initial_position_m,
+        })
+    }
+
+    /// Runs from `state` to `params.duration_s`, recording into `rec`.
+    pub fn run(
+        &self,
+        state: &mut DrillState,
+        rec: &mut Recorder,
+        stop: Option<&StopFlag>,
+        mut progress: impl FnMut(f64),
+    ) -> Result<DrillSummary, SimError> {
+        let p = &self.params;
+        let mut feed = FeedCircuit::new(self.hydraulics.feed.clone())?;
+        let mut rot = RotationCircuit::new(self.hydraulics.rotation.clone())?;
+        let base = Arc::new(self.string_model.reduced.clone());
+        let mut string: Arc<ReducedString> = base.clone();
+        let mut cache: HashMap<(i64, i64), Arc<ReducedString>> = HashMap::new();
+        let dt = string.dt();
+        let n_sub = (p.exchange_period_s / dt).round() as u64;
+
+        // Recording layout.
+        let g_fast = rec.add_group(STRAIN_GROUP, p.strain_period_s)?;
+        let n_gauges = self.string_model.params.gauge_positions_m.len();
+        let mut fast_idx = Vec::new();
+        for i in 0..n_gauges {
+            for q in ["strain", "stress"] {
+                let name = format!("string.gauge_{i}.{q}");
+                fast_idx.push(string.output_index(&name).expect("gauge output"));
+                rec.add_channel(g_fast, &name, if q == "strain" { "-" } else { "Pa" })?;
+            }
+        }
+        rec.add_channel(g_fast, "string.bit.boundary_force", "N")?;
+        rec.add_channel(g_fast, "percussion.force", "N")?;
+        let i_fb = string
+            .output_index("string.bit.boundary_force")
+            .expect("output");
+        let i_ub = string
+            .output_index("string.bit.displacement")
+            .expect("output");
+        let i_vb = string.output_index("string.bit.velocity").expect("output");
+        let i_xd = string
+            .output_index("string.drill_end.displacement")
+            .expect("output");
+        let slow: [(&str, &str); 20] = [
+            ("depth", "m"),
+            ("feed.x", "m"),
+            ("feed.v", "m/s"),
+            ("feed.p_s", "Pa"),
+            ("feed.p_a", "Pa"),
+            ("feed.p_b", "Pa"),
+            ("feed.spool", "-"),
+            ("feed.rock_force", "N"),
+            ("rotation.p_s", "Pa"),
+            ("rotation.p_a", "Pa"),
+            ("rotation.p_b", "Pa"),
+            ("rotation.speed", "rad/s"),
+            ("rotation.torque", "N m"),
+            ("rotation.rock_torque", "N m"),
+            ("percussion.flow", "m^3/s"),
+            ("percussion.pressure", "Pa"),
+            ("percussion.blows", "-"),
+            ("rock.k_axial", "N/m"),
+            ("rock.d_axial", "N s/m"),
+            ("rock.penetration_factor", "-"),
+        ];
+        let g_slow: GroupId = rec.add_group(DRILL_GROUP, p.drill_period_s)?;
+        for (n, u) in slow {
+            rec.add_channel(g_slow, n, u)?;
+        }
+        let mut fast = vec![0.0; fast_idx.len() + 2];
+
+        let mut sum = DrillSummary::default();
+        let (mut w_perc, mut w_rock, mut p_rock_prev) = (0.0, 0.0, 0.0);
+        let mut x_prev = string.output(&state.string, &StringInputs::default(), i_xd);
+        let (mut n_rot, mut s_rot, mut s2_rot) = (0u64, 0.0, 0.0);
+        let depth0 = p.initial_depth_m;
+        let blows0 = state.percussion.blows;
+        let t0 = state.t;
+        let t_end = p.duration_s;
+        let mut sinputs = StringInputs::default();
+        let mut ub_prev = 0.0;
+        let mut vb_prev = 0.0;
+        let mut k_ex = 0u64;
+        // inputs of the last interval (the circuits' outputs depend on them)
+        let mut fin_last = FeedInputs::default();
+        let mut rin_last = RotationInputs::default();
+        while state.t < t_end - 0.5 * dt {
+            if stop.is_some_and(StopFlag::is_stop_requested) {
+                sum.interrupted = true;
+                break;
+            }
+            let t = state.t;
+            let fo = feed.outputs(&state.feed, &fin_last);
+            let ro = rot.outputs(&state.rotation, &rin_last);
+            let depth = depth0 + (fo.position - state.x0);
+            let props: RockProperties = self.profile.at(depth, t);
+
+            // 1. boundary of the string model
+            let (k_now, d_now) = (
+                props.boundary.k_axial_n_per_m,
+                props.boundary.d_axial_n_s_per_m,
+            );
+            let model_b = string.boundary();
+            let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1.0);
+            if rel(k_now, model_b.k_axial_n_per_m) > p.boundary_update_rel
+                || rel(d_now, model_b.d_axial_n_s_per_m) > p.boundary_update_rel
+            {
+                let q = |v: f64| (v.max(1.0).ln() / p.boundary_update_rel).round() as i64;
+                let key = (q(k_now), q(d_now));
+                let next = match cache.get(&key) {
+                    Some(m) => m.clone(),
+                    None => {
+                        let m = Arc::new(base.with_boundary(&props.boundary)?);
+                        if cache.len() >= 256 {
+                            cache.clear();
+                        }
+                        cache.insert(key, m.clone());
+                        m
+                    }
+                };
+                state.string = next.transfer_state(&string, &state.string);
+                string = next;
+                sum.boundary_updates += 1;
+            }
+            let dk = k_now - string.boundary().k_axial_n_per_m;
+            let dd = d_now - string.boundary().d_axial_n_s_per_m;
+
+            // 2. commands
+            let c = &p.commands;
+            let q_perc = c.percussion_flow_m3_per_s.value_at(t);
+            let p_perc = c.percussion_pressure_pa.value_at(t);
+            // 3. rock loads, held over the interval
+            let rin = RockInputs {
+                q_perc_m3_per_s: q_perc,
+                p_perc_pa: p_perc,
+                feed_dp_pa: fo.section.p_a - fo.section.p_b,
+                motor_torque_n_m: ro.torque,
+            };
+            let f_rock = self
+                .rock
+                .feed_resisting_force_n(fo.velocity.max(0.0), &rin, &props);
+            let t_rock = self.rock.rotation_load_torque_n_m(ro.speed, &rin, &props);
+            let fin = FeedInputs {
+                valve_command: c.feed_valve.value_at(t),
+                requested_supply_pressure_pa: c.feed_supply_pressure_pa.value_at(t),
+                external_force_n: f_rock,
+            };
+            let rin_h = RotationInputs {
+                valve_command: c.rotation_valve.value_at(t),
+                requested_supply_pressure_pa: c.rotation_supply_pressure_pa.value_at(t),
+                load_torque_nm: t_rock,
+            };
+
+            // record the slow group at the start of the interval
+            if rec.due(g_slow, t) {
+                let slow_v = [
+                    depth,
+                    fo.position,
+                    fo.velocity,
+                    fo.section.p_s,
+                    fo.section.p_a,
+                    fo.section.p_b,
+                    fo.section.spool,
+                    f_rock,
+                    ro.section.p_s,
+                    ro.section.p_a,
+                    ro.section.p_b,
+                    ro.speed,
+                    ro.torque,
+                    t_rock,
+                    q_perc,
+                    p_perc,
+                    (state.percussion.blows - blows0) as f64,
+                    k_now,
+                    d_now,
+                    props.penetration_factor,
+                ];
+                rec.record(g_slow, t, &slow_v)?;
+            }
+            sum.peak_feed_pressure_pa = sum.peak_feed_pressure_pa.max(fo.section.p_a);
+            sum.peak_rotation_pressure_pa = sum.peak_rotation_pressure_pa.max(ro.section.p_a);
+            n_rot += 1;
+            s_rot += ro.speed;
+            s2_rot += ro.speed * ro.speed;
+
+            fin_last = fin;
+            rin_last = rin_h;
+            // 4. hydraulics
+            let t_next = t0 + (k_ex + 1) as f64 * n_sub as f64 * dt;
+            feed.advance(&mut state.feed, t_next, &fin)?;
+            rot.advance(&mut state.rotation, t_next, &rin_h)?;
+
+            // 5. string and percussion
+            for _ in 0..n_sub {
+                let ts = string.time(&state.string);
+                let f_perc = self
+                    .percussion
+                    .force(&mut state.percussion, ts, dt, q_perc, p_perc);
+                sinputs.drill_axial_force_n = f_perc + f_rock;
+                sinputs.bit_axial_force_n = -(dk * ub_prev + dd * vb_prev);
+                string.step(&mut state.string, &sinputs);
+                let ts = string.time(&state.string);
+                let xd = string.output(&state.string, &sinputs, i_xd);
+                w_perc += f_perc * (xd - x_prev);
+                x_prev = xd;
+                let fb = string.output(&state.string, &sinputs, i_fb);
+                ub_prev = string.output(&state.string, &sinputs, i_ub);
+                vb_prev = string.output(&state.string, &sinputs, i_vb);
+                let p_rock = (fb + dk * ub_prev + dd * vb_prev) * vb_prev;
+                w_rock += 0.5 * (p_rock + p_rock_prev) * dt;
+                p_rock_prev = p_rock;
+                if rec.due(g_fast, ts) {
+                    for (v, &i) in fast.iter_mut().zip(&fast_idx) {
+                        *v = string.output(&state.string, &sinputs, i);
+                    }
+                    let n = fast_idx.len();
+                    fast[n] = fb;
+                    fast[n + 1] = f_perc;
+                    if !fast.iter().all(|v| v.is_finite()) {
+                        return Err(SimError::NonFinite {
+                            subsystem: "drill_string".into(),
+                            quantity: "gauge strain".into(),
+                            value: f64::NAN,
+                            t: ts,
+                        });
+                    }
+                    sum.peak_gauge_stress_pa = sum
+                        .peak_gauge_stress_pa
+                        .min(fast.get(1).copied().unwrap_or(0.0));
+                    rec.record(g_fast, ts, &fast)?;
+                }
+            }
+            k_ex += 1;
+            state.t = t_next;
+            progress(state.t);
+        }
+        let fo = feed.outputs(&state.feed, &fin_last);
+        let elapsed = state.t - t0;
+        sum.simulated_s = state.t;
+        sum.final_depth_m = depth0 + fo.position - state.x0;
+        sum.penetration_rate_m_per_min = if elapsed > 0.0 {
+            (sum.final_depth_m - depth0) / elapsed * 60.0
+        } else {
+            0.0
+        };
+        let rpm = 60.0 / (2.0 * std::f64::consts::PI);
+        if n_rot > 0 {
+            let m = s_rot / n_rot as f64;
+            sum.mean_rotation_speed_rpm = m * rpm;
+            sum.rotation_speed_std_rpm = ((s2_rot / n_rot as f64 - m * m).max(0.0)).sqrt() * rpm;
+        }
+        sum.blows = state.percussion.blows - blows0;
+        sum.percussion_energy_j = w_perc;
+        sum.rock_energy_j = w_rock;
+        sum.energy_per_blow_j = if sum.blows > 0 {
+            w_perc / sum.blows as f64
+        } else {
+            0.0
+        };
+        sum.reflected_energy_fraction = if w_perc > 0.0 {
+            1.0 - w_rock / w_perc
+        } else {
+            0.0
+        };
+        Ok(sum)
+    }
+}
