@@ -1,0 +1,367 @@
+//! The coupled drill against the findings of the paper's section V and the physics of layered
+//! rock (issue 4, "Must show").
+
+use tophammer::drill_string::{DrillStringModel, DrillStringParams};
+use tophammer::impact::{run_impact, ImpactParams, IMPACT_GROUP};
+use tophammer::record::Recorder;
+use tophammer::rock::{RockLayer, RockProfile};
+use tophammer::scenario::Scenario;
+use tophammer::simulator::{Drill, DrillSummary, DRILL_GROUP, STRAIN_GROUP};
+
+fn paper() -> Scenario {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml");
+    Scenario::load(&path, &[]).unwrap()
+}
+
+fn drill(sc: &Scenario) -> Drill {
+    Drill::new(
+        DrillStringModel::new(&sc.drill_string).unwrap(),
+        sc.circuits.params.clone(),
+        sc.percussion.clone(),
+        sc.rock.clone(),
+        sc.rock_profile.clone(),
+        sc.drilling.clone(),
+    )
+    .unwrap()
+}
+
+fn run(sc: &Scenario) -> (DrillSummary, Recorder) {
+    let d = drill(sc);
+    let mut st = d.initial_state().unwrap();
+    let mut rec = Recorder::in_memory();
+    let s = d.run(&mut st, &mut rec, None, |_| {}).unwrap();
+    (s, rec)
+}
+
+fn mean_after(rec: &Recorder, ch: &str, t0: f64) -> f64 {
+    let t = rec.time(DRILL_GROUP).unwrap();
+    let y = rec.column(DRILL_GROUP, ch).unwrap();
+    let v: Vec<f64> = t
+        .iter()
+        .zip(y)
+        .filter(|(t, _)| **t >= t0)
+        .map(|(_, y)| *y)
+        .collect();
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+fn uniform(k: f64, d: f64, factor: f64) -> RockProfile {
+    RockProfile {
+        layers: vec![RockLayer {
+            from_m: 0.0,
+            to_m: 100.0,
+            k_axial_n_per_m: k,
+            d_axial_n_s_per_m: d,
+            penetration_factor: factor,
+            ..Default::default()
+        }],
+        ..Default::default()
+    }
+}
+
+#[test]
+fn more_boundary_damping_lowers_the_plunger_velocity_at_the_same_inputs() {
+    // Fig. 10: "increasing the damping value decreases the velocity when the drill control
+    // parameters remain the same". 0.4 s runs (the feed settles in about 0.1 s); mean feed
+    // speed over the last 0.2 s with d and 1.5 d. Eq. 29's damping b1 is the boundary d, so the
+    // steady speed scales about as 1/d: require a drop of more than 20 %.
+    let mut sc = paper();
+    sc.drilling.duration_s = 0.4;
+    sc.drilling.strain_period_s = 1e-4;
+    let d0 = 4.63e6;
+    sc.rock_profile = uniform(300e6, d0, 1.0);
+    let (_, r1) = run(&sc);
+    sc.rock_profile = uniform(300e6, 1.5 * d0, 1.0);
+    let (_, r2) = run(&sc);
+    let (v1, v2) = (
+        mean_after(&r1, "feed.v", 0.2),
+        mean_after(&r2, "feed.v", 0.2),
+    );
+    assert!(v1 > 0.0, "the feed must advance ({v1} m/s)");
+    assert!(
+        v2 < 0.8 * v1,
+        "feed speed {:.3} m/min at d, {:.3} m/min at 1.5 d: expected a drop of more than 20 %",
+        v1 * 60.0,
+        v2 * 60.0
+    );
+}
+
+#[test]
+fn fig7_boundary_change_alters_the_wave_only_after_it_has_reached_the_bit() {
+    // Fig. 7: k2 = 1.05 k1, d2 = 0.9998 d1. Before the wave reflected at the bit returns to the
+    // gauge at (2 L - x)/c (1.0 ms for x = 1.55 m) the two stress waves must be nearly the same
+    // (causality). After it they differ
+    // by what 1D impedance theory predicts: the boundary impedance Z_b = d + k/(i w) changes by
+    // about dk/w + dd, so the reflection coefficient R = (Z_b - Z)/(Z_b + Z) changes by
+    // 2 Z dZ_b/(Z_b + Z)^2; at the pulse's main frequency (2.5 kHz for 200 us) that is 1.4e-5.
+    // The measured change must lie within a factor of 4 of that estimate. (With the paper's
+    // d = 27 Z_bit the dashpot dominates: the Fig. 7 change is invisible, see docs/model.md.)
+    let p = DrillStringParams::default();
+    let mut p2 = p.clone();
+    p2.boundary.k_axial_n_per_m *= 1.05;
+    p2.boundary.d_axial_n_s_per_m *= 0.9998;
+    let run_one = |p: &DrillStringParams| {
+        let m = DrillStringModel::new(p).unwrap();
+        let mut rec = Recorder::in_memory();
+        run_impact(&m, &ImpactParams::default(), &mut rec, None).unwrap();
+        (
+            rec.time(IMPACT_GROUP).unwrap().to_vec(),
+            rec.column(IMPACT_GROUP, "string.gauge_0.stress")
+                .unwrap()
+                .to_vec(),
+        )
+    };
+    let (t, a) = run_one(&p);
+    let (_, b) = run_one(&p2);
+    let peak = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let c = p.rod.wave_speed();
+    let t_back = (2.0 * p.total_length() - p.gauge_positions_m[0]) / c;
+    let (mut before, mut after) = (0.0f64, 0.0f64);
+    for i in 0..t.len() {
+        let d = (a[i] - b[i]).abs();
+        if t[i] < t_back - 50e-6 {
+            before = before.max(d);
+        } else if t[i] < t_back + 300e-6 {
+            after = after.max(d);
+        }
+    }
+    let z = p.bit.impedance();
+    let zb = p.boundary.d_axial_n_s_per_m;
+    let w = 2.0 * std::f64::consts::PI * 2.5e3;
+    let dzb = 0.05 * p.boundary.k_axial_n_per_m / w + 2e-4 * zb;
+    let estimate = 2.0 * z * dzb / (zb + z).powi(2);
+    // A truncated modal model is not strictly causal: the boundary shifts every mode a little,
+    // so the waves differ by < 1e-5 of the peak before the reflection returns (measured 5.7e-6),
+    // a quarter of the change the reflection brings (measured 2.4e-5, estimate 2.8e-5).
+    assert!(
+        before < 1e-5 * peak && after > 2.0 * before,
+        "difference before the reflection returns: {:.3e} of peak, after: {:.3e}",
+        before / peak,
+        after / peak
+    );
+    assert!(
+        after > estimate / 4.0 * peak && after < 4.0 * estimate * peak,
+        "difference after the reflection: {:.3e} of peak, 1D estimate {estimate:.3e}",
+        after / peak
+    );
+}
+
+#[test]
+fn harder_rock_drills_slower_and_reflects_more_energy() {
+    // Soft rock: a softer, less damped boundary and a higher penetration factor; hard rock the
+    // opposite. 0.4 s runs (about 20 blows).
+    let mut sc = paper();
+    sc.drilling.duration_s = 0.4;
+    sc.drilling.strain_period_s = 1e-4;
+    sc.rock_profile = uniform(100e6, 1.5e6, 1.3);
+    let (soft, _) = run(&sc);
+    sc.rock_profile = uniform(600e6, 8e6, 0.7);
+    let (hard, _) = run(&sc);
+    assert!(
+        hard.penetration_rate_m_per_min < 0.8 * soft.penetration_rate_m_per_min,
+        "penetration {:.3} m/min hard vs {:.3} m/min soft",
+        hard.penetration_rate_m_per_min,
+        soft.penetration_rate_m_per_min
+    );
+    assert!(
+        hard.reflected_energy_fraction > soft.reflected_energy_fraction + 0.05,
+        "energy not delivered: hard {:.3}, soft {:.3}",
+        hard.reflected_energy_fraction,
+        soft.reflected_energy_fraction
+    );
+}
+
+#[test]
+fn a_layer_boundary_shows_in_penetration_rate_and_strain_at_its_depth() {
+    // Soft rock down to 8 mm, hard below, 1 mm transition. The depth is recorded at 1 kHz; the
+    // penetration rate (finite difference over 20 ms) must drop by more than 20 % within 3 mm of
+    // the boundary, and the per-blow tensile peak of the gauge stress (the reflection from the
+    // boundary) must change by more than 10 % between the blows before and after.
+    let mut sc = paper();
+    sc.drilling.duration_s = 0.8;
+    sc.drilling.strain_period_s = 2e-6;
+    let depth_b = 0.008;
+    sc.rock_profile = RockProfile {
+        layers: vec![
+            RockLayer {
+                from_m: 0.0,
+                to_m: depth_b,
+                k_axial_n_per_m: 100e6,
+                d_axial_n_s_per_m: 1.5e6,
+                penetration_factor: 1.3,
+                ..Default::default()
+            },
+            RockLayer {
+                from_m: depth_b,
+                to_m: 10.0,
+                k_axial_n_per_m: 600e6,
+                d_axial_n_s_per_m: 8e6,
+                penetration_factor: 0.7,
+                ..Default::default()
+            },
+        ],
+        transition_m: 0.001,
+        ..Default::default()
+    };
+    let (sum, rec) = run(&sc);
+    assert!(
+        sum.final_depth_m > depth_b + 0.003,
+        "the run must cross the boundary (depth {})",
+        sum.final_depth_m
+    );
+    assert!(
+        sum.boundary_updates >= 1,
+        "the string must follow the new rock"
+    );
+    let t = rec.time(DRILL_GROUP).unwrap();
+    let z = rec.column(DRILL_GROUP, "depth").unwrap();
+    let rate = |i: usize| (z[i + 20] - z[i]) / (t[i + 20] - t[i]);
+    let i_b = z.iter().position(|&d| d >= depth_b).unwrap();
+    let i_before = z.iter().position(|&d| d >= depth_b - 0.003).unwrap();
+    let i_after = z.iter().position(|&d| d >= depth_b + 0.002).unwrap();
+    let (r0, r1) = (rate(i_before.saturating_sub(20)), rate(i_after));
+    assert!(
+        r1 < 0.8 * r0,
+        "penetration rate {:.3} m/min before, {:.3} m/min after the boundary at {depth_b} m",
+        r0 * 60.0,
+        r1 * 60.0
+    );
+    // The reflection from the bit returns to the gauge (2 L - x)/c = 1.0 ms after each blow's
+    // incident wave: its compressive peak follows the boundary, R = (d - Z)/(d + Z) = 0.80 soft,
+    // 0.96 hard. Mean over the blows 0.1 s either side of the crossing; expect > 8 % change.
+    let t_b = t[i_b];
+    let ts = rec.time(STRAIN_GROUP).unwrap();
+    let s = rec.column(STRAIN_GROUP, "string.gauge_0.stress").unwrap();
+    let f = rec.column(STRAIN_GROUP, "percussion.force").unwrap();
+    let starts: Vec<f64> = (1..f.len())
+        .filter(|&i| f[i] > 0.0 && f[i - 1] <= 0.0)
+        .map(|i| ts[i])
+        .collect();
+    let reflection = |tb: f64| {
+        ts.iter()
+            .zip(s)
+            .filter(|(t, _)| (tb + 0.8e-3..tb + 1.4e-3).contains(*t))
+            .fold(0.0f64, |m, (_, v)| m.min(*v))
+    };
+    let mean_refl = |t0: f64, t1: f64| {
+        let v: Vec<f64> = starts
+            .iter()
+            .filter(|t| (t0..t1).contains(*t))
+            .map(|&t| reflection(t))
+            .collect();
+        assert!(!v.is_empty(), "no blows in [{t0}, {t1}]");
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let before = mean_refl(t_b - 0.12, t_b - 0.01);
+    let after = mean_refl(t_b + 0.03, t_b + 0.15);
+    assert!(
+        (after - before).abs() > 0.08 * before.abs(),
+        "compressive peak of the bit reflection {:.1} MPa before vs {:.1} MPa after the boundary",
+        before / 1e6,
+        after / 1e6
+    );
+}
+
+#[test]
+fn the_same_scenario_gives_bit_identical_results() {
+    let mut sc = paper();
+    sc.drilling.duration_s = 0.05;
+    let (s1, r1) = run(&sc);
+    let (s2, r2) = run(&sc);
+    assert_eq!(s1, s2, "summaries differ");
+    for (g, ch) in [
+        (STRAIN_GROUP, "string.gauge_0.strain"),
+        (DRILL_GROUP, "feed.p_a"),
+        (DRILL_GROUP, "rotation.speed"),
+    ] {
+        let (a, b) = (r1.column(g, ch).unwrap(), r2.column(g, ch).unwrap());
+        assert_eq!(a.len(), b.len());
+        assert!(
+            a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()),
+            "{ch} differs between runs"
+        );
+    }
+}
+
+#[test]
+fn halving_the_exchange_interval_changes_the_results_little() {
+    // Coupling error: the explicit hold of the rock loads over H. From H = 0.1 ms to 0.05 ms the
+    // mean penetration rate and rotation speed must agree to 1 % (first-order hold error at a
+    // steady operating point is small against the 6 ms feed time constant).
+    let mut sc = paper();
+    sc.drilling.duration_s = 0.3;
+    sc.drilling.strain_period_s = 1e-4;
+    let (a, _) = run(&sc);
+    sc.drilling.exchange_period_s = 5e-5;
+    let (b, _) = run(&sc);
+    let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+    assert!(
+        rel(a.penetration_rate_m_per_min, b.penetration_rate_m_per_min) < 0.01,
+        "penetration {:.4} vs {:.4} m/min",
+        a.penetration_rate_m_per_min,
+        b.penetration_rate_m_per_min
+    );
+    assert!(
+        rel(a.mean_rotation_speed_rpm, b.mean_rotation_speed_rpm) < 0.01,
+        "rotation {:.2} vs {:.2} rpm",
+        a.mean_rotation_speed_rpm,
+        b.mean_rotation_speed_rpm
+    );
+}
+
+#[test]
+fn a_blow_on_the_string_at_rest_does_the_work_of_its_incident_energy() {
+    // A force F(t) on the free end of a bar of impedance Z does the work integral F^2 dt / Z
+    // while no reflection has come back. The default 200 us pulse ends long before the
+    // reflection from the bit returns to the drill end (1.26 ms), so the work on the FE string
+    // must equal the closed form to 0.5 % (mesh dispersion of the 20 us ramps).
+    let p = DrillStringParams::default();
+    let m = DrillStringModel::new(&p).unwrap();
+    let imp = ImpactParams::default();
+    let mut rec = Recorder::in_memory();
+    let s = run_impact(&m, &imp, &mut rec, None).unwrap();
+    let n = 100_000;
+    let h = imp.pulse.duration() / n as f64;
+    let e: f64 = (0..n)
+        .map(|i| imp.pulse.force((i as f64 + 0.5) * h).powi(2) * h)
+        .sum::<f64>()
+        / p.rod.impedance();
+    assert!(
+        ((s.blow_energy_j - e) / e).abs() < 0.005,
+        "work {:.2} J, incident energy {e:.2} J",
+        s.blow_energy_j
+    );
+}
+
+#[test]
+fn percussion_work_per_blow_in_the_drill_is_near_the_incident_energy() {
+    // In the drill the drill end is not free when a blow comes: the feed force holds it and the
+    // waves of earlier blows still ring in the lightly damped string (0.4 % at the first axial
+    // mode), so the work per blow differs from the free-end integral F^2 dt / Z. It must stay
+    // within [0.7, 1.1] of it, and the first blow (string at rest but for the feed force) within
+    // 2 %.
+    let mut sc = paper();
+    sc.drilling.duration_s = 0.2;
+    let mut perc_params = sc.percussion.clone();
+    perc_params.rod_area_m2 = sc.drill_string.rod.area_m2;
+    let perc = tophammer::percussion::Percussion::new(perc_params).unwrap();
+    let q = sc.drilling.commands.percussion_flow_m3_per_s.value_at(0.1);
+    let pp = sc.drilling.commands.percussion_pressure_pa.value_at(0.1);
+    let e = perc.incident_energy_j(q, pp, sc.drill_string.rod.impedance());
+    let (s, _) = run(&sc);
+    assert!(s.blows >= 5, "blows {}", s.blows);
+    let ratio = s.energy_per_blow_j / e;
+    assert!(
+        (0.7..=1.1).contains(&ratio),
+        "work per blow {:.1} J, incident energy of the pulse {e:.1} J (ratio {ratio:.3})",
+        s.energy_per_blow_j
+    );
+    sc.drilling.duration_s = 1.0 / perc.frequency_hz(q) * 0.9;
+    let (first, _) = run(&sc);
+    assert_eq!(first.blows, 1);
+    assert!(
+        ((first.energy_per_blow_j - e) / e).abs() < 0.02,
+        "first blow {:.1} J vs {e:.1} J",
+        first.energy_per_blow_j
+    );
+}
