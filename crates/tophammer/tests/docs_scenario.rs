@@ -10,15 +10,18 @@
 //! - every bundled `scenarios/*.toml` loads with `Scenario::load`, and so does the output of
 //!   `tophammer defaults`.
 //!
-//! Leaves: numbers, strings, booleans and arrays; a table that is one value of an enum (a
-//! command `Signal` such as `{ constant = 0.0 }`, or the `impact.pulse` shape) counts as one
-//! leaf, its key itself.
+//! Leaves: numbers, strings, booleans and arrays of values; a table that is one value of an
+//! enum (a command `Signal` such as `{ constant = 0.0 }`, a percussion `Table` such as
+//! `{ rows = [[0.0, 0.0]] }`, or the `impact.pulse` shape) counts as one leaf, its key itself.
+//! An array of tables (`[[rock_profile.layers]]`) is a section repeated: its keys are written
+//! `rock_profile.layers[].from_m`, with the defaults of one element.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use tophammer::hydraulics::runner::Signal;
 use tophammer::impact::PulseSpec;
+use tophammer::percussion::Table;
 use tophammer::scenario::Scenario;
 
 /// The workspace root (the crate is `crates/tophammer`).
@@ -47,11 +50,22 @@ fn to_table(sc: &Scenario) -> toml::Table {
 /// Whether `t` is one value of an enum-typed key rather than a section of keys.
 fn is_enum_value(t: &toml::Table) -> bool {
     let v = toml::Value::Table(t.clone());
-    v.clone().try_into::<Signal>().is_ok() || v.try_into::<PulseSpec>().is_ok()
+    v.clone().try_into::<Signal>().is_ok()
+        || v.clone().try_into::<Table>().is_ok()
+        || v.try_into::<PulseSpec>().is_ok()
+}
+
+/// The tables of a non-empty array whose every element is a table (an array of tables).
+fn array_of_tables(v: &toml::Value) -> Option<Vec<&toml::Table>> {
+    let a = v.as_array()?;
+    let tables: Vec<&toml::Table> = a.iter().filter_map(toml::Value::as_table).collect();
+    (!a.is_empty() && tables.len() == a.len()).then_some(tables)
 }
 
 /// Collects `dotted.path -> value`. With `into_enums` false, enum values are leaves and only
 /// leaves are collected; with it true, every table and every key inside enum values is too.
+/// The elements of an array of tables are walked under `path[]` (the array itself is collected
+/// only with `into_enums`).
 fn walk(prefix: &str, t: &toml::Table, into_enums: bool, out: &mut BTreeMap<String, toml::Value>) {
     for (k, v) in t {
         let path = if prefix.is_empty() {
@@ -65,6 +79,14 @@ fn walk(prefix: &str, t: &toml::Table, into_enums: bool, out: &mut BTreeMap<Stri
                 walk(&path, sub, into_enums, out);
             }
             toml::Value::Table(sub) if !is_enum_value(sub) => walk(&path, sub, into_enums, out),
+            _ if array_of_tables(v).is_some() => {
+                if into_enums {
+                    out.insert(path.clone(), v.clone());
+                }
+                for sub in array_of_tables(v).expect("checked") {
+                    walk(&format!("{path}[]"), sub, into_enums, out);
+                }
+            }
             _ => {
                 out.insert(path, v.clone());
             }
@@ -78,6 +100,13 @@ fn default_with_optional_keys() -> Scenario {
     let mut sc = Scenario::default();
     for seg in [&mut sc.drill_string.rod, &mut sc.drill_string.bit] {
         seg.area_moment_m4 = Some(seg.polar_moment_m4 / 2.0);
+    }
+    let b = sc.drill_string.boundary;
+    for layer in &mut sc.rock_profile.layers {
+        layer.k_lateral_n_per_m = Some(b.k_lateral_n_per_m);
+        layer.d_lateral_n_s_per_m = Some(b.d_lateral_n_s_per_m);
+        layer.k_roll_n_m_per_rad = Some(b.k_roll_n_m_per_rad);
+        layer.d_roll_n_m_s_per_rad = Some(b.d_roll_n_m_s_per_rad);
     }
     sc
 }
@@ -126,23 +155,42 @@ struct Row {
     default_cell: String,
 }
 
+/// `a.b_c.d`, where a part may end in `[]` (an element of an array of tables).
 fn is_dotted_key(s: &str) -> bool {
     s.contains('.')
         && s.split('.').all(|p| {
+            let p = p.strip_suffix("[]").unwrap_or(p);
             !p.is_empty()
                 && p.chars()
                     .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
         })
 }
 
+/// The header of a key table.
+const KEY_TABLE_HEADER: [&str; 5] = ["key", "unit", "default", "allowed", "meaning"];
+
+/// The rows of the key tables (tables headed by [`KEY_TABLE_HEADER`]) that name a dotted key;
+/// other tables (file names such as `drilling.png`, summary fields) are not key rows.
 fn key_rows(doc: &str) -> Vec<Row> {
     let mut rows = Vec::new();
+    let mut in_key_table = false;
+    let mut previous_was_table = false;
     for (i, line) in doc.lines().enumerate() {
         let l = line.trim();
         if !l.starts_with('|') {
+            previous_was_table = false;
             continue;
         }
         let cells: Vec<&str> = l.trim_matches('|').split('|').map(str::trim).collect();
+        if !previous_was_table {
+            // the first line of a table is its header
+            in_key_table = cells == KEY_TABLE_HEADER;
+            previous_was_table = true;
+            continue;
+        }
+        if !in_key_table {
+            continue;
+        }
         let Some(key) = cells
             .first()
             .and_then(|c| c.strip_prefix('`'))
