@@ -180,7 +180,8 @@ impl Default for ImpactParams {
     fn default() -> Self {
         Self {
             pulse: PulseSpec::default(),
-            duration_s: 3e-3, // two and a half round trips of the 3.25 m string
+            // about 2.4 round trips of the 3.25 m string (2 L / c = 1.26 ms at c = 5172 m/s)
+            duration_s: 3e-3,
             sample_period_s: 1e-6,
         }
     }

@@ -4,7 +4,9 @@
 //! (the "paper"): hydraulic feed and rotation circuits (section II), a finite-element drill string
 //! reduced to its modes and stepped exactly (section III), percussion, and a rock model
 //! (section IV). Where the paper is wrong or silent the choice made is documented in
-//! `docs/model.md`; equation numbers in the docs, "eq. (n)", are the paper's.
+//! `docs/model.md` (drill string) and `docs/model/*.md` (hydraulics, percussion, rock, mesh
+//! dispersion); equation numbers in the docs, "eq. (n)", are the paper's. Scenario keys are
+//! listed in `docs/scenario.md`.
 //!
 //! ## Principal types
 //!
@@ -14,6 +16,9 @@
 //! | [`drill_string::DrillStringModel`] | assembled FE matrices (eqs. 14-21) and their modes (eq. 27) |
 //! | [`drill_string::ReducedString`] | the reduced, exactly discretised model in complex-diagonal modal form (eqs. 22-28) |
 //! | [`drill_string::StringState`] | the modal state; `Clone`, owned by the caller |
+//! | [`percussion::Percussion`] | the impact force of section III.E from the percussion flow and pressure |
+//! | [`rock::RockModel`], [`rock::RockProfile`] | eqs. (29)-(30) and the rock along the hole |
+//! | [`simulator::Drill`] | the coupled drill of `tophammer run`: circuits, percussion, rock and string |
 //!
 //! ## Data flow of the drill string
 //!

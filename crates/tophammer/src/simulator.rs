@@ -23,8 +23,10 @@
 //!
 //! The hold in step 3 is explicit: the rock's damping on the feed, `dF_rock/dv` (about
 //! 6.4e6 N s/m with the defaults), against the feed's moving mass limits `H` for stability to
-//! about 0.19 ms (`docs/model/rock.md`); the default 0.1 ms is inside it, and
-//! `DrillingParams::validate` refuses an `H` beyond the limit of the scenario's own values.
+//! about 0.19 ms (`docs/model/rock.md`, "As a load on the hydraulic circuits"); the default
+//! 0.1 ms is inside it. `DrillingParams::validate` checks only that `H` is a whole multiple of
+//! the string's step and at most 1 ms, not this limit, which depends on the scenario's feed
+//! mass and rock.
 //! The string and percussion do not feed back on the hydraulics (the paper's assumption of
 //! constant contact); their coupling to the rock is through the boundary values.
 //!
@@ -88,7 +90,8 @@ pub struct DrillingParams {
     pub exchange_period_s: f64,
     /// Depth of the bit at the start [m].
     pub initial_depth_m: f64,
-    /// Relative change of k or d that triggers a re-projection of the string model [-].
+    /// Relative change of the rock's axial k or d (against the string model's) that triggers a
+    /// re-projection of the string model [-].
     pub boundary_update_rel: f64,
     /// Recording period of the fast group (gauge strain and stress, forces) [s].
     pub strain_period_s: f64,
@@ -252,7 +255,8 @@ pub const STRAIN_GROUP: &str = "strain";
 pub const DRILL_GROUP: &str = "drill";
 
 impl Drill {
-    /// Builds every model; the percussion force acts on the rod's area.
+    /// Builds every model; the percussion force acts on the rod's area
+    /// (`string_model.params.rod.area_m2` replaces `percussion.rod_area_m2`).
     pub fn new(
         string_model: DrillStringModel,
         hydraulics: CircuitsParams,

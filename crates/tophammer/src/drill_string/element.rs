@@ -19,9 +19,10 @@
 //! ```
 //!
 //! There is no bending-rotation DOF, so the lateral term is a chain of shear springs rather than
-//! an Euler-Bernoulli element (see `docs/model.md`): its frequencies depend on the mesh. The
-//! element is kept as the paper prints it; the axial and roll parts are the standard linear
-//! bar and shaft elements, whose frequencies converge as `O(h^2)`.
+//! an Euler-Bernoulli element (see `docs/model.md`, "Deviations from the paper"): its
+//! frequencies depend on the mesh. The element is kept as the paper prints it; the axial and
+//! roll parts are the standard linear bar and shaft elements, whose frequencies converge as
+//! `O(h^2)`.
 
 /// A 6 x 6 element matrix in the DOF order `[u1, w1, phi1, u2, w2, phi2]`.
 pub type ElementMatrix = [[f64; 6]; 6];

@@ -235,7 +235,7 @@ impl Default for ModesParams {
         // The paper's r = 50 given to the axial family, which carries the stress wave, plus 5
         // lateral and 5 roll modes: the lowest 50 overall are 25 roll, 8 lateral and only 17
         // axial modes (up to 13 kHz), too few for the 20 us fronts the gauge measures
-        // (docs/model.md, deviations).
+        // (docs/model.md, "Deviations from the paper").
         Self {
             selection: ModeSelection::PerFamily,
             count: 50,

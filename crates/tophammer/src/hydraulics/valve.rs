@@ -48,7 +48,8 @@ use crate::units::{BAR, LPM};
 pub struct FlowPathParams {
     /// Fully open path, eq. (7).
     pub orifice: OrificeParams,
-    /// λ: lap as a fraction of spool stroke [-] (> 0 overlap, < 0 underlap), section II.C.
+    /// λ: lap in spool units [-], a fraction of the stroke from neutral to fully open
+    /// (s from 0 to ±1; > 0 overlap, < 0 underlap), section II.C.
     pub lap: f64,
 }
 
@@ -69,7 +70,8 @@ impl Default for FlowPathParams {
 pub struct DirectionalValveParams {
     /// T_d: transport delay from command to spool motion [s], section II.C.
     pub delay_s: f64,
-    /// R: spool rate limit [1/s] (full stroke per second), section II.C.
+    /// R: spool rate limit [1/s] in spool units (s ∈ [−1, 1]) per second: neutral to fully
+    /// open takes 1/R, one end to the other 2/R, section II.C.
     pub rate_limit_per_s: f64,
     /// Path P→A, eq. (8a).
     pub p_to_a: FlowPathParams,
@@ -86,8 +88,8 @@ pub struct DirectionalValveParams {
 impl Default for DirectionalValveParams {
     fn default() -> Self {
         Self {
-            // 10 ms dead time and 50 ms full stroke: a pilot-operated proportional section
-            // (datasheets give 30-100 ms step response)
+            // 10 ms dead time and 50 ms from neutral to fully open (100 ms end to end): a
+            // pilot-operated proportional section (datasheets give 30-100 ms step response)
             delay_s: 0.010,
             rate_limit_per_s: 20.0,
             p_to_a: FlowPathParams::default(),
@@ -224,7 +226,7 @@ impl DirectionalValve {
 pub struct SpoolDynamics {
     /// T_d [s].
     pub delay_s: f64,
-    /// R [1/s].
+    /// R [1/s], in spool units per second.
     pub rate_limit_per_s: f64,
 }
 

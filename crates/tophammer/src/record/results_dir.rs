@@ -31,8 +31,8 @@ pub struct OutputFormats {
     /// Largest group, in values (samples × (channels + 1)), written to `.mat`; a larger group's
     /// `.mat` is skipped and the manifest says why, because the `.mat` writer holds the whole
     /// group in memory (8 bytes per value).
-    // Default 5e7 values = 400 MB: a 10 s run at 100 kHz with 49 channels, or 10 min at 100 kHz
-    // with none; far inside the 24 GB of the project's machines.
+    // Default 5e7 values = 400 MB: a 10 s run at 100 kHz with 49 channels, or 500 s (8.3 min)
+    // at 100 kHz with the time column alone; far inside the 24 GB of the project's machines.
     pub mat_max_values: u64,
 }
 
