@@ -136,3 +136,157 @@ fn bad_input_gives_a_clear_error_and_no_panic() {
     );
     assert!(!err.contains("panicked"), "{err}");
 }
+
+fn run_scenario(name: &str, duration: &str, tag: &str) -> PathBuf {
+    let out = tmp(&format!("run-{name}-{tag}"));
+    let text = run_ok(
+        bin()
+            .arg("run")
+            .arg(repo().join(format!("scenarios/{name}.toml")))
+            .args([
+                "--quiet",
+                "--set",
+                &format!("drilling.duration_s={duration}"),
+                "--out",
+            ])
+            .arg(&out),
+    );
+    assert!(text.contains("m/min") && text.contains("blows"), "{text}");
+    out
+}
+
+#[test]
+fn every_bundled_drilling_scenario_runs_and_writes_its_results() {
+    // Shortened to 0.1 s (six blows) so the suite stays fast; the full runs are in README.
+    for name in ["paper", "layered", "replay"] {
+        let out = run_scenario(name, "0.1", "all");
+        for f in [
+            "strain.csv",
+            "strain.npz",
+            "strain.mat",
+            "drill.csv",
+            "drill.npz",
+            "drill.mat",
+            "summary.json",
+            "drilling.png",
+            "stress_wave_run.png",
+            "impact_cycle.png",
+        ] {
+            assert!(out.join(f).exists(), "{name}: missing {f}");
+        }
+        let status = std::fs::read_to_string(out.join("status.json")).unwrap();
+        assert!(status.contains("\"complete\""), "{name}: {status}");
+        let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        assert!(summary.contains("penetration_rate_m_per_min"), "{summary}");
+        let drill = std::fs::read_to_string(out.join("drill.csv")).unwrap();
+        assert!(drill
+            .lines()
+            .next()
+            .unwrap()
+            .starts_with("t [s],depth [m],feed.x [m],feed.v [m/s]"));
+        assert_eq!(drill.lines().count(), 1 + 100, "{name}: 1 kHz over 0.1 s");
+        std::fs::remove_dir_all(&out).ok();
+    }
+}
+
+#[test]
+fn the_same_run_writes_byte_identical_files() {
+    let a = run_scenario("layered", "0.05", "a");
+    let b_dir = tmp("run-layered-b");
+    run_ok(
+        bin()
+            .arg("run")
+            .arg(repo().join("scenarios/layered.toml"))
+            .args(["--quiet", "--set", "drilling.duration_s=0.05", "--out"])
+            .arg(&b_dir),
+    );
+    for f in [
+        "strain.csv",
+        "drill.csv",
+        "summary.json",
+        "strain.npz",
+        "drill.mat",
+    ] {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b_dir.join(f)).unwrap(),
+        );
+        assert!(x == y, "{f} differs between two runs of the same scenario");
+    }
+    std::fs::remove_dir_all(&a).ok();
+    std::fs::remove_dir_all(&b_dir).ok();
+}
+
+/// Starts a long run, waits until it has recorded for a while, then sends `signal`.
+fn interrupt_run(name: &str, signal: &str) -> PathBuf {
+    let out = tmp(name);
+    let mut child = bin()
+        .arg("run")
+        .arg(repo().join("scenarios/paper.toml"))
+        .args(["--quiet", "--set", "drilling.duration_s=600", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // wait for data to reach the disk (the CSV writer flushes 64 KiB at a time)
+    let csv = out.join("strain.csv");
+    let t0 = std::time::Instant::now();
+    while std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0) < 200_000 {
+        assert!(
+            t0.elapsed().as_secs() < 120,
+            "the run wrote nothing in 120 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let status = std::fs::read_to_string(out.join("status.json")).unwrap();
+    assert!(
+        status.contains("\"running\""),
+        "a run in progress says running: {status}"
+    );
+    Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    child.wait().unwrap();
+    out
+}
+
+#[test]
+fn an_interrupted_run_leaves_a_valid_result_marked_partial() {
+    // SIGINT (Ctrl-C) and SIGTERM stop the run between exchange intervals; the results written
+    // so far are finished (CSV, NPZ, MAT, summary) and status.json says partial.
+    for (name, sig) in [("sigint", "-INT"), ("sigterm", "-TERM")] {
+        let out = interrupt_run(name, sig);
+        let status = std::fs::read_to_string(out.join("status.json")).unwrap();
+        assert!(status.contains("\"partial\""), "{name}: {status}");
+        let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        assert!(
+            summary.contains("\"interrupted\": true"),
+            "{name}: {summary}"
+        );
+        let csv = std::fs::read_to_string(out.join("strain.csv")).unwrap();
+        let rows = csv.lines().count();
+        assert!(rows > 1000, "{name}: {rows} rows kept");
+        // every row is complete (the last one too)
+        let n_cols = csv.lines().next().unwrap().split(',').count();
+        assert!(
+            csv.lines().all(|l| l.split(',').count() == n_cols),
+            "{name}: a truncated row"
+        );
+        assert!(out.join("strain.npz").exists() && out.join("drill.mat").exists());
+        std::fs::remove_dir_all(&out).ok();
+    }
+}
+
+#[test]
+fn a_killed_run_never_looks_complete() {
+    // SIGKILL cannot be caught: status.json stays "running".
+    let out = interrupt_run("sigkill", "-KILL");
+    let status = std::fs::read_to_string(out.join("status.json")).unwrap();
+    assert!(
+        status.contains("\"running\"") && !status.contains("\"complete\""),
+        "{status}"
+    );
+    std::fs::remove_dir_all(&out).ok();
+}

@@ -200,6 +200,9 @@ pub(crate) fn write_mat(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
     }
     matrw::save_matfile_v7(path_str, mat, false)
         .map_err(|err| invalid(format!("matrw could not write the file: {err:?}")))?;
+    // matrw writes the creation date into the 116-byte header text: replace it by a fixed text
+    // so that the same run gives the same file, byte for byte.
+    fix_mat_header(&path).map_err(|err| io_err(&path, err))?;
     // matrw 0.1 ignores write errors, and it may store a lossless column in a smaller type, so
     // the file size says little: read the file back and check every variable and its shape.
     let back = matrw::load_matfile(path_str)
@@ -213,4 +216,17 @@ pub(crate) fn write_mat(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
         }
     }
     Ok(path)
+}
+
+/// Overwrites the descriptive text of a level-5 MAT header (its first 116 bytes) with a fixed
+/// text padded with spaces.
+fn fix_mat_header(path: &Path) -> std::io::Result<()> {
+    use std::io::{Seek, SeekFrom, Write};
+    let text = b"MATLAB 5.0 MAT-file, Platform: GLNXA64, written by tophammer";
+    let mut header = [b' '; 116];
+    header[..text.len()].copy_from_slice(text);
+    let mut f = std::fs::OpenOptions::new().write(true).open(path)?;
+    f.seek(SeekFrom::Start(0))?;
+    f.write_all(&header)?;
+    f.sync_all()
 }
