@@ -28,10 +28,13 @@ pub enum ConfigError {
         message: String,
     },
     /// A value is outside its physical or numerical range.
-    #[error("{path}: key `{key}` = {value}: {allowed}")]
+    #[error("{path}: {}key `{key}` = {value}: {allowed}", place_prefix(.place))]
     OutOfRange {
-        /// The file (or `<--set>` for a command-line override).
+        /// The file.
         path: PathBuf,
+        /// Where the key is: `line N`, `--set` for a command-line override, `default (...)`
+        /// when neither sets it, or empty when unknown.
+        place: String,
         /// The dotted key, e.g. `drill_string.rod.area_m2`.
         key: String,
         /// The value given, as text.
@@ -50,6 +53,14 @@ pub enum ConfigError {
     /// Several problems in one file, all reported together.
     #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
     Many(Vec<ConfigError>),
+}
+
+fn place_prefix(place: &str) -> String {
+    if place.is_empty() {
+        String::new()
+    } else {
+        format!("{place}: ")
+    }
 }
 
 /// A parameter set that cannot make a model (checked when the model is built).
@@ -73,6 +84,29 @@ pub enum ModelError {
         /// What went wrong, with the measured figure.
         detail: String,
     },
+}
+
+impl ModelError {
+    /// The same error with its parameter name prefixed by `section` (e.g. `pump` turns
+    /// `bulk_modulus_pa` into `pump.bulk_modulus_pa`), so that a component's error names the
+    /// dotted key of the scenario. Numerical errors get the section in front of `what`.
+    pub fn within(self, section: &str) -> ModelError {
+        match self {
+            ModelError::ParamOutOfRange {
+                name,
+                value,
+                allowed,
+            } => ModelError::ParamOutOfRange {
+                name: format!("{section}.{name}"),
+                value,
+                allowed,
+            },
+            ModelError::Numerical { what, detail } => ModelError::Numerical {
+                what: format!("{section}: {what}"),
+                detail,
+            },
+        }
+    }
 }
 
 /// A failure during a run. The run stops; what was recorded up to then is kept, marked failed.

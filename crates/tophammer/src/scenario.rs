@@ -6,8 +6,14 @@
 //!    the message carries the line and column);
 //! 2. `--set key=value` overrides are applied to the parsed document (the value is read as a
 //!    TOML value, e.g. `1e-6`, `"lowest"`, `[1.0, 2.0]`; a bare word is taken as a string);
-//! 3. physical ranges are checked, and the error names the file, the key, the value and what is
-//!    allowed.
+//! 3. time-series files are read and every section's ranges are checked (string, impact,
+//!    circuits, percussion, rock, rock profile, drilling), including the mode counts against
+//!    the degrees of freedom of the mesh (computed without building it). Each error names the
+//!    file, where the key is (`line N` of the file, `--set` for an override, or that the value
+//!    is a default), the dotted key, the value and what is allowed; all errors of a file are
+//!    reported together ([`ConfigError::Many`]).
+//!
+//! Malformed input never panics: every problem is a [`ConfigError`].
 
 use std::path::{Path, PathBuf};
 
@@ -16,9 +22,12 @@ use serde::{Deserialize, Serialize};
 use crate::drill_string::DrillStringParams;
 use crate::error::{ConfigError, ModelError};
 use crate::hydraulics::runner::CircuitScenario;
+use crate::hydraulics::{FeedCircuit, RotationCircuit};
 use crate::impact::ImpactParams;
+use crate::percussion::Percussion;
 use crate::percussion::PercussionParams;
 use crate::record::OutputFormats;
+use crate::rock::RockModel;
 use crate::rock::{RockModelParams, RockProfile};
 use crate::simulator::DrillingParams;
 
@@ -99,23 +108,160 @@ pub fn apply_override(doc: &mut toml::Table, text: &str) -> Result<(), ConfigErr
     unreachable!("the loop returns at the last part")
 }
 
+/// Where the keys of a scenario were given: the file's text (for line numbers) and the
+/// `--set` overrides. Built by [`Scenario::from_toml_str`]; [`KeyLocator::none`] knows nothing.
+#[derive(Debug, Default)]
+pub struct KeyLocator {
+    /// Dotted key paths found in the file, with the 1-based line of each.
+    lines: Vec<(String, usize)>,
+    /// Keys set by `--set`.
+    overridden: Vec<String>,
+}
+
+impl KeyLocator {
+    /// A locator without text: errors carry no place.
+    pub fn none() -> Self {
+        Self::default()
+    }
+
+    /// Indexes every key of `text` (a parse failure leaves the index empty) and the keys of
+    /// `overrides` (`key=value`).
+    pub fn new(text: &str, overrides: &[String]) -> Self {
+        let mut lines = Vec::new();
+        if let Ok(doc) = toml::de::DeTable::parse(text) {
+            let starts: Vec<usize> = std::iter::once(0)
+                .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+                .collect();
+            let line_of = |offset: usize| starts.partition_point(|&s| s <= offset);
+            index_table(doc.get_ref(), "", &line_of, &mut lines);
+        }
+        let overridden = overrides
+            .iter()
+            .filter_map(|o| o.split_once('=').map(|(k, _)| k.trim().to_string()))
+            .collect();
+        Self { lines, overridden }
+    }
+
+    /// Where `key` (dotted, possibly with `[i]` indices and a trailing note after a space,
+    /// e.g. `rock_profile.layers[1].to_m` or `drilling.commands.feed_valve value`) was given:
+    /// `--set`, `line N`, or `default` when neither the file nor an override sets it. Empty
+    /// when the locator knows nothing.
+    pub fn place(&self, key: &str) -> String {
+        if self.lines.is_empty() && self.overridden.is_empty() {
+            return String::new();
+        }
+        let key = key.split(' ').next().unwrap_or(key);
+        // The key itself or its nearest enclosing table that the text or an override names.
+        let mut k = key;
+        loop {
+            if self
+                .overridden
+                .iter()
+                .any(|o| o == k || o.strip_prefix(k).is_some_and(|r| r.starts_with('.')))
+            {
+                return "--set".to_string();
+            }
+            if let Some((_, line)) = self.lines.iter().find(|(p, _)| p == k) {
+                return if k == key {
+                    format!("line {line}")
+                } else {
+                    format!("line {line} (in `{k}`; the key itself takes its default)")
+                };
+            }
+            match k.rfind(['.', '[']) {
+                Some(i) => k = &k[..i],
+                None => return "default (not set in the file)".to_string(),
+            }
+        }
+    }
+}
+
+fn index_table(
+    t: &toml::de::DeTable<'_>,
+    prefix: &str,
+    line_of: &dyn Fn(usize) -> usize,
+    out: &mut Vec<(String, usize)>,
+) {
+    for (k, v) in t.iter() {
+        let path = if prefix.is_empty() {
+            k.get_ref().to_string()
+        } else {
+            format!("{prefix}.{}", k.get_ref())
+        };
+        out.push((path.clone(), line_of(k.span().start)));
+        index_value(v.get_ref(), &path, line_of, out);
+    }
+}
+
+fn index_value(
+    v: &toml::de::DeValue<'_>,
+    path: &str,
+    line_of: &dyn Fn(usize) -> usize,
+    out: &mut Vec<(String, usize)>,
+) {
+    match v {
+        toml::de::DeValue::Table(t) => index_table(t, path, line_of, out),
+        toml::de::DeValue::Array(a) => {
+            for (i, e) in a.iter().enumerate() {
+                let p = format!("{path}[{i}]");
+                out.push((p.clone(), line_of(e.span().start)));
+                index_value(e.get_ref(), &p, line_of, out);
+            }
+        }
+        _ => {}
+    }
+}
+
 /// Maps a model-parameter error to a configuration error that names the file and section.
+/// A name that already starts with `section.` is kept as it is.
 pub fn locate_model_error(path: &Path, section: &str, e: ModelError) -> ConfigError {
+    locate_in(path, section, &KeyLocator::none(), e)
+}
+
+/// [`locate_model_error`] with the place of the key from `loc`.
+fn locate_in(path: &Path, section: &str, loc: &KeyLocator, e: ModelError) -> ConfigError {
     match e {
         ModelError::ParamOutOfRange {
             name,
             value,
             allowed,
-        } => ConfigError::OutOfRange {
-            path: path.to_path_buf(),
-            key: format!("{section}.{name}"),
-            value: value.to_string(),
-            allowed,
-        },
+        } => {
+            let key = if name.starts_with(&format!("{section}.")) {
+                name
+            } else {
+                format!("{section}.{name}")
+            };
+            ConfigError::OutOfRange {
+                path: path.to_path_buf(),
+                place: loc.place(&key),
+                key,
+                value: value.to_string(),
+                allowed,
+            }
+        }
         other => ConfigError::Parse {
             path: path.to_path_buf(),
-            message: other.to_string(),
+            message: format!("{section}: {other}"),
         },
+    }
+}
+
+/// Renames a leading `from.` of a parameter name to nothing (so that `rock_model.c1` from the
+/// rock model becomes `c1`, then `rock.c1` under its scenario section).
+fn strip_name(e: ModelError, from: &str) -> ModelError {
+    match e {
+        ModelError::ParamOutOfRange {
+            name,
+            value,
+            allowed,
+        } => ModelError::ParamOutOfRange {
+            name: name
+                .strip_prefix(&format!("{from}."))
+                .map_or(name.clone(), str::to_string),
+            value,
+            allowed,
+        },
+        other => other,
     }
 }
 
@@ -145,10 +291,10 @@ impl Scenario {
                     reason: e.message().to_string(),
                 })?;
         }
-        // Pass 3: ranges and files.
+        // Pass 3: files, then ranges.
         let base = path.parent().unwrap_or(Path::new("."));
         sc.resolve_files(base)?;
-        sc.validate(path)?;
+        sc.validate_located(path, &KeyLocator::new(text, overrides))?;
         Ok(sc)
     }
 
@@ -166,45 +312,117 @@ impl Scenario {
         self.impact.resolve_files(base)?;
         self.percussion.resolve_files(base)?;
         self.rock_profile.resolve_files(base)?;
-        for s in [
-            &mut self.drilling.commands.feed_valve,
-            &mut self.drilling.commands.feed_supply_pressure_pa,
-            &mut self.drilling.commands.rotation_valve,
-            &mut self.drilling.commands.rotation_supply_pressure_pa,
-            &mut self.drilling.commands.percussion_flow_m3_per_s,
-            &mut self.drilling.commands.percussion_pressure_pa,
+        let c = &mut self.drilling.commands;
+        for (key, s) in [
+            ("feed_valve", &mut c.feed_valve),
+            ("feed_supply_pressure_pa", &mut c.feed_supply_pressure_pa),
+            ("rotation_valve", &mut c.rotation_valve),
+            (
+                "rotation_supply_pressure_pa",
+                &mut c.rotation_supply_pressure_pa,
+            ),
+            ("percussion_flow_m3_per_s", &mut c.percussion_flow_m3_per_s),
+            ("percussion_pressure_pa", &mut c.percussion_pressure_pa),
         ] {
-            s.resolve_file(base)?;
+            s.resolve_file(base, key)?;
         }
         Ok(())
     }
 
-    /// Checks every range; all problems are reported together.
+    /// Checks every range of every section; all problems are reported together. The errors
+    /// carry no line (use [`Scenario::from_toml_str`], which locates them).
     pub fn validate(&self, path: &Path) -> Result<(), ConfigError> {
+        self.validate_located(path, &KeyLocator::none())
+    }
+
+    /// [`Scenario::validate`] with each key's place (line or `--set`) from `loc`.
+    pub fn validate_located(&self, path: &Path, loc: &KeyLocator) -> Result<(), ConfigError> {
         let mut errors = Vec::new();
-        if let Err(e) = self.drill_string.validate() {
-            errors.push(locate_model_error(path, "drill_string", e));
+        let mut push = |section: &str, r: Result<(), ModelError>| {
+            if let Err(e) = r {
+                errors.push(locate_in(path, section, loc, e));
+            }
+        };
+        for e in self.drill_string.validate_all() {
+            push("drill_string", Err(e));
         }
-        if let Err(e) = self.impact.validate() {
-            errors.push(locate_model_error(path, "impact", e));
-        }
-        if let Err(e) = self.rock_profile.validate() {
-            errors.push(locate_model_error(path, "rock_profile", e));
-        }
-        if let Err(e) = self.drilling.validate(self.drill_string.time_step_s) {
-            errors.push(locate_model_error(path, "drilling", e));
-        }
-        if self.impact.sample_period_s < self.drill_string.time_step_s * (1.0 - 1e-9) {
-            errors.push(ConfigError::OutOfRange {
-                path: path.to_path_buf(),
-                key: "impact.sample_period_s".into(),
-                value: self.impact.sample_period_s.to_string(),
-                allowed: format!(
-                    "must be >= drill_string.time_step_s = {} s (nothing happens between steps)",
-                    self.drill_string.time_step_s
+        push("impact", self.impact.validate());
+        let ds_dt = self.drill_string.time_step_s;
+        push(
+            "impact",
+            crate::error::check_param(
+                "sample_period_s",
+                self.impact.sample_period_s,
+                self.impact.sample_period_s >= ds_dt * (1.0 - 1e-9),
+                &format!(
+                    "must be >= drill_string.time_step_s = {ds_dt} s (nothing happens between \
+                     steps)"
                 ),
-            });
+            ),
+        );
+        let c = &self.circuits;
+        push(
+            "circuits",
+            crate::error::check_param(
+                "t_end_s",
+                c.t_end_s,
+                c.t_end_s > 0.0 && c.t_end_s <= 3600.0,
+                "must be in (0, 3600] s",
+            ),
+        );
+        push(
+            "circuits",
+            crate::error::check_param(
+                "sample_period_s",
+                c.sample_period_s,
+                c.sample_period_s > 0.0 && c.sample_period_s <= c.t_end_s.max(0.0),
+                &format!("must be in (0, circuits.t_end_s = {} s]", c.t_end_s),
+            ),
+        );
+        for (name, sig) in c.commands.all() {
+            // A file is checked when it is read (`resolve_files`), before this.
+            if !matches!(sig, crate::signal::Signal::CsvFile(_)) {
+                push("circuits.commands", sig.validate(name));
+            }
         }
+        push(
+            "circuits.params",
+            crate::error::check_param(
+                "initial_position_m",
+                c.params.initial_position_m,
+                c.params.initial_position_m >= 0.0
+                    && c.params.initial_position_m <= c.params.feed.cylinder.stroke_m,
+                &format!(
+                    "must be in [0, circuits.params.feed.cylinder.stroke_m = {} m]",
+                    c.params.feed.cylinder.stroke_m
+                ),
+            ),
+        );
+        push(
+            "circuits.params.feed",
+            FeedCircuit::new(c.params.feed.clone()).map(|_| ()),
+        );
+        push(
+            "circuits.params.rotation",
+            RotationCircuit::new(c.params.rotation.clone()).map(|_| ()),
+        );
+        push(
+            "percussion",
+            Percussion::new(self.percussion.clone()).map(|_| ()),
+        );
+        push(
+            "rock",
+            RockModel::new(self.rock.clone())
+                .map(|_| ())
+                .map_err(|e| strip_name(e, "rock_model")),
+        );
+        push(
+            "rock_profile",
+            self.rock_profile
+                .validate()
+                .map_err(|e| strip_name(e, "rock")),
+        );
+        push("drilling", self.drilling.validate(ds_dt));
         match errors.len() {
             0 => Ok(()),
             1 => Err(errors.pop().expect("one error")),

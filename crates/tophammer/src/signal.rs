@@ -3,27 +3,59 @@
 //!
 //! A [`Signal`] is a constant, a list of steps `[[t, value], ...]` (the value of the last step
 //! with `t_i ≤ t`; the first value before the first step), a time series `[[t, value], ...]`
-//! interpolated linearly and held at its ends, or a CSV file with columns `t [s]`, `value [-]`
-//! that [`Signal::resolve_file`] replaces by a series before use. In TOML:
+//! interpolated linearly and held at its ends, or a CSV file that [`Signal::resolve_file`]
+//! replaces by a series before use. In TOML:
 //!
 //! ```toml
+//! feed_valve = 0.5                       # a bare number: the same as { constant = 0.5 }
 //! feed_valve = { constant = 0.5 }
 //! feed_valve = { steps = [[0.0, 0.0], [0.2, 0.5]] }
 //! q_perc_m3_per_s = { series = [[0.0, 0.0], [1.0, 1.33e-3]] }
 //! p_perc_pa = { csv_file = "measured_pressure.csv" }
 //! ```
 //!
+//! A signal is always written back in the table form (`{ constant = 0.5 }`).
+//!
+//! # CSV time series
+//!
+//! The file has a header row and then one row per sample, `t,value`; lines starting with `#`
+//! are comments. The rules, each refused with an error naming the file and the line:
+//!
+//! - the header has exactly two columns: `t [s]`, then a value column whose name ends with the
+//!   unit the key expects, in brackets. The unit follows from the key's suffix:
+//!
+//!   ```text
+//!   key suffix     unit       example header
+//!   _pa            [Pa]       t [s],p_perc [Pa]
+//!   _m3_per_s      [m^3/s]    t [s],q_perc [m^3/s]
+//!   _n             [N]        t [s],force [N]
+//!   _nm            [N m]      t [s],torque [N m]
+//!   anything else  [-]        t [s],value [-]     (valves, multipliers)
+//!   ```
+//!
+//!   A file in other units (`[bar]`, `[l/min]`) is refused: convert it to SI first.
+//! - every field is a number; `NaN` and `inf` are refused;
+//! - times strictly increase: a repeated or an earlier time stamp is refused (steps are written
+//!   as two close samples, not as a repeated time);
+//! - at least one row.
+//!
+//! Gaps (a long interval between two samples) are not errors: the value is interpolated
+//! linearly across the gap, held at the first value before the first sample and at the last
+//! value after the last one.
+//!
 //! [`Signal::value_at`] does not allocate: steps are scanned, series are searched by bisection.
 
 use std::path::{Path, PathBuf};
 
+use serde::de::{Deserializer, MapAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_param, ConfigError, ModelError};
 
-/// A time signal.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
+/// A time signal. Read from a bare number (a constant) or a one-key table; written as a
+/// one-key table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Signal {
     /// A constant value.
     Constant(f64),
@@ -31,9 +63,92 @@ pub enum Signal {
     Steps(Vec<[f64; 2]>),
     /// A time series `[t [s], value]`, times increasing, linearly interpolated.
     Series(Vec<[f64; 2]>),
-    /// A CSV file with header `t [s],value [-]`; replaced by a `Series` in
+    /// A CSV file with header `t [s],<name> [<unit>]` (module doc); replaced by a `Series` in
     /// [`Signal::resolve_file`].
     CsvFile(PathBuf),
+}
+
+/// The table form of a signal as read: exactly one key must be given.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SignalTable {
+    constant: Option<f64>,
+    steps: Option<Vec<[f64; 2]>>,
+    series: Option<Vec<[f64; 2]>>,
+    csv_file: Option<PathBuf>,
+}
+
+const SIGNAL_FORMS: &str = "a number, or a table with one key: `{ constant = v }`, \
+                            `{ steps = [[t, v], ...] }`, `{ series = [[t, v], ...] }` or \
+                            `{ csv_file = \"path.csv\" }`";
+
+struct SignalVisitor;
+
+impl<'de> Visitor<'de> for SignalVisitor {
+    type Value = Signal;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(SIGNAL_FORMS)
+    }
+
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Signal, E> {
+        Ok(Signal::Constant(v))
+    }
+
+    fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Signal, E> {
+        Ok(Signal::Constant(v as f64))
+    }
+
+    fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Signal, E> {
+        Ok(Signal::Constant(v as f64))
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Signal, A::Error> {
+        let t = SignalTable::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+        let given = [
+            t.constant.is_some(),
+            t.steps.is_some(),
+            t.series.is_some(),
+            t.csv_file.is_some(),
+        ];
+        if given.iter().filter(|&&g| g).count() != 1 {
+            return Err(serde::de::Error::custom(format!(
+                "a signal table needs exactly one key; expected {SIGNAL_FORMS}"
+            )));
+        }
+        Ok(if let Some(v) = t.constant {
+            Signal::Constant(v)
+        } else if let Some(s) = t.steps {
+            Signal::Steps(s)
+        } else if let Some(s) = t.series {
+            Signal::Series(s)
+        } else {
+            Signal::CsvFile(t.csv_file.unwrap_or_default())
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for Signal {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(SignalVisitor)
+    }
+}
+
+/// The unit a CSV value column must carry for a signal read into `key` (module doc): from the
+/// key's suffix, `-` when the suffix names no unit.
+pub fn unit_for_key(key: &str) -> &'static str {
+    let last = key.rsplit('.').next().unwrap_or(key);
+    if last.ends_with("_m3_per_s") {
+        "m^3/s"
+    } else if last.ends_with("_pa") {
+        "Pa"
+    } else if last.ends_with("_nm") {
+        "N m"
+    } else if last.ends_with("_n") {
+        "N"
+    } else {
+        "-"
+    }
 }
 
 impl Default for Signal {
@@ -130,40 +245,74 @@ impl Signal {
         Ok(())
     }
 
-    /// Reads a CSV time series with columns `t [s]`, `value [-]`.
-    pub fn load_csv(path: &Path) -> Result<Signal, ConfigError> {
+    /// Reads a CSV time series for the key `key`: header `t [s]` and one value column in the
+    /// unit [`unit_for_key`] gives, finite numbers, strictly increasing times (module doc).
+    pub fn load_csv(path: &Path, key: &str) -> Result<Signal, ConfigError> {
         let parse_err = |message: String| ConfigError::Parse {
             path: path.to_path_buf(),
-            message,
+            message: format!("time series for `{key}`: {message}"),
         };
-        let mut rdr = csv::Reader::from_path(path).map_err(|e| parse_err(e.to_string()))?;
+        let unit = unit_for_key(key);
+        let mut rdr = csv::ReaderBuilder::new()
+            .comment(Some(b'#'))
+            .from_path(path)
+            .map_err(|e| parse_err(e.to_string()))?;
         let headers = rdr.headers().map_err(|e| parse_err(e.to_string()))?.clone();
-        if headers.len() != 2 || headers[0].trim() != "t [s]" {
+        let unit_tag = format!("[{unit}]");
+        if headers.len() != 2
+            || headers[0].trim() != "t [s]"
+            || !headers[1].trim().ends_with(&unit_tag)
+        {
             return Err(parse_err(format!(
-                "expected the header `t [s],value [-]`, found `{}`",
+                "line 1: expected the header `t [s],<name> {unit_tag}` (two columns, the value \
+                 in {unit_tag} as the key's suffix asks), found `{}`",
                 headers.iter().collect::<Vec<_>>().join(",")
             )));
         }
-        let mut s = Vec::new();
-        for (i, rec) in rdr.records().enumerate() {
+        let mut s: Vec<[f64; 2]> = Vec::new();
+        for rec in rdr.records() {
             let rec = rec.map_err(|e| parse_err(e.to_string()))?;
+            let line = rec.position().map_or(0, |p| p.line());
             let num = |j: usize| -> Result<f64, ConfigError> {
-                rec[j]
-                    .trim()
-                    .parse::<f64>()
-                    .map_err(|e| parse_err(format!("line {}: column {}: {e}", i + 2, j + 1)))
+                let text = rec[j].trim();
+                let v = text.parse::<f64>().map_err(|e| {
+                    parse_err(format!("line {line}: column {}: `{text}`: {e}", j + 1))
+                })?;
+                if v.is_finite() {
+                    Ok(v)
+                } else {
+                    Err(parse_err(format!(
+                        "line {line}: column {}: `{text}` is not finite (NaN and inf are \
+                         refused)",
+                        j + 1
+                    )))
+                }
             };
-            s.push([num(0)?, num(1)?]);
+            let row = [num(0)?, num(1)?];
+            if let Some(prev) = s.last() {
+                if row[0] <= prev[0] {
+                    return Err(parse_err(format!(
+                        "line {line}: t = {} s is not after the previous row's t = {} s \
+                         (times must strictly increase: no repeated or unsorted time stamps)",
+                        row[0], prev[0]
+                    )));
+                }
+            }
+            s.push(row);
+        }
+        if s.is_empty() {
+            return Err(parse_err("no data rows: at least one row is needed".into()));
         }
         Ok(Signal::Series(s))
     }
 
     /// Replaces a `CsvFile` (a relative path is taken against `base_dir`) by the `Series` it
-    /// holds; other variants are left as they are.
-    pub fn resolve_file(&mut self, base_dir: &Path) -> Result<(), ConfigError> {
+    /// holds, checked for the key `key` (its unit, see [`unit_for_key`]); other variants are
+    /// left as they are.
+    pub fn resolve_file(&mut self, base_dir: &Path, key: &str) -> Result<(), ConfigError> {
         if let Signal::CsvFile(p) = self {
             let full = base_dir.join(p.as_path());
-            *self = Signal::load_csv(&full)?;
+            *self = Signal::load_csv(&full, key)?;
         }
         Ok(())
     }
@@ -230,11 +379,11 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("s.csv"), "t [s],value [-]\n0,1\n0.5,3\n").unwrap();
         let mut s = Signal::CsvFile("s.csv".into());
-        s.resolve_file(&dir).unwrap();
+        s.resolve_file(&dir, "feed_valve").unwrap();
         assert_eq!(s, Signal::Series(vec![[0.0, 1.0], [0.5, 3.0]]));
         std::fs::write(dir.join("bad.csv"), "t [s],value [-]\n0,x\n").unwrap();
         let e = Signal::CsvFile("bad.csv".into())
-            .resolve_file(&dir)
+            .resolve_file(&dir, "feed_valve")
             .unwrap_err()
             .to_string();
         assert!(e.contains("line 2: column 2"), "{e}");

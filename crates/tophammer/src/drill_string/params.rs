@@ -95,6 +95,45 @@ impl SegmentParams {
     }
 }
 
+/// A `[drill_string.rod]` or `[drill_string.bit]` table as written: every key optional, the
+/// missing ones taken from the paper's segment ([`SegmentParams::paper_rod`] or
+/// [`SegmentParams::paper_bit`]).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SegmentPatch {
+    length_m: Option<f64>,
+    area_m2: Option<f64>,
+    n_elements: Option<usize>,
+    youngs_modulus_pa: Option<f64>,
+    shear_modulus_pa: Option<f64>,
+    polar_moment_m4: Option<f64>,
+    area_moment_m4: Option<f64>,
+    density_kg_per_m3: Option<f64>,
+}
+
+impl SegmentPatch {
+    fn over(self, base: SegmentParams) -> SegmentParams {
+        SegmentParams {
+            length_m: self.length_m.unwrap_or(base.length_m),
+            area_m2: self.area_m2.unwrap_or(base.area_m2),
+            n_elements: self.n_elements.unwrap_or(base.n_elements),
+            youngs_modulus_pa: self.youngs_modulus_pa.unwrap_or(base.youngs_modulus_pa),
+            shear_modulus_pa: self.shear_modulus_pa.unwrap_or(base.shear_modulus_pa),
+            polar_moment_m4: self.polar_moment_m4.unwrap_or(base.polar_moment_m4),
+            area_moment_m4: self.area_moment_m4.or(base.area_moment_m4),
+            density_kg_per_m3: self.density_kg_per_m3.unwrap_or(base.density_kg_per_m3),
+        }
+    }
+}
+
+fn partial_rod<'de, D: serde::Deserializer<'de>>(d: D) -> Result<SegmentParams, D::Error> {
+    Ok(SegmentPatch::deserialize(d)?.over(SegmentParams::paper_rod()))
+}
+
+fn partial_bit<'de, D: serde::Deserializer<'de>>(d: D) -> Result<SegmentParams, D::Error> {
+    Ok(SegmentPatch::deserialize(d)?.over(SegmentParams::paper_bit()))
+}
+
 /// The bit-rock boundary of Fig. 4: spring-damper pairs from the bit-end node to ground.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -251,9 +290,13 @@ impl Default for ModesParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DrillStringParams {
-    /// The drill rod, from the drill (shank) end.
+    /// The drill rod, from the drill (shank) end. A partial table changes only the keys given;
+    /// the others are the paper's rod.
+    #[serde(deserialize_with = "partial_rod")]
     pub rod: SegmentParams,
-    /// The bit, at the rock end.
+    /// The bit, at the rock end. A partial table changes only the keys given; the others are
+    /// the paper's bit.
+    #[serde(deserialize_with = "partial_bit")]
     pub bit: SegmentParams,
     /// Bit-rock boundary springs and dampers (Fig. 4).
     pub boundary: BoundaryParams,
@@ -291,34 +334,117 @@ impl DrillStringParams {
         self.rod.length_m + self.bit.length_m
     }
 
-    /// Checks every value and its range; the error names the parameter.
-    pub fn validate(&self) -> Result<(), ModelError> {
-        self.rod.validate("rod")?;
-        self.bit.validate("bit")?;
-        self.boundary.validate()?;
-        check_non_negative("rayleigh.alpha_per_s", self.rayleigh.alpha_per_s)?;
-        check_non_negative("rayleigh.beta_s", self.rayleigh.beta_s)?;
-        check_param(
-            "static_axial_force_n",
-            self.static_axial_force_n,
-            true,
-            "must be finite",
-        )?;
-        check_param(
-            "time_step_s",
-            self.time_step_s,
-            self.time_step_s > 0.0 && self.time_step_s <= 1e-3,
-            "must be in (0, 1e-3] s",
-        )?;
-        let len = self.total_length();
-        for (i, &x) in self.gauge_positions_m.iter().enumerate() {
-            check_param(
-                &format!("gauge_positions_m[{i}]"),
-                x,
-                (0.0..=len).contains(&x),
-                &format!("must lie on the string, in [0, {len}] m"),
-            )?;
+    /// Degrees of freedom of each family (axial, lateral, roll) of the mesh these parameters
+    /// make, without building it: `n_rod + n_bit + 1` nodes, lateral and roll fixed at the
+    /// drill end (Fig. 4), axial free.
+    pub fn dof_counts(&self) -> [usize; 3] {
+        let nodes = self
+            .rod
+            .n_elements
+            .saturating_add(self.bit.n_elements)
+            .saturating_add(1);
+        [nodes, nodes - 1, nodes - 1]
+    }
+
+    /// Checks the mode counts against the degrees of freedom ([`Self::dof_counts`]), with the
+    /// same rules as the model build (eq. (28)).
+    fn validate_modes(&self) -> Result<(), ModelError> {
+        let avail = self.dof_counts();
+        let m = &self.modes;
+        match m.selection {
+            ModeSelection::Lowest => {
+                let total: usize = avail.iter().sum();
+                check_param(
+                    "modes.count",
+                    m.count as f64,
+                    (1..=total).contains(&m.count),
+                    &format!("must be in 1..={total} (the degrees of freedom of the mesh)"),
+                )
+            }
+            ModeSelection::PerFamily => {
+                let want = [m.axial, m.lateral, m.roll];
+                for f in Family::ALL {
+                    let (w, a) = (want[f.index()], avail[f.index()]);
+                    check_param(
+                        &format!("modes.{}", f.name()),
+                        w as f64,
+                        w <= a,
+                        &format!(
+                            "must be in 0..={a} (the {} degrees of freedom of the mesh)",
+                            f.name()
+                        ),
+                    )?;
+                }
+                check_param(
+                    "modes.axial",
+                    m.axial as f64,
+                    want.iter().sum::<usize>() > 0,
+                    "at least one mode must be kept (axial + lateral + roll > 0)",
+                )
+            }
         }
-        Ok(())
+    }
+
+    /// Every problem of the parameters, one error per group (rod, bit, boundary, damping,
+    /// static force, time step, modes against the DOF of the mesh, each gauge), so that all
+    /// can be reported together at load time.
+    pub fn validate_all(&self) -> Vec<ModelError> {
+        self.problems(true)
+    }
+
+    fn problems(&self, with_modes: bool) -> Vec<ModelError> {
+        let mut errors = Vec::new();
+        let segments_ok = [("rod", &self.rod), ("bit", &self.bit)]
+            .into_iter()
+            .map(|(name, seg)| seg.validate(name).map_err(|e| errors.push(e)).is_ok())
+            .fold(true, |a, b| a & b);
+        let checks = [
+            self.boundary.validate(),
+            check_non_negative("rayleigh.alpha_per_s", self.rayleigh.alpha_per_s),
+            check_non_negative("rayleigh.beta_s", self.rayleigh.beta_s),
+            check_param(
+                "static_axial_force_n",
+                self.static_axial_force_n,
+                true,
+                "must be finite",
+            ),
+            check_param(
+                "time_step_s",
+                self.time_step_s,
+                self.time_step_s > 0.0 && self.time_step_s <= 1e-3,
+                "must be in (0, 1e-3] s",
+            ),
+        ];
+        errors.extend(checks.into_iter().filter_map(Result::err));
+        if segments_ok {
+            // Element counts are valid, so the DOF counts are meaningful.
+            if with_modes {
+                if let Err(e) = self.validate_modes() {
+                    errors.push(e);
+                }
+            }
+            let len = self.total_length();
+            for (i, &x) in self.gauge_positions_m.iter().enumerate() {
+                if let Err(e) = check_param(
+                    &format!("gauge_positions_m[{i}]"),
+                    x,
+                    (0.0..=len).contains(&x),
+                    &format!("must lie on the string, in [0, {len}] m"),
+                ) {
+                    errors.push(e);
+                }
+            }
+        }
+        errors
+    }
+
+    /// Checks every value and its range except the mode counts (the assembly and a modal
+    /// analysis need none; the model build checks them against the computed modes); the error
+    /// names the parameter.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        match self.problems(false).into_iter().next() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
     }
 }

@@ -324,12 +324,13 @@ impl Section {
         check_positive("load_sense.bulk_modulus_pa", ls.bulk_modulus_pa)?;
         Ok(Self {
             p_t,
-            pump: Pump::new(pump.clone())?,
-            comp: PressureCompensator::new(comp.clone())?,
-            ls_orifice: Orifice::new(ls.orifice.clone())?,
-            ls_prv: PressureValve::new(ls.prv.clone())?,
+            pump: Pump::new(pump.clone()).map_err(|e| e.within("pump"))?,
+            comp: PressureCompensator::new(comp.clone()).map_err(|e| e.within("compensator"))?,
+            ls_orifice: Orifice::new(ls.orifice.clone())
+                .map_err(|e| e.within("load_sense.orifice"))?,
+            ls_prv: PressureValve::new(ls.prv.clone()).map_err(|e| e.within("load_sense.prv"))?,
             ls_stiffness: ls.bulk_modulus_pa / ls.volume_m3,
-            valve: DirectionalValve::new(valve.clone())?,
+            valve: DirectionalValve::new(valve.clone()).map_err(|e| e.within("valve"))?,
         })
     }
 
@@ -478,7 +479,8 @@ impl FeedCircuit {
             &params.load_sense,
             &params.valve,
         )?;
-        let cylinder = FeedCylinder::new(params.cylinder.clone())?;
+        let cylinder =
+            FeedCylinder::new(params.cylinder.clone()).map_err(|e| e.within("cylinder"))?;
         let typical = [1e7, 1e6, 1e7, 1e7, 1e7, 1e7, 1.0, 0.1, 1e-4];
         let solver = TrBdf2::new(&typical, params.solver.clone(), "feed_circuit")?;
         Ok(Self {
@@ -624,7 +626,7 @@ impl RotationCircuit {
             &params.load_sense,
             &params.valve,
         )?;
-        let motor = RotationMotor::new(params.motor.clone())?;
+        let motor = RotationMotor::new(params.motor.clone()).map_err(|e| e.within("motor"))?;
         let typical = [1e7, 1e6, 1e7, 1e7, 1e7, 1e7, 1.0, 10.0];
         let solver = TrBdf2::new(&typical, params.solver.clone(), "rotation_circuit")?;
         Ok(Self {

@@ -3,7 +3,8 @@
 //! Each command is a [`Signal`]: a constant, a list of steps `[[t, value], ...]` (the value of
 //! the last step with `t_i ≤ t`; the first value before the first step), a time series
 //! `[[t, value], ...]` interpolated linearly and held at its ends, or a CSV file with columns
-//! `t [s]`, `value [-]` loaded by [`CircuitCommands::resolve_files`].
+//! `t [s]` and a value column in the key's unit (rules in [`crate::signal`]) loaded by
+//! [`CircuitCommands::resolve_files`].
 //!
 //! [`run_circuits`] advances both circuits by exchange intervals equal to the sample period,
 //! also split at every step time so that steps act exactly when given; within an interval the
@@ -56,7 +57,7 @@ impl Default for CircuitCommands {
 }
 
 impl CircuitCommands {
-    fn all(&self) -> [(&'static str, &Signal); 6] {
+    pub(crate) fn all(&self) -> [(&'static str, &Signal); 6] {
         [
             ("feed_valve", &self.feed_valve),
             ("feed_supply_pressure_pa", &self.feed_supply_pressure_pa),
@@ -72,15 +73,18 @@ impl CircuitCommands {
 
     /// Loads every `CsvFile` signal (relative paths against `base_dir`) into a `Series`.
     pub fn resolve_files(&mut self, base_dir: &Path) -> Result<(), ConfigError> {
-        for s in [
-            &mut self.feed_valve,
-            &mut self.feed_supply_pressure_pa,
-            &mut self.feed_external_force_n,
-            &mut self.rotation_valve,
-            &mut self.rotation_supply_pressure_pa,
-            &mut self.rotation_load_torque_nm,
+        for (key, s) in [
+            ("feed_valve", &mut self.feed_valve),
+            ("feed_supply_pressure_pa", &mut self.feed_supply_pressure_pa),
+            ("feed_external_force_n", &mut self.feed_external_force_n),
+            ("rotation_valve", &mut self.rotation_valve),
+            (
+                "rotation_supply_pressure_pa",
+                &mut self.rotation_supply_pressure_pa,
+            ),
+            ("rotation_load_torque_nm", &mut self.rotation_load_torque_nm),
         ] {
-            s.resolve_file(base_dir)?;
+            s.resolve_file(base_dir, key)?;
         }
         Ok(())
     }

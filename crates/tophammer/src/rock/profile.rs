@@ -240,8 +240,8 @@ impl RockProfile {
 
     /// Loads multipliers given as CSV files (relative paths against `base_dir`).
     pub fn resolve_files(&mut self, base_dir: &Path) -> Result<(), ConfigError> {
-        self.k_multiplier.resolve_file(base_dir)?;
-        self.d_multiplier.resolve_file(base_dir)
+        self.k_multiplier.resolve_file(base_dir, "k_multiplier")?;
+        self.d_multiplier.resolve_file(base_dir, "d_multiplier")
     }
 
     /// The rock under the bit at hole depth `depth_m` [m] and time `t` [s]. Allocates nothing;

@@ -1,0 +1,288 @@
+//! Issue 7: every class of bad scenario input gives an error that names the file, the place
+//! (line or `--set`), the key, the value and what is allowed, and all errors of a file come
+//! together. Each test asserts the message text.
+
+use std::path::Path;
+
+use tophammer::drill_string::SegmentParams;
+use tophammer::error::ConfigError;
+use tophammer::scenario::Scenario;
+use tophammer::signal::Signal;
+
+fn load(text: &str, sets: &[&str]) -> Result<Scenario, ConfigError> {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scenario::from_toml_str(text, Path::new("bad.toml"), &sets)
+}
+
+/// The message of a load that must fail.
+fn message(text: &str, sets: &[&str]) -> String {
+    match load(text, sets) {
+        Ok(_) => panic!("scenario should be refused:\n{text}\n--set {sets:?}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn assert_has(msg: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(msg.contains(p), "message lacks `{p}`:\n{msg}");
+    }
+}
+
+#[test]
+fn unknown_key_names_file_line_and_key() {
+    let msg = message("[drilling]\nduration_s = 0.1\nduraton_s = 0.2\n", &[]);
+    assert_has(&msg, &["bad.toml", "line 3", "duraton_s", "unknown field"]);
+}
+
+#[test]
+fn wrong_type_names_line_and_expected_type() {
+    let msg = message("[drill_string]\ntime_step_s = \"fast\"\n", &[]);
+    assert_has(&msg, &["bad.toml", "line 2", "time_step_s", "expected"]);
+    let msg = message("[drill_string.rod]\nn_elements = -3\n", &[]);
+    assert_has(&msg, &["line 2", "-3", "usize"]);
+}
+
+#[test]
+fn missing_value_is_a_parse_error_with_the_line() {
+    let msg = message("[drilling]\nduration_s =\n", &[]);
+    assert_has(&msg, &["bad.toml", "line 2"]);
+}
+
+#[test]
+fn non_physical_lengths_areas_stiffness_damping_name_line_key_value_range() {
+    let cases: [(&str, &[&str]); 4] = [
+        (
+            "[drill_string.rod]\nlength_m = -3.1\n",
+            &["line 2", "drill_string.rod.length_m", "-3.1", "must be > 0"],
+        ),
+        (
+            "[drill_string]\ntime_step_s = 1e-6\n\n[drill_string.bit]\narea_m2 = 0.0\n",
+            &["line 5", "drill_string.bit.area_m2", "= 0", "must be > 0"],
+        ),
+        (
+            "[drill_string.boundary]\nk_axial_n_per_m = -1e6\n",
+            &[
+                "line 2",
+                "drill_string.boundary.k_axial_n_per_m",
+                "-1000000",
+                "must be >= 0",
+            ],
+        ),
+        (
+            "[drill_string]\nrayleigh = { alpha_per_s = 0.0, beta_s = -1e-8 }\n",
+            &[
+                "line 2",
+                "drill_string.rayleigh.beta_s",
+                "-0.00000001",
+                ">= 0",
+            ],
+        ),
+    ];
+    for (text, parts) in cases {
+        assert_has(&message(text, &[]), parts);
+    }
+}
+
+#[test]
+fn more_modes_than_degrees_of_freedom_is_caught_at_load() {
+    // 10 + 2 elements: 13 nodes, 13 axial DOF, 12 lateral and 12 roll.
+    let text = "[drill_string.rod]\nn_elements = 10\n[drill_string.bit]\nn_elements = 2\n\
+                [drill_string.modes]\naxial = 14\nlateral = 2\nroll = 2\n";
+    assert_has(
+        &message(text, &[]),
+        &["line 6", "drill_string.modes.axial", "= 14", "0..=13"],
+    );
+    let ok = text.replace("axial = 14", "axial = 13");
+    let sc = load(&ok, &[]).expect("13 axial modes on 13 axial DOF are allowed");
+    assert_eq!(sc.drill_string.dof_counts(), [13, 12, 12], "DOF counts");
+    let msg = message(
+        &ok.replace(
+            "[drill_string.modes]\n",
+            "[drill_string.modes]\nselection = \"lowest\"\ncount = 38\n",
+        ),
+        &[],
+    );
+    assert_has(&msg, &["drill_string.modes.count", "= 38", "1..=37"]);
+}
+
+#[test]
+fn time_steps_and_output_rates_the_model_cannot_honour() {
+    assert_has(
+        &message("[drill_string]\ntime_step_s = 0.01\n", &[]),
+        &["line 2", "drill_string.time_step_s", "0.01", "(0, 1e-3]"],
+    );
+    // The fast recording period below the string step cannot be honoured.
+    assert_has(
+        &message("[drilling]\nstrain_period_s = 1e-7\n", &[]),
+        &[
+            "line 2",
+            "drilling.strain_period_s",
+            "0.0000001",
+            ">= drill_string.time_step_s",
+        ],
+    );
+    // Exchange period not a multiple of the string step; the key takes its default here and
+    // the message says so.
+    assert_has(
+        &message("[drill_string]\ntime_step_s = 3e-6\n", &[]),
+        &["drilling.exchange_period_s", "default", "whole multiple"],
+    );
+    assert_has(
+        &message("[circuits]\nt_end_s = 0.1\nsample_period_s = 0.5\n", &[]),
+        &[
+            "line 3",
+            "circuits.sample_period_s",
+            "0.5",
+            "(0, circuits.t_end_s",
+        ],
+    );
+}
+
+#[test]
+fn all_errors_of_a_file_are_reported_together() {
+    let text = "[drill_string.rod]\nlength_m = -1.0\n\n[circuits.params.feed.pump]\n\
+                bulk_modulus_pa = -5\n\n[rock]\nm1_kg = 0.0\n\n[drilling]\nduration_s = -2\n";
+    let e = load(text, &[]).unwrap_err();
+    let ConfigError::Many(list) = &e else {
+        panic!("expected ConfigError::Many, got {e}");
+    };
+    assert_eq!(list.len(), 4, "number of errors reported:\n{e}");
+    let msg = e.to_string();
+    assert_has(
+        &msg,
+        &[
+            "line 2: key `drill_string.rod.length_m` = -1",
+            "line 5: key `circuits.params.feed.pump.bulk_modulus_pa` = -5",
+            "line 8: key `rock.m1_kg` = 0",
+            "line 11: key `drilling.duration_s` = -2",
+        ],
+    );
+}
+
+#[test]
+fn circuit_percussion_and_profile_sections_are_checked_at_load() {
+    assert_has(
+        &message(
+            "[circuits.params.rotation.motor]\ninertia_kg_m2 = -1.0\n",
+            &[],
+        ),
+        &[
+            "line 2",
+            "circuits.params.rotation.motor.inertia_kg_m2",
+            "> 0",
+        ],
+    );
+    assert_has(
+        &message(
+            "[circuits.params.feed.cylinder]\nbore_diameter_m = 0.0\n",
+            &[],
+        ),
+        &["circuits.params.feed.cylinder.bore_diameter_m", "> 0"],
+    );
+    assert_has(
+        &message(
+            "[[rock_profile.layers]]\nfrom_m = 0.0\nto_m = -1.0\nk_axial_n_per_m = 3e8\nd_axial_n_s_per_m = 4.6e6\n",
+            &[],
+        ),
+        &["rock_profile.layers[0].to_m", "-1", "greater than from_m"],
+    );
+}
+
+#[test]
+fn set_overrides_are_located_as_set() {
+    let msg = message("", &["drill_string.rod.area_m2=-1e-4"]);
+    assert_has(
+        &msg,
+        &[
+            "--set: key `drill_string.rod.area_m2` = -0.0001",
+            "must be > 0",
+        ],
+    );
+    let msg = message("", &["drill_string.rod.no_such_key=1"]);
+    assert_has(&msg, &["--set", "no_such_key"]);
+}
+
+#[test]
+fn partial_rod_and_bit_tables_keep_the_paper_values() {
+    let sc = load("[drill_string.rod]\nlength_m = 4.0\n", &[]).unwrap();
+    let rod = SegmentParams {
+        length_m: 4.0,
+        ..SegmentParams::paper_rod()
+    };
+    assert_eq!(sc.drill_string.rod, rod, "rod with only length_m changed");
+    assert_eq!(
+        sc.drill_string.bit,
+        SegmentParams::paper_bit(),
+        "bit untouched"
+    );
+    let sc = load("", &["drill_string.bit.area_moment_m4=2e-6"]).unwrap();
+    let bit = SegmentParams {
+        area_moment_m4: Some(2e-6),
+        ..SegmentParams::paper_bit()
+    };
+    assert_eq!(
+        sc.drill_string.bit, bit,
+        "--set on a file without a bit table"
+    );
+    assert_has(
+        &message("[drill_string.bit]\nlenght_m = 0.2\n", &[]),
+        &["line 2", "lenght_m", "unknown field"],
+    );
+}
+
+#[test]
+fn a_bare_number_is_a_constant_signal() {
+    let sc = load(
+        "[drilling.commands]\nfeed_valve = 0.5\nrotation_valve = 1\n",
+        &[],
+    )
+    .unwrap();
+    assert_eq!(
+        sc.drilling.commands.feed_valve,
+        Signal::Constant(0.5),
+        "file"
+    );
+    assert_eq!(
+        sc.drilling.commands.rotation_valve,
+        Signal::Constant(1.0),
+        "integer"
+    );
+    let sc = load("", &["circuits.commands.feed_valve=0.25"]).unwrap();
+    assert_eq!(
+        sc.circuits.commands.feed_valve,
+        Signal::Constant(0.25),
+        "--set"
+    );
+    // Written back as a table, and that loads again.
+    let out = toml::to_string(&sc).unwrap();
+    assert!(out.contains("constant = 0.25"), "serialized form:\n{out}");
+    let back = Scenario::from_toml_str(&out, Path::new("back.toml"), &[]).unwrap();
+    assert_eq!(back, sc, "round trip through the written form");
+    // Bad signal forms say what is allowed.
+    assert_has(
+        &message("[drilling.commands]\nfeed_valve = \"half\"\n", &[]),
+        &["line 2", "a number, or a table with one key"],
+    );
+    assert_has(
+        &message(
+            "[drilling.commands]\nfeed_valve = { constant = 0.5, steps = [] }\n",
+            &[],
+        ),
+        &["line 2", "exactly one key"],
+    );
+    assert_has(
+        &message("[drilling.commands]\nfeed_valve = { const = 0.5 }\n", &[]),
+        &["line 2", "unknown field `const`"],
+    );
+    assert_has(
+        &message("[drilling.commands]\nfeed_valve = 1.5\n", &[]),
+        &["line 2", "drilling.commands.feed_valve", "1.5", "[-1, 1]"],
+    );
+}
+
+#[test]
+fn defaults_output_loads_back() {
+    let text = toml::to_string_pretty(&Scenario::default()).unwrap();
+    let sc = Scenario::from_toml_str(&text, Path::new("defaults.toml"), &[]).unwrap();
+    assert_eq!(sc, Scenario::default(), "defaults round trip");
+}
