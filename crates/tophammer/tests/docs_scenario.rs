@@ -405,12 +405,9 @@ fn examples_in_the_document_are_valid() {
         "no ```toml examples found in the document"
     );
     for (line, body) in &toml_blocks {
-        // Structure and ranges only: example file paths (csv_file, table_file) need not exist.
-        let sc: Scenario = toml::from_str(body).unwrap_or_else(|e| {
-            panic!("docs/scenario.md: the toml example at line {line} is not a scenario: {e}")
-        });
-        if let Err(e) = sc.validate(&path) {
-            panic!("docs/scenario.md: the toml example at line {line} fails validation: {e}");
+        // Loaded as a scenario file in docs/: structure, files (relative to docs/) and ranges.
+        if let Err(e) = Scenario::from_toml_str(body, &path, &[]) {
+            panic!("docs/scenario.md: the toml example at line {line} does not load: {e}");
         }
     }
     let defaults =
