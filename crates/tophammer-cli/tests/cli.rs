@@ -290,3 +290,69 @@ fn a_killed_run_never_looks_complete() {
     );
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn a_run_that_becomes_unstable_stops_with_an_error_and_keeps_its_data_marked_failed() {
+    // A percussion stress table of 20 TPa (an input error) drives the gauge strain past every
+    // physical bound within the first blow.
+    let out = tmp("failed");
+    let res = bin()
+        .arg("run")
+        .arg(repo().join("scenarios/paper.toml"))
+        .args([
+            "--quiet",
+            "--set",
+            "percussion.stress_pa_vs_flow_m3_per_s={rows=[[0.0,2e13],[1.0,2e13]]}",
+            "--set",
+            "drilling.duration_s=0.1",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(res.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert!(
+        err.contains("string.gauge_0.strain") && err.contains("unstable"),
+        "{err}"
+    );
+    let status = std::fs::read_to_string(out.join("status.json")).unwrap();
+    assert!(
+        status.contains("\"failed\"") && status.contains("unstable"),
+        "{status}"
+    );
+    let csv = std::fs::read_to_string(out.join("strain.csv")).unwrap();
+    assert!(
+        csv.lines().count() > 10,
+        "the data up to the failure is kept"
+    );
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn an_exchange_interval_beyond_the_stability_limit_is_refused() {
+    let out = bin()
+        .arg("validate")
+        .arg(repo().join("scenarios/paper.toml"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let res = bin()
+        .arg("run")
+        .arg(repo().join("scenarios/paper.toml"))
+        .args([
+            "--quiet",
+            "--set",
+            "drilling.exchange_period_s=1e-3",
+            "--out",
+        ])
+        .arg(tmp("unstable-h"))
+        .output()
+        .unwrap();
+    assert_eq!(res.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert!(
+        err.contains("drilling.exchange_period_s") && err.contains("stable only while"),
+        "{err}"
+    );
+}

@@ -124,6 +124,22 @@ pub enum SimError {
         /// Simulated time [s].
         t: f64,
     },
+    /// A quantity left every physical bound: the run has become unstable.
+    #[error("{subsystem}: `{quantity}` = {value} is beyond {limit} at t = {t} s: the run has become unstable ({hint})")]
+    Runaway {
+        /// Subsystem.
+        subsystem: String,
+        /// The quantity.
+        quantity: String,
+        /// Its value.
+        value: f64,
+        /// The bound it crossed, with unit.
+        limit: String,
+        /// Simulated time [s].
+        t: f64,
+        /// What to change.
+        hint: String,
+    },
     /// A solver failed.
     #[error("{subsystem}: solver failed at t = {t} s: {detail}")]
     Solver {

@@ -24,9 +24,10 @@
 //! The hold in step 3 is explicit: the rock's damping on the feed, `dF_rock/dv` (about
 //! 6.4e6 N s/m with the defaults), against the feed's moving mass limits `H` for stability to
 //! about 0.19 ms (`docs/model/rock.md`, "As a load on the hydraulic circuits"); the default
-//! 0.1 ms is inside it. `DrillingParams::validate` checks only that `H` is a whole multiple of
-//! the string's step and at most 1 ms, not this limit, which depends on the scenario's feed
-//! mass and rock.
+//! 0.1 ms is inside it. [`Drill::new`] refuses an `H` beyond the limit of the scenario's own
+//! feed mass and rock ([`Drill::exchange_stability_limit`], `2 m / c` less 10 %). During a run,
+//! a feed speed, rotation speed or gauge strain beyond every physical bound stops the run with
+//! [`SimError::Runaway`]; what was recorded is kept and the results are marked failed.
 //! The string and percussion do not feed back on the hydraulics (the paper's assumption of
 //! constant contact); their coupling to the rock is through the boundary values.
 //!
@@ -249,6 +250,38 @@ pub struct DrillState {
     pub x0: f64,
 }
 
+/// Bound on the gauge strain: four times the yield strain of drill-rod steel (about 1 GPa).
+const MAX_STRAIN: f64 = 0.02;
+/// Bound on the feed speed [m/s]: 120 m/min, far beyond any feed.
+const MAX_FEED_SPEED: f64 = 2.0;
+/// Bound on the rotation speed [rad/s]: about 4800 rpm.
+const MAX_ROTATION_SPEED: f64 = 500.0;
+
+fn check_bounds(v: f64, w: f64, t: f64) -> Result<(), SimError> {
+    let hint = "a smaller drilling.exchange_period_s, or check the circuit and rock parameters";
+    if v.abs() > MAX_FEED_SPEED {
+        return Err(SimError::Runaway {
+            subsystem: "feed_circuit".into(),
+            quantity: "feed.v".into(),
+            value: v,
+            limit: format!("+-{MAX_FEED_SPEED} m/s"),
+            t,
+            hint: hint.into(),
+        });
+    }
+    if w.abs() > MAX_ROTATION_SPEED {
+        return Err(SimError::Runaway {
+            subsystem: "rotation_circuit".into(),
+            quantity: "rotation.speed".into(),
+            value: w,
+            limit: format!("+-{MAX_ROTATION_SPEED} rad/s"),
+            t,
+            hint: hint.into(),
+        });
+    }
+    Ok(())
+}
+
 /// Names of the recording groups of [`Drill::run`].
 pub const STRAIN_GROUP: &str = "strain";
 /// See [`STRAIN_GROUP`].
@@ -268,14 +301,55 @@ impl Drill {
         params.validate(string_model.params.time_step_s)?;
         profile.validate()?;
         percussion.rod_area_m2 = string_model.params.rod.area_m2;
-        Ok(Self {
+        let drill = Self {
             percussion: Percussion::new(percussion)?,
             rock: RockModel::new(rock)?,
             string_model,
             hydraulics,
             profile,
             params,
-        })
+        };
+        let h_max = drill.exchange_stability_limit();
+        check_param(
+            "drilling.exchange_period_s",
+            drill.params.exchange_period_s,
+            drill.params.exchange_period_s <= h_max,
+            &format!(
+                "must be <= {h_max:.3e} s: the rock's damping on the feed is held explicitly over \
+                 an exchange interval, which is stable only while c H / m < 2 (c the rock's \
+                 damping, m the feed's moving mass; limit with a 10 % margin)"
+            ),
+        )?;
+        Ok(drill)
+    }
+
+    /// The largest exchange interval for which the explicit hold of the rock's resisting force
+    /// on the feed is stable: `H < 2 m / c` with `c = dF_rock/dv` (its largest value over the
+    /// layers and the d multiplier's breakpoints) and `m` the feed's moving mass, less 10 %.
+    pub fn exchange_stability_limit(&self) -> f64 {
+        let c = &self.params.commands;
+        let inp = RockInputs {
+            q_perc_m3_per_s: c.percussion_flow_m3_per_s.value_at(0.0),
+            p_perc_pa: c.percussion_pressure_pa.value_at(0.0),
+            feed_dp_pa: 0.0,
+            motor_torque_n_m: 0.0,
+        };
+        let mut times = vec![0.0];
+        self.profile.d_multiplier.step_times(&mut times);
+        let mut slope = 0.0f64;
+        for layer in &self.profile.layers {
+            for &t in &times {
+                let mid = 0.5 * (layer.from_m + layer.to_m.min(layer.from_m + 1.0));
+                let props = self.profile.at(mid, t);
+                slope = slope.max(self.rock.feed_resisting_force_slope(&inp, &props));
+            }
+        }
+        let m = self.hydraulics.feed.cylinder.moving_mass_kg;
+        if slope > 0.0 {
+            0.9 * 2.0 * m / slope
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// The state at t = 0: circuits at rest, the string statically loaded by nothing.
@@ -332,7 +406,7 @@ impl Drill {
         let i_xd = string
             .output_index("string.drill_end.displacement")
             .expect("output");
-        let slow: [(&str, &str); 20] = [
+        let slow: [(&str, &str); 26] = [
             ("depth", "m"),
             ("feed.x", "m"),
             ("feed.v", "m/s"),
@@ -340,10 +414,16 @@ impl Drill {
             ("feed.p_a", "Pa"),
             ("feed.p_b", "Pa"),
             ("feed.spool", "-"),
+            ("feed.q_pump", "m^3/s"),
+            ("feed.q_a", "m^3/s"),
+            ("feed.q_b", "m^3/s"),
             ("feed.rock_force", "N"),
             ("rotation.p_s", "Pa"),
             ("rotation.p_a", "Pa"),
             ("rotation.p_b", "Pa"),
+            ("rotation.q_pump", "m^3/s"),
+            ("rotation.q_a", "m^3/s"),
+            ("rotation.q_b", "m^3/s"),
             ("rotation.speed", "rad/s"),
             ("rotation.torque", "N m"),
             ("rotation.rock_torque", "N m"),
@@ -384,6 +464,7 @@ impl Drill {
             let fo = feed.outputs(&state.feed, &fin_last);
             let ro = rot.outputs(&state.rotation, &rin_last);
             let depth = depth0 + (fo.position - state.x0);
+            check_bounds(fo.velocity, ro.speed, t)?;
             let props: RockProperties = self.profile.at(depth, t);
 
             // 1. boundary of the string model
@@ -452,10 +533,16 @@ impl Drill {
                     fo.section.p_a,
                     fo.section.p_b,
                     fo.section.spool,
+                    fo.section.q_pump,
+                    fo.section.q_a,
+                    fo.section.q_b,
                     f_rock,
                     ro.section.p_s,
                     ro.section.p_a,
                     ro.section.p_b,
+                    ro.section.q_pump,
+                    ro.section.q_a,
+                    ro.section.q_b,
                     ro.speed,
                     ro.torque,
                     t_rock,
@@ -515,6 +602,18 @@ impl Drill {
                             t: ts,
                         });
                     }
+                    if fast[0].abs() > MAX_STRAIN {
+                        return Err(SimError::Runaway {
+                            subsystem: "drill_string".into(),
+                            quantity: "string.gauge_0.strain".into(),
+                            value: fast[0],
+                            limit: format!(
+                                "+-{MAX_STRAIN} (four times the yield strain of drill steel)"
+                            ),
+                            t: ts,
+                            hint: "check the percussion tables and the boundary values".into(),
+                        });
+                    }
                     sum.peak_gauge_stress_pa = sum
                         .peak_gauge_stress_pa
                         .min(fast.get(1).copied().unwrap_or(0.0));
@@ -554,5 +653,25 @@ impl Drill {
             0.0
         };
         Ok(sum)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runaway_bounds_name_the_quantity_and_what_to_change() {
+        assert!(check_bounds(0.03, 20.0, 0.1).is_ok());
+        let e = check_bounds(-3.0, 20.0, 0.25).unwrap_err().to_string();
+        assert!(
+            e.contains("feed.v")
+                && e.contains("-3")
+                && e.contains("0.25 s")
+                && e.contains("exchange_period_s"),
+            "{e}"
+        );
+        let e = check_bounds(0.0, 900.0, 1.0).unwrap_err().to_string();
+        assert!(e.contains("rotation.speed") && e.contains("900"), "{e}");
     }
 }

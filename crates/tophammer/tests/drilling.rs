@@ -156,6 +156,7 @@ fn harder_rock_drills_slower_and_reflects_more_energy() {
     sc.rock_profile = uniform(100e6, 1.5e6, 1.3);
     let (soft, _) = run(&sc);
     sc.rock_profile = uniform(600e6, 8e6, 0.7);
+    sc.drilling.exchange_period_s = 5e-5; // the hard rock's damping needs H <= 9.7e-5 s
     let (hard, _) = run(&sc);
     assert!(
         hard.penetration_rate_m_per_min < 0.8 * soft.penetration_rate_m_per_min,
@@ -203,6 +204,7 @@ fn a_layer_boundary_shows_in_penetration_rate_and_strain_at_its_depth() {
         transition_m: 0.001,
         ..Default::default()
     };
+    sc.drilling.exchange_period_s = 5e-5; // the hard layer's damping needs H <= 9.7e-5 s
     let (sum, rec) = run(&sc);
     assert!(
         sum.final_depth_m > depth_b + 0.003,
