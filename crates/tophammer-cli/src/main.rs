@@ -230,7 +230,11 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     };
     let out = dir.path().to_path_buf();
     dir.finish(status)?;
-    plot_impact(&out, &name).context("plotting")?;
+    if sc.output.csv {
+        plot_impact(&out, &name).context("plotting")?;
+    } else {
+        println!("plots skipped: they are drawn from the CSV files (output.csv = false)");
+    }
     println!(
         "{name}: {} steps, blow energy {:.1} J, {:.1} % reached the rock, peak gauge stress {:.1} MPa",
         summary.steps,
@@ -494,7 +498,11 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
     };
     let out = dir.path().to_path_buf();
     dir.finish(status)?;
-    plot_drill(&out, &name).context("plotting")?;
+    if sc.output.csv {
+        plot_drill(&out, &name).context("plotting")?;
+    } else {
+        println!("plots skipped: they are drawn from the CSV files (output.csv = false)");
+    }
     println!(
         "{name}: {:.3} s drilled to {:.4} m, {:.2} m/min, {:.0} rpm, {} blows of {:.0} J, {:.1} % of the wave energy not delivered to the rock{}",
         summary.simulated_s,
