@@ -591,19 +591,20 @@ fn plot_drill(out: &Path, name: &str) -> Result<()> {
                 }],
             },
             Panel {
-                y_label: "boundary [MN/m], [MN s/m]".into(),
-                series: vec![
-                    Series {
-                        label: "k_x",
-                        x: t,
-                        y: &k,
-                    },
-                    Series {
-                        label: "d_x",
-                        x: t,
-                        y: &d,
-                    },
-                ],
+                y_label: "boundary k [MN/m]".into(),
+                series: vec![Series {
+                    label: "k_x",
+                    x: t,
+                    y: &k,
+                }],
+            },
+            Panel {
+                y_label: "boundary d [MN s/m]".into(),
+                series: vec![Series {
+                    label: "d_x",
+                    x: t,
+                    y: &d,
+                }],
             },
         ],
     );
