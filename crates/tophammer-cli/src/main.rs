@@ -118,7 +118,10 @@ fn run() -> Result<()> {
             Ok(())
         }
         Command::Validate { scenario } => {
-            load(&scenario)?;
+            let sc = load(&scenario)?;
+            // Build the models too: mode counts, eigen-decompositions and the coupling's
+            // stability limit are checked there.
+            build_drill(&scenario, &sc)?;
             println!("{}: ok", scenario.scenario.display());
             Ok(())
         }
@@ -439,12 +442,11 @@ fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     Ok(())
 }
 
-fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
-    let sc = load(a)?;
-    let name = sc.display_name(&a.scenario);
+/// Builds the drill string and the coupled drill of a scenario.
+fn build_drill(a: &ScenarioArgs, sc: &Scenario) -> Result<Drill> {
     let model = DrillStringModel::new(&sc.drill_string)
         .with_context(|| format!("{}: building the drill string", a.scenario.display()))?;
-    let drill = Drill::new(
+    Drill::new(
         model,
         sc.circuits.params.clone(),
         sc.percussion.clone(),
@@ -452,7 +454,13 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
         sc.rock_profile.clone(),
         sc.drilling.clone(),
     )
-    .with_context(|| format!("{}: building the drill", a.scenario.display()))?;
+    .with_context(|| format!("{}: building the drill", a.scenario.display()))
+}
+
+fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
+    let sc = load(a)?;
+    let name = sc.display_name(&a.scenario);
+    let drill = build_drill(a, &sc)?;
     let mut state = drill.initial_state()?;
     let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
     let stop = ctrl_c_flag();

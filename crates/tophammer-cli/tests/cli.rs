@@ -331,28 +331,37 @@ fn a_run_that_becomes_unstable_stops_with_an_error_and_keeps_its_data_marked_fai
 
 #[test]
 fn an_exchange_interval_beyond_the_stability_limit_is_refused() {
-    let out = bin()
-        .arg("validate")
-        .arg(repo().join("scenarios/paper.toml"))
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let res = bin()
-        .arg("run")
-        .arg(repo().join("scenarios/paper.toml"))
-        .args([
-            "--quiet",
-            "--set",
-            "drilling.exchange_period_s=1e-3",
-            "--out",
-        ])
-        .arg(tmp("unstable-h"))
-        .output()
-        .unwrap();
-    assert_eq!(res.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&res.stderr);
-    assert!(
-        err.contains("drilling.exchange_period_s") && err.contains("stable only while"),
-        "{err}"
-    );
+    for name in ["paper", "layered", "replay", "circuits"] {
+        let out = bin()
+            .arg("validate")
+            .arg(repo().join(format!("scenarios/{name}.toml")))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let dir = tmp("unstable-h");
+    for cmd in ["validate", "run"] {
+        let mut c = bin();
+        c.arg(cmd)
+            .arg(repo().join("scenarios/paper.toml"))
+            .args(["--set", "drilling.exchange_period_s=1e-3"]);
+        if cmd == "run" {
+            c.arg("--out").arg(&dir);
+        }
+        let res = c.output().unwrap();
+        assert_eq!(res.status.code(), Some(1), "{cmd}");
+        let err = String::from_utf8_lossy(&res.stderr);
+        assert!(
+            err.contains("drilling.exchange_period_s") && err.contains("stable only while"),
+            "{cmd}: {err}"
+        );
+        assert!(
+            !dir.exists(),
+            "{cmd}: no results folder for a refused scenario"
+        );
+    }
 }
