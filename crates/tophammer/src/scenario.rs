@@ -276,6 +276,27 @@ impl Scenario {
             path: path.to_path_buf(),
             message: e.to_string(),
         };
+        // Pass 0: every unknown key of the file at once (serde stops at the first).
+        let doc: toml::Table = toml::from_str(text).map_err(parse_err)?;
+        let unknown = unknown_keys(&doc);
+        if !unknown.is_empty() {
+            let loc = KeyLocator::new(text, &[]);
+            let mut errors: Vec<ConfigError> = unknown
+                .iter()
+                .map(|k| ConfigError::Parse {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "{}: unknown key `{k}` (docs/scenario.md lists every key; `tophammer defaults` prints them)",
+                        loc.place(k)
+                    ),
+                })
+                .collect();
+            return Err(if errors.len() == 1 {
+                errors.pop().expect("one error")
+            } else {
+                ConfigError::Many(errors)
+            });
+        }
         // Pass 1: structure, with line numbers.
         let mut sc: Scenario = toml::from_str(text).map_err(parse_err)?;
         // Pass 2: overrides on the document.
@@ -442,6 +463,71 @@ impl Scenario {
     }
 }
 
+/// Keys whose default is `None` (absent from the serialized defaults) but which are valid.
+const OPTIONAL_KEYS: [&str; 5] = [
+    "area_moment_m4",
+    "k_lateral_n_per_m",
+    "d_lateral_n_s_per_m",
+    "k_roll_n_m_per_rad",
+    "d_roll_n_m_s_per_rad",
+];
+
+/// A table that is one value (a `Signal`, a percussion `Table`, a pulse shape), not a section.
+fn is_value_table(t: &toml::Table) -> bool {
+    t.contains_key("shape")
+        || (!t.is_empty()
+            && t.keys().all(|k| {
+                matches!(
+                    k.as_str(),
+                    "constant" | "steps" | "series" | "csv_file" | "rows"
+                )
+            }))
+}
+
+/// Every key of `doc` that the scenario does not have, as dotted paths (array elements as
+/// `[i]`), found by walking `doc` against the serialized default scenario.
+pub fn unknown_keys(doc: &toml::Table) -> Vec<String> {
+    fn walk(doc: &toml::Table, schema: &toml::Table, prefix: &str, out: &mut Vec<String>) {
+        for (k, v) in doc {
+            let key = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match schema.get(k) {
+                None => {
+                    if !OPTIONAL_KEYS.contains(&k.as_str()) {
+                        out.push(key);
+                    }
+                }
+                Some(toml::Value::Table(st)) if !is_value_table(st) => {
+                    if let toml::Value::Table(dt) = v {
+                        walk(dt, st, &key, out);
+                    }
+                }
+                Some(toml::Value::Array(sa)) => {
+                    if let (toml::Value::Array(da), Some(toml::Value::Table(s0))) = (v, sa.first())
+                    {
+                        for (i, e) in da.iter().enumerate() {
+                            if let toml::Value::Table(et) = e {
+                                walk(et, s0, &format!("{key}[{i}]"), out);
+                            }
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    let schema = match toml::Value::try_from(Scenario::default()) {
+        Ok(toml::Value::Table(t)) => t,
+        _ => return Vec::new(),
+    };
+    let mut out = Vec::new();
+    walk(doc, &schema, "", &mut out);
+    out
+}
+
 /// Resolves `p` against `base` unless it is absolute.
 pub fn resolve_path(base: &Path, p: &Path) -> PathBuf {
     if p.is_absolute() {
@@ -468,6 +554,29 @@ mod tests {
             crate::drill_string::ModeSelection::Lowest
         );
         assert_eq!(sc.drill_string.gauge_positions_m, vec![1.0, 2.0]);
+    }
+
+    #[test]
+    fn every_unknown_key_of_a_file_is_reported_at_once() {
+        let text = "[drill_string]\nrod_lenght_m = 3.0\n[drill_string.rod]\nlength_m = 3.1\nare_m2 = 1e-3\n[[rock_profile.layers]]\nfrom_m = 0.0\nto_m = 1.0\nk_axial_n_per_m = 3e8\nd_axial_n_s_per_m = 4.6e6\nhardness = 2\n[bogus]\nx = 1\n";
+        let e = Scenario::from_toml_str(text, Path::new("s.toml"), &[]).unwrap_err();
+        let msg = e.to_string();
+        for (key, line) in [
+            ("drill_string.rod_lenght_m", "line 2"),
+            ("drill_string.rod.are_m2", "line 5"),
+            ("rock_profile.layers[0].hardness", "line 11"),
+            ("bogus", "line 12"),
+        ] {
+            assert!(
+                msg.contains(&format!("unknown key `{key}`")),
+                "{key} missing from: {msg}"
+            );
+            assert!(msg.contains(line), "{key}: {line} missing from: {msg}");
+        }
+        // valid files, with optional keys, signals in every form and a pulse, pass this check
+        let ok = "[drill_string.rod]\narea_moment_m4 = 6e-7\n[drilling.commands]\nfeed_valve = { steps = [[0.0, 0.0], [0.1, 1.0]] }\n[impact]\npulse = { shape = \"table\", points = [[0.0, 0.0], [1e-4, 1e5], [2e-4, 0.0]] }\n";
+        let doc: toml::Table = toml::from_str(ok).unwrap();
+        assert!(unknown_keys(&doc).is_empty(), "{:?}", unknown_keys(&doc));
     }
 
     #[test]

@@ -31,7 +31,15 @@ fn assert_has(msg: &str, parts: &[&str]) {
 #[test]
 fn unknown_key_names_file_line_and_key() {
     let msg = message("[drilling]\nduration_s = 0.1\nduraton_s = 0.2\n", &[]);
-    assert_has(&msg, &["bad.toml", "line 3", "duraton_s", "unknown field"]);
+    assert_has(
+        &msg,
+        &[
+            "bad.toml",
+            "line 3",
+            "duraton_s",
+            "unknown key `drilling.duraton_s`",
+        ],
+    );
 }
 
 #[test]
@@ -226,7 +234,11 @@ fn partial_rod_and_bit_tables_keep_the_paper_values() {
     );
     assert_has(
         &message("[drill_string.bit]\nlenght_m = 0.2\n", &[]),
-        &["line 2", "lenght_m", "unknown field"],
+        &[
+            "line 2",
+            "lenght_m",
+            "unknown key `drill_string.bit.lenght_m`",
+        ],
     );
 }
 
