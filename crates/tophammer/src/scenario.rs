@@ -495,11 +495,7 @@ pub fn unknown_keys(doc: &toml::Table) -> Vec<String> {
                 format!("{prefix}.{k}")
             };
             match schema.get(k) {
-                None => {
-                    if !OPTIONAL_KEYS.contains(&k.as_str()) {
-                        out.push(key);
-                    }
-                }
+                None if !OPTIONAL_KEYS.contains(&k.as_str()) => out.push(key),
                 Some(toml::Value::Table(st)) if !is_value_table(st) => {
                     if let toml::Value::Table(dt) = v {
                         walk(dt, st, &key, out);
