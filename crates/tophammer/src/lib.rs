@@ -18,7 +18,10 @@
 //! | [`drill_string::StringState`] | the modal state; `Clone`, owned by the caller |
 //! | [`percussion::Percussion`] | the impact force of section III.E from the percussion flow and pressure |
 //! | [`rock::RockModel`], [`rock::RockProfile`] | eqs. (29)-(30) and the rock along the hole |
+//! | [`hydraulics::circuits::FeedCircuit`], [`hydraulics::circuits::RotationCircuit`] | section II circuits, advanced by `advance(&mut state, t_end, &inputs)` |
 //! | [`simulator::Drill`] | the coupled drill of `tophammer run`: circuits, percussion, rock and string |
+//! | [`scenario::Scenario`] | a whole scenario file (TOML) with `--set` overrides and validation |
+//! | [`record::Recorder`], [`record::ResultsDir`] | recording groups at their own periods; results folders (CSV, NPZ, MAT, status) |
 //!
 //! ## Data flow of the drill string
 //!
