@@ -75,6 +75,24 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run the coupled drill once per combination of varied keys, in parallel over the cores;
+    /// each run gets its own results folder and `sweep.csv` collects every summary.
+    Sweep {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// The folder of the sweep (one sub-folder per run).
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace an existing sweep folder.
+        #[arg(long)]
+        overwrite: bool,
+        /// A key and its values, e.g. `--vary drill_string.boundary.d_axial_n_s_per_m=4e6,5e6`.
+        #[arg(long = "vary", value_name = "KEY=V1,V2,...", required = true)]
+        vary: Vec<String>,
+        /// Parallel runs (default: the number of cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
     /// Run the hydraulic feed and rotation circuits alone with the scenario's commands.
     Circuits {
         #[command(flatten)]
@@ -113,6 +131,13 @@ fn run() -> Result<()> {
             out,
             quiet,
         } => drill(&scenario, &out, quiet),
+        Command::Sweep {
+            scenario,
+            out,
+            overwrite,
+            vary,
+            jobs,
+        } => sweep(&scenario, &out, overwrite, &vary, jobs),
         Command::Defaults => {
             print!("{}", toml::to_string_pretty(&Scenario::default())?);
             Ok(())
@@ -639,5 +664,145 @@ fn plot_drill(out: &Path, name: &str) -> Result<()> {
         );
         line_plot(out.join("impact_cycle.png"), &fig9)?;
     }
+    Ok(())
+}
+
+/// Every combination of the varied values, first key slowest.
+fn combinations(vary: &[(String, Vec<String>)]) -> Vec<Vec<String>> {
+    let mut out = vec![Vec::new()];
+    for (_, values) in vary {
+        out = out
+            .into_iter()
+            .flat_map(|c| {
+                values.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.push(v.clone());
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+fn sweep(
+    a: &ScenarioArgs,
+    out: &Path,
+    overwrite: bool,
+    vary: &[String],
+    jobs: Option<usize>,
+) -> Result<()> {
+    use rayon::prelude::*;
+    let mut axes = Vec::new();
+    for v in vary {
+        let (k, vals) = v
+            .split_once('=')
+            .with_context(|| format!("--vary {v}: expected KEY=V1,V2,..."))?;
+        let vals: Vec<String> = vals.split(',').map(|s| s.trim().to_string()).collect();
+        anyhow::ensure!(
+            vals.iter().all(|s| !s.is_empty()),
+            "--vary {v}: an empty value"
+        );
+        axes.push((k.trim().to_string(), vals));
+    }
+    let combos = combinations(&axes);
+    // Check every combination before any run starts.
+    let mut scenarios = Vec::new();
+    for c in &combos {
+        let mut sets = a.set.clone();
+        sets.extend(axes.iter().zip(c).map(|((k, _), v)| format!("{k}={v}")));
+        let sa = ScenarioArgs {
+            scenario: a.scenario.clone(),
+            set: sets,
+        };
+        let sc = load(&sa)?;
+        build_drill(&sa, &sc)?;
+        scenarios.push((sa, sc));
+    }
+    if out.exists() && std::fs::read_dir(out)?.next().is_some() {
+        anyhow::ensure!(
+            overwrite && out.join("sweep.csv").exists(),
+            "{}: the folder exists and is not empty; pass --overwrite to replace an earlier sweep",
+            out.display()
+        );
+        std::fs::remove_dir_all(out)?;
+    }
+    std::fs::create_dir_all(out)?;
+    let stop = ctrl_c_flag();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()?;
+    let results: Vec<Result<serde_json::Value>> = pool.install(|| {
+        scenarios
+            .par_iter()
+            .enumerate()
+            .map(|(i, (sa, sc))| -> Result<serde_json::Value> {
+                let drill = build_drill(sa, sc)?;
+                let mut state = drill.initial_state()?;
+                let dir_path = out.join(format!("run_{:04}", i + 1));
+                let mut dir = ResultsDir::create_with(&dir_path, false, sc.output.clone())?;
+                let summary = match drill.run(&mut state, dir.recorder(), Some(&stop), |_| {}) {
+                    Ok(s) => s,
+                    Err(e) => {
+                        dir.finish(RunStatus::Failed {
+                            error: e.to_string(),
+                        })?;
+                        return Err(e.into());
+                    }
+                };
+                dir.write_summary(&summary)?;
+                dir.finish(if summary.interrupted {
+                    RunStatus::Partial {
+                        reason: "sweep interrupted".into(),
+                    }
+                } else {
+                    RunStatus::Complete
+                })?;
+                Ok(serde_json::to_value(&summary)?)
+            })
+            .collect()
+    });
+    // One table of all summaries, in combination order (the same for any number of jobs).
+    let mut w = csv::Writer::from_path(out.join("sweep.csv"))?;
+    let mut header = vec!["run".to_string()];
+    header.extend(axes.iter().map(|(k, _)| k.clone()));
+    let mut fields: Vec<String> = Vec::new();
+    for r in results.iter().flatten() {
+        if let Some(o) = r.as_object() {
+            fields = o.keys().cloned().collect();
+            break;
+        }
+    }
+    header.extend(fields.iter().cloned());
+    header.push("error".into());
+    w.write_record(&header)?;
+    let mut failed = 0;
+    for (i, (c, r)) in combos.iter().zip(&results).enumerate() {
+        let mut row = vec![format!("run_{:04}", i + 1)];
+        row.extend(c.iter().cloned());
+        match r {
+            Ok(v) => {
+                row.extend(fields.iter().map(|f| v[f].to_string()));
+                row.push(String::new());
+            }
+            Err(e) => {
+                failed += 1;
+                row.extend(fields.iter().map(|_| String::new()));
+                row.push(format!("{e:#}"));
+            }
+        }
+        w.write_record(&row)?;
+    }
+    w.flush()?;
+    println!(
+        "{} runs ({failed} failed); summaries in {}",
+        combos.len(),
+        out.join("sweep.csv").display()
+    );
+    anyhow::ensure!(
+        failed == 0,
+        "{failed} of {} runs failed (see sweep.csv)",
+        combos.len()
+    );
     Ok(())
 }

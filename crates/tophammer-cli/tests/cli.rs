@@ -365,3 +365,76 @@ fn an_exchange_interval_beyond_the_stability_limit_is_refused() {
         );
     }
 }
+
+#[test]
+fn a_sweep_runs_every_combination_and_gives_the_same_table_for_any_number_of_jobs() {
+    let sweep = |jobs: &str, tag: &str| -> (PathBuf, String) {
+        let out = tmp(&format!("sweep-{tag}"));
+        run_ok(
+            bin()
+                .arg("sweep")
+                .arg(repo().join("scenarios/paper.toml"))
+                .args([
+                    "--set",
+                    "drilling.duration_s=0.03",
+                    "--set",
+                    "drilling.strain_period_s=1e-4",
+                    "--vary",
+                    "rock_profile.layers[0].d_axial_n_s_per_m=4e6,5e6",
+                    "--vary",
+                    "drilling.commands.rotation_valve=0.6,0.8",
+                    "--jobs",
+                    jobs,
+                    "--out",
+                ])
+                .arg(&out),
+        );
+        let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+        (out, table)
+    };
+    let (a, ta) = sweep("1", "one");
+    let (b, tb) = sweep("2", "two");
+    assert_eq!(
+        ta, tb,
+        "the sweep table must not depend on the number of parallel runs"
+    );
+    let lines: Vec<&str> = ta.lines().collect();
+    assert_eq!(lines.len(), 1 + 4, "{ta}");
+    assert!(lines[0].starts_with(
+        "run,rock_profile.layers[0].d_axial_n_s_per_m,drilling.commands.rotation_valve,"
+    ));
+    assert!(lines[3].starts_with("run_0003,5e6,0.6,"), "{}", lines[3]);
+    for i in 1..=4 {
+        let s = std::fs::read_to_string(a.join(format!("run_{i:04}/status.json"))).unwrap();
+        assert!(s.contains("\"complete\""), "run {i}: {s}");
+    }
+    // a run of the sweep is the same run as on its own
+    let single = tmp("sweep-single");
+    run_ok(
+        bin()
+            .arg("run")
+            .arg(repo().join("scenarios/paper.toml"))
+            .args([
+                "--quiet",
+                "--set",
+                "drilling.duration_s=0.03",
+                "--set",
+                "drilling.strain_period_s=1e-4",
+                "--set",
+                "rock_profile.layers[0].d_axial_n_s_per_m=5e6",
+                "--set",
+                "drilling.commands.rotation_valve=0.6",
+                "--out",
+            ])
+            .arg(&single),
+    );
+    let x = std::fs::read(single.join("strain.csv")).unwrap();
+    let y = std::fs::read(a.join("run_0003/strain.csv")).unwrap();
+    assert!(
+        x == y,
+        "run_0003 of the sweep differs from the same run alone"
+    );
+    for d in [a, b, single] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}

@@ -91,6 +91,36 @@ pub fn apply_override(doc: &mut toml::Table, text: &str) -> Result<(), ConfigErr
             table.insert((*part).to_string(), parsed);
             return Ok(());
         }
+        // `name[i]`: element i of an array of tables, e.g. `rock_profile.layers[0].to_m`.
+        if let Some((name, idx)) = part.strip_suffix(']').and_then(|p| p.split_once('[')) {
+            let i_el: usize = idx
+                .parse()
+                .map_err(|_| bad(format!("`{part}`: the index must be a whole number")))?;
+            let arr = match table.get_mut(name) {
+                Some(toml::Value::Array(a)) => a,
+                _ => {
+                    return Err(bad(format!(
+                        "`{}` is not an array of tables in the file",
+                        parts[..i]
+                            .iter()
+                            .chain([&name])
+                            .cloned()
+                            .collect::<Vec<_>>()
+                            .join(".")
+                    )))
+                }
+            };
+            let n = arr.len();
+            table = match arr.get_mut(i_el) {
+                Some(toml::Value::Table(t)) => t,
+                _ => {
+                    return Err(bad(format!(
+                        "`{part}`: the file has {n} element(s), indices 0..{n}"
+                    )))
+                }
+            };
+            continue;
+        }
         let entry = table
             .entry((*part).to_string())
             .or_insert_with(|| toml::Value::Table(toml::Table::new()));
@@ -550,6 +580,13 @@ mod tests {
             crate::drill_string::ModeSelection::Lowest
         );
         assert_eq!(sc.drill_string.gauge_positions_m, vec![1.0, 2.0]);
+        let mut doc: toml::Table =
+            toml::from_str("[[rock_profile.layers]]\nfrom_m = 0.0\nto_m = 1.0\nk_axial_n_per_m = 3e8\nd_axial_n_s_per_m = 4.6e6\n").unwrap();
+        apply_override(&mut doc, "rock_profile.layers[0].d_axial_n_s_per_m=5e6").unwrap();
+        let sc: Scenario = toml::Value::Table(doc.clone()).try_into().unwrap();
+        assert_eq!(sc.rock_profile.layers[0].d_axial_n_s_per_m, 5e6);
+        let e = apply_override(&mut doc, "rock_profile.layers[3].to_m=2").unwrap_err();
+        assert!(e.to_string().contains("indices 0..1"), "{e}");
     }
 
     #[test]
