@@ -38,6 +38,7 @@
 //! the drill end pushes toward the rock. Strain and stress are positive in tension: a compressive
 //! impact gives a negative strain at the gauge.
 
+pub mod control;
 pub mod drill_string;
 pub mod error;
 pub mod hydraulics;

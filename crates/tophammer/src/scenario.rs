@@ -64,6 +64,8 @@ pub struct Scenario {
     pub drilling: DrillingParams,
     /// Which result files are written.
     pub output: OutputFormats,
+    /// The controller in the loop of `run` (default: none, the open-loop commands).
+    pub controller: crate::control::ControllerConfig,
 }
 
 /// Applies one `key=value` override to a TOML document.
@@ -423,6 +425,11 @@ impl Scenario {
                 .map_err(|e| strip_name(e, "rock")),
         );
         push("drilling", self.drilling.validate(ds_dt));
+        push(
+            "controller",
+            self.controller
+                .validate_for_exchange(self.drilling.exchange_period_s),
+        );
         match errors.len() {
             0 => Ok(()),
             1 => Err(errors.pop().expect("one error")),

@@ -32,12 +32,25 @@
 //! constant contact); their coupling to the rock is through the boundary values.
 //!
 //! The depth is `initial_depth_m` plus the cylinder's travel since the start.
+//!
+//! # Controllers
+//!
+//! With a [`Controller`] (the scenario's `[controller]`, [`Drill::with_controller`], or any
+//! user type through [`Drill::run_with_controller`]), step 2 changes: at each interval start
+//! the sensors ([`Sensors`]) are offered the true measurements of that instant (the circuit
+//! outputs, gauge 0's strain, the depth, the percussion flow and pressure of the last
+//! interval); when the controller's sample is due it reads the sensors' delayed reading and
+//! returns its commands, which replace the schedules of `[drilling.commands]` it sets and are
+//! held until its next sample (ZOH). Without a controller the schedules act directly, as
+//! before, bit for bit.
 
 use std::collections::HashMap;
 use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::control::Controller;
+use crate::control::{Commands, ControllerConfig, Measurements, SensorParams, Sensors};
 use crate::drill_string::{DrillStringModel, ReducedString, StringInputs, StringState};
 use crate::error::{check_param, check_positive, ModelError, SimError};
 use crate::hydraulics::circuits::{
@@ -217,6 +230,12 @@ pub struct DrillSummary {
     pub peak_feed_pressure_pa: f64,
     /// Highest rotation port-A pressure [Pa].
     pub peak_rotation_pressure_pa: f64,
+    /// Time with poor bit-rock contact: summed string steps in which the bit-rock boundary
+    /// force is tensile (the spring and damper pull the bit toward the rock, which a real
+    /// contact cannot do) [s].
+    pub poor_contact_time_s: f64,
+    /// Controller samples taken (0 without a controller).
+    pub controller_samples: u64,
     /// Re-projections of the string for new boundary values.
     pub boundary_updates: u64,
     /// Whether the run was stopped before its end.
@@ -231,6 +250,16 @@ pub struct Drill {
     rock: RockModel,
     profile: RockProfile,
     params: DrillingParams,
+    controller: ControllerConfig,
+}
+
+/// A controller in the loop, its sensors and its held commands.
+struct InLoop<'a> {
+    ctrl: &'a mut dyn Controller,
+    sensors: Sensors,
+    period: f64,
+    next: u64,
+    held: Commands,
 }
 
 /// The complete state of a coupled run (`Clone`: a run can be forked from a warmed-up state).
@@ -308,6 +337,7 @@ impl Drill {
             hydraulics,
             profile,
             params,
+            controller: ControllerConfig::default(),
         };
         let h_max = drill.exchange_stability_limit();
         check_param(
@@ -321,6 +351,35 @@ impl Drill {
             ),
         )?;
         Ok(drill)
+    }
+
+    /// The drill with the built-in controller `cfg` (the scenario's `[controller]`) used by
+    /// [`Drill::run`]; `ControllerKind::None` keeps the open-loop commands.
+    pub fn with_controller(mut self, cfg: ControllerConfig) -> Result<Self, ModelError> {
+        cfg.validate().map_err(|e| e.within("controller"))?;
+        self.check_periods(cfg.sample_period_s, &cfg.sensors)?;
+        self.controller = cfg;
+        Ok(self)
+    }
+
+    fn check_periods(&self, controller_s: f64, sensors: &SensorParams) -> Result<(), ModelError> {
+        let h = self.params.exchange_period_s;
+        let msg = format!(
+            "must be >= drilling.exchange_period_s = {h} s (controller and sensors are \
+             evaluated at exchange-interval starts)"
+        );
+        check_param(
+            "controller.sample_period_s",
+            controller_s,
+            controller_s >= h * (1.0 - 1e-9),
+            &msg,
+        )?;
+        check_param(
+            "controller.sensors.sample_period_s",
+            sensors.sample_period_s,
+            sensors.sample_period_s >= h * (1.0 - 1e-9),
+            &msg,
+        )
     }
 
     /// The largest exchange interval for which the explicit hold of the rock's resisting force
@@ -366,13 +425,55 @@ impl Drill {
         })
     }
 
-    /// Runs from `state` to `params.duration_s`, recording into `rec`.
+    /// Runs from `state` to `params.duration_s`, recording into `rec`, with the controller of
+    /// [`Drill::with_controller`] if one was set.
     pub fn run(
         &self,
         state: &mut DrillState,
         rec: &mut Recorder,
         stop: Option<&StopFlag>,
+        progress: impl FnMut(f64),
+    ) -> Result<DrillSummary, SimError> {
+        match self.controller.build(&self.params.commands)? {
+            Some(mut c) => {
+                let sensors = self.controller.sensors.clone();
+                self.run_with_controller(state, rec, stop, progress, c.as_mut(), &sensors)
+            }
+            None => self.run_inner(state, rec, stop, progress, None),
+        }
+    }
+
+    /// Runs like [`Drill::run`] with `ctrl` in the loop, reading through sensors `sensors`
+    /// (any [`Controller`], e.g. a user's own). Its sample period and the sensors' must be
+    /// `>= drilling.exchange_period_s`.
+    pub fn run_with_controller(
+        &self,
+        state: &mut DrillState,
+        rec: &mut Recorder,
+        stop: Option<&StopFlag>,
+        progress: impl FnMut(f64),
+        ctrl: &mut dyn Controller,
+        sensors: &SensorParams,
+    ) -> Result<DrillSummary, SimError> {
+        let period = ctrl.sample_period();
+        self.check_periods(period, sensors)?;
+        let lp = InLoop {
+            ctrl,
+            sensors: Sensors::new(sensors.clone()).map_err(|e| e.within("controller.sensors"))?,
+            period,
+            next: 0,
+            held: Commands::default(),
+        };
+        self.run_inner(state, rec, stop, progress, Some(lp))
+    }
+
+    fn run_inner(
+        &self,
+        state: &mut DrillState,
+        rec: &mut Recorder,
+        stop: Option<&StopFlag>,
         mut progress: impl FnMut(f64),
+        mut ctl: Option<InLoop<'_>>,
     ) -> Result<DrillSummary, SimError> {
         let p = &self.params;
         let mut feed = FeedCircuit::new(self.hydraulics.feed.clone())?;
@@ -455,6 +556,12 @@ impl Drill {
         // inputs of the last interval (the circuits' outputs depend on them)
         let mut fin_last = FeedInputs::default();
         let mut rin_last = RotationInputs::default();
+        // percussion flow and pressure of the last interval (what its sensors see)
+        let mut perc_last = (
+            p.commands.percussion_flow_m3_per_s.value_at(t0),
+            p.commands.percussion_pressure_pa.value_at(t0),
+        );
+        let tol = 0.5 * dt;
         while state.t < t_end - 0.5 * dt {
             if stop.is_some_and(StopFlag::is_stop_requested) {
                 sum.interrupted = true;
@@ -497,10 +604,72 @@ impl Drill {
             let dk = k_now - string.boundary().k_axial_n_per_m;
             let dd = d_now - string.boundary().d_axial_n_s_per_m;
 
-            // 2. commands
+            // 2. commands: the schedules, or a controller's held commands
             let c = &p.commands;
-            let q_perc = c.percussion_flow_m3_per_s.value_at(t);
-            let p_perc = c.percussion_pressure_pa.value_at(t);
+            let mut q_perc = c.percussion_flow_m3_per_s.value_at(t);
+            let mut p_perc = c.percussion_pressure_pa.value_at(t);
+            let mut u_feed = c.feed_valve.value_at(t);
+            let mut p_feed_s = c.feed_supply_pressure_pa.value_at(t);
+            let mut u_rot = c.rotation_valve.value_at(t);
+            let mut p_rot_s = c.rotation_supply_pressure_pa.value_at(t);
+            if let Some(lp) = ctl.as_mut() {
+                let strain = match fast_idx.first() {
+                    Some(&i) => string.output(&state.string, &sinputs, i),
+                    None => 0.0,
+                };
+                let meas = Measurements {
+                    t,
+                    gauge_strain: strain,
+                    feed_pressure_a_pa: fo.section.p_a,
+                    feed_pressure_b_pa: fo.section.p_b,
+                    feed_supply_pressure_pa: fo.section.p_s,
+                    feed_flow_a_m3_per_s: fo.section.q_a,
+                    feed_position_m: fo.position,
+                    feed_velocity_m_per_s: fo.velocity,
+                    rotation_pressure_a_pa: ro.section.p_a,
+                    rotation_pressure_b_pa: ro.section.p_b,
+                    rotation_supply_pressure_pa: ro.section.p_s,
+                    rotation_flow_a_m3_per_s: ro.section.q_a,
+                    rotation_speed_rad_per_s: ro.speed,
+                    depth_m: depth,
+                    percussion_flow_m3_per_s: perc_last.0,
+                    percussion_pressure_pa: perc_last.1,
+                };
+                lp.sensors.observe(&meas, tol);
+                if t >= lp.next as f64 * lp.period - tol {
+                    let y = lp.sensors.read(t, tol);
+                    lp.held = lp.ctrl.update(t, &y);
+                    sum.controller_samples += 1;
+                    while lp.next as f64 * lp.period <= t + tol {
+                        lp.next += 1;
+                    }
+                }
+                let h = &lp.held;
+                let pick = |v: Option<f64>, base: f64, lo: f64, hi: f64, name: &str| match v {
+                    Some(x) if x.is_finite() => Ok(x.clamp(lo, hi)),
+                    Some(x) => Err(SimError::NonFinite {
+                        subsystem: "controller".into(),
+                        quantity: name.into(),
+                        value: x,
+                        t,
+                    }),
+                    None => Ok(base),
+                };
+                let inf = f64::INFINITY;
+                u_feed = pick(h.feed_valve, u_feed, -1.0, 1.0, "feed_valve")?;
+                u_rot = pick(h.rotation_valve, u_rot, -1.0, 1.0, "rotation_valve")?;
+                p_feed_s = pick(h.feed_supply_pressure_pa, p_feed_s, 0.0, inf, "feed_supply")?;
+                p_rot_s = pick(
+                    h.rotation_supply_pressure_pa,
+                    p_rot_s,
+                    0.0,
+                    inf,
+                    "rot_supply",
+                )?;
+                q_perc = pick(h.percussion_flow_m3_per_s, q_perc, 0.0, inf, "perc_flow")?;
+                p_perc = pick(h.percussion_pressure_pa, p_perc, 0.0, inf, "perc_pressure")?;
+            }
+            perc_last = (q_perc, p_perc);
             // 3. rock loads, held over the interval
             let rin = RockInputs {
                 q_perc_m3_per_s: q_perc,
@@ -513,13 +682,13 @@ impl Drill {
                 .feed_resisting_force_n(fo.velocity.max(0.0), &rin, &props);
             let t_rock = self.rock.rotation_load_torque_n_m(ro.speed, &rin, &props);
             let fin = FeedInputs {
-                valve_command: c.feed_valve.value_at(t),
-                requested_supply_pressure_pa: c.feed_supply_pressure_pa.value_at(t),
+                valve_command: u_feed,
+                requested_supply_pressure_pa: p_feed_s,
                 external_force_n: f_rock,
             };
             let rin_h = RotationInputs {
-                valve_command: c.rotation_valve.value_at(t),
-                requested_supply_pressure_pa: c.rotation_supply_pressure_pa.value_at(t),
+                valve_command: u_rot,
+                requested_supply_pressure_pa: p_rot_s,
                 load_torque_nm: t_rock,
             };
 
@@ -585,6 +754,9 @@ impl Drill {
                 ub_prev = string.output(&state.string, &sinputs, i_ub);
                 vb_prev = string.output(&state.string, &sinputs, i_vb);
                 let p_rock = (fb + dk * ub_prev + dd * vb_prev) * vb_prev;
+                if fb + dk * ub_prev + dd * vb_prev < 0.0 {
+                    sum.poor_contact_time_s += dt;
+                }
                 w_rock += 0.5 * (p_rock + p_rock_prev) * dt;
                 p_rock_prev = p_rock;
                 if rec.due(g_fast, ts) {

@@ -1,0 +1,66 @@
+//! A controller written against the public API alone: feed to a target depth, then stop.
+//!
+//! `DepthStop` is a proportional position controller: the feed valve command is the remaining
+//! distance over a 0.5 mm band, `u = (target - depth) / 0.5 mm`, limited to [-0.2, 1] (fully
+//! open far from the target, closing as it nears it, slightly reversing if it overshoots). The test
+//! `tests/control_example.rs` runs this controller through the library; `cargo test` also
+//! builds this file as an example, and `cargo run --example custom_controller` runs it.
+
+use tophammer::control::{Commands, Controller, Measurements, SensorParams};
+use tophammer::drill_string::DrillStringModel;
+use tophammer::record::Recorder;
+use tophammer::scenario::Scenario;
+use tophammer::simulator::Drill;
+
+/// Feeds to the depth `target_m` and holds it there.
+pub struct DepthStop {
+    /// Depth at which the feed stops [m].
+    pub target_m: f64,
+    /// Sample period [s].
+    pub period_s: f64,
+}
+
+impl Controller for DepthStop {
+    fn update(&mut self, _t: f64, m: &Measurements) -> Commands {
+        let u = ((self.target_m - m.depth_m) / 0.5e-3).clamp(-0.2, 1.0);
+        Commands {
+            feed_valve: Some(u),
+            ..Default::default()
+        }
+    }
+    fn sample_period(&self) -> f64 {
+        self.period_s
+    }
+}
+
+/// Runs the paper's scenario for `duration_s` with `DepthStop` at `target_m`; returns the
+/// final depth [m].
+pub fn drill_to(target_m: f64, duration_s: f64) -> Result<f64, Box<dyn std::error::Error>> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml");
+    let mut sc = Scenario::load(&path, &[])?;
+    sc.drilling.duration_s = duration_s;
+    sc.drilling.strain_period_s = 1e-4;
+    let drill = Drill::new(
+        DrillStringModel::new(&sc.drill_string)?,
+        sc.circuits.params.clone(),
+        sc.percussion.clone(),
+        sc.rock.clone(),
+        sc.rock_profile.clone(),
+        sc.drilling.clone(),
+    )?;
+    let mut state = drill.initial_state()?;
+    let mut rec = Recorder::in_memory();
+    let mut ctrl = DepthStop {
+        target_m,
+        period_s: 1e-3,
+    };
+    let sensors = SensorParams::default();
+    let sum = drill.run_with_controller(&mut state, &mut rec, None, |_| {}, &mut ctrl, &sensors)?;
+    Ok(sum.final_depth_m)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let depth = drill_to(0.005, 0.6)?;
+    println!("stopped at {:.2} mm (target 5 mm)", depth * 1e3);
+    Ok(())
+}
