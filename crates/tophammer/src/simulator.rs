@@ -50,7 +50,9 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 pub use crate::control::Controller;
-use crate::control::{Commands, ControllerConfig, Measurements, SensorParams, Sensors};
+use crate::control::{
+    Commands, ControllerConfig, ControllerKind, Measurements, SensorParams, Sensors,
+};
 use crate::drill_string::{DrillStringModel, ReducedString, StringInputs, StringState};
 use crate::error::{check_param, check_positive, ModelError, SimError};
 use crate::hydraulics::circuits::{
@@ -357,7 +359,9 @@ impl Drill {
     /// [`Drill::run`]; `ControllerKind::None` keeps the open-loop commands.
     pub fn with_controller(mut self, cfg: ControllerConfig) -> Result<Self, ModelError> {
         cfg.validate().map_err(|e| e.within("controller"))?;
-        self.check_periods(cfg.sample_period_s, &cfg.sensors)?;
+        if cfg.kind != ControllerKind::None {
+            self.check_periods(cfg.sample_period_s, &cfg.sensors)?;
+        }
         self.controller = cfg;
         Ok(self)
     }

@@ -229,3 +229,43 @@ fn the_noise_seed_is_honoured() {
         "noise std {sd:.4e} Pa, expected 1e5 Pa +- 15 %"
     );
 }
+
+#[test]
+fn sample_periods_shorter_than_the_exchange_interval_are_refused_when_a_controller_runs() {
+    // Controller and sensors act at exchange-interval starts only: a shorter period would be
+    // silently stretched to H. With kind = none the periods are not used and not checked.
+    let mut sc = paper(0.01);
+    sc.drilling.exchange_period_s = 1.5e-4;
+    assert!(drill(&sc)
+        .with_controller(ControllerConfig::default())
+        .is_ok());
+    let cfg = ControllerConfig {
+        kind: tophammer::control::ControllerKind::OpenLoop,
+        ..Default::default()
+    };
+    let e = drill(&sc)
+        .with_controller(cfg)
+        .err()
+        .expect("T_s = 1e-4 s < H");
+    assert!(
+        e.to_string().contains("controller.sensors.sample_period_s"),
+        "{e}"
+    );
+    let d = drill(&sc);
+    let mut st = d.initial_state().unwrap();
+    let mut c = logger(1e-4);
+    let e = d
+        .run_with_controller(
+            &mut st,
+            &mut Recorder::in_memory(),
+            None,
+            |_| {},
+            &mut c,
+            &SensorParams {
+                sample_period_s: 2e-4,
+                ..Default::default()
+            },
+        )
+        .unwrap_err();
+    assert!(e.to_string().contains("controller.sample_period_s"), "{e}");
+}

@@ -316,10 +316,14 @@ impl ControllerConfig {
             .map_err(|e| e.within("feed_pressure"))
     }
 
-    /// [`ControllerConfig::validate`], and both sample periods `>= h`, the drill's exchange
-    /// interval [s] (controller and sensors are evaluated at exchange-interval starts).
+    /// [`ControllerConfig::validate`], and, when a controller is selected, both sample
+    /// periods `>= h`, the drill's exchange interval [s] (controller and sensors are evaluated
+    /// at exchange-interval starts).
     pub fn validate_for_exchange(&self, h: f64) -> Result<(), ModelError> {
         self.validate()?;
+        if self.kind == ControllerKind::None {
+            return Ok(());
+        }
         let msg = format!(
             "must be >= drilling.exchange_period_s = {h} s (controller and sensors are \
              evaluated at exchange-interval starts)"
