@@ -479,6 +479,7 @@ fn build_drill(a: &ScenarioArgs, sc: &Scenario) -> Result<Drill> {
         sc.rock_profile.clone(),
         sc.drilling.clone(),
     )
+    .and_then(|d| d.with_controller(sc.controller.clone()))
     .with_context(|| format!("{}: building the drill", a.scenario.display()))
 }
 

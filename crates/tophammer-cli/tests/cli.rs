@@ -438,3 +438,25 @@ fn a_sweep_runs_every_combination_and_gives_the_same_table_for_any_number_of_job
         std::fs::remove_dir_all(d).ok();
     }
 }
+
+#[test]
+fn run_uses_the_scenario_controller() {
+    let out = tmp("controller");
+    run_ok(
+        bin()
+            .arg("run")
+            .arg(repo().join("scenarios/paper.toml"))
+            .args([
+                "--quiet",
+                "--set",
+                "drilling.duration_s=0.02",
+                "--set",
+                "controller.kind=feed_pressure",
+                "--out",
+            ])
+            .arg(&out),
+    );
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(!summary.contains("\"controller_samples\": 0"), "{summary}");
+    std::fs::remove_dir_all(&out).ok();
+}
