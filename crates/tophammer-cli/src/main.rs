@@ -222,6 +222,34 @@ fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
     Ok(())
 }
 
+/// Ends a run's results folder: `failed` with the error, or the summary then `partial` (when
+/// `stopped` says the run was interrupted, with the time reached) or `complete`.
+fn finish_run<S: serde::Serialize>(
+    mut dir: ResultsDir,
+    result: Result<S, tophammer::SimError>,
+    stopped: impl Fn(&S) -> (bool, f64),
+) -> Result<S> {
+    let summary = match result {
+        Ok(s) => s,
+        Err(e) => {
+            dir.finish(RunStatus::Failed {
+                error: e.to_string(),
+            })?;
+            return Err(e.into());
+        }
+    };
+    dir.write_summary(&summary)?;
+    let (interrupted, t) = stopped(&summary);
+    dir.finish(if interrupted {
+        RunStatus::Partial {
+            reason: format!("interrupted at t = {t} s"),
+        }
+    } else {
+        RunStatus::Complete
+    })?;
+    Ok(summary)
+}
+
 /// A stop flag raised by Ctrl-C.
 fn ctrl_c_flag() -> StopFlag {
     let flag = StopFlag::new();
@@ -239,25 +267,8 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
     let stop = ctrl_c_flag();
     let result = run_impact(&model, &sc.impact, dir.recorder(), Some(&stop));
-    let summary = match result {
-        Ok(s) => s,
-        Err(e) => {
-            dir.finish(RunStatus::Failed {
-                error: e.to_string(),
-            })?;
-            return Err(e.into());
-        }
-    };
-    dir.write_summary(&summary)?;
-    let status = if summary.interrupted {
-        RunStatus::Partial {
-            reason: format!("interrupted at t = {} s", summary.simulated_s),
-        }
-    } else {
-        RunStatus::Complete
-    };
-    let out = dir.path().to_path_buf();
-    dir.finish(status)?;
+    let summary = finish_run(dir, result, |s| (s.interrupted, s.simulated_s))?;
+    let out = o.out.clone();
     if sc.output.csv {
         plot_impact(&out, &name).context("plotting")?;
     } else {
@@ -513,25 +524,8 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
         }
     });
     bar.finish_and_clear();
-    let summary = match result {
-        Ok(s) => s,
-        Err(e) => {
-            dir.finish(RunStatus::Failed {
-                error: e.to_string(),
-            })?;
-            return Err(e.into());
-        }
-    };
-    dir.write_summary(&summary)?;
-    let status = if summary.interrupted {
-        RunStatus::Partial {
-            reason: format!("interrupted at t = {} s", summary.simulated_s),
-        }
-    } else {
-        RunStatus::Complete
-    };
-    let out = dir.path().to_path_buf();
-    dir.finish(status)?;
+    let summary = finish_run(dir, result, |s| (s.interrupted, s.simulated_s))?;
+    let out = o.out.clone();
     if sc.output.csv {
         plot_drill(&out, &name).context("plotting")?;
     } else {
@@ -742,23 +736,8 @@ fn sweep(
                 let mut state = drill.initial_state()?;
                 let dir_path = out.join(format!("run_{:04}", i + 1));
                 let mut dir = ResultsDir::create_with(&dir_path, false, sc.output.clone())?;
-                let summary = match drill.run(&mut state, dir.recorder(), Some(&stop), |_| {}) {
-                    Ok(s) => s,
-                    Err(e) => {
-                        dir.finish(RunStatus::Failed {
-                            error: e.to_string(),
-                        })?;
-                        return Err(e.into());
-                    }
-                };
-                dir.write_summary(&summary)?;
-                dir.finish(if summary.interrupted {
-                    RunStatus::Partial {
-                        reason: "sweep interrupted".into(),
-                    }
-                } else {
-                    RunStatus::Complete
-                })?;
+                let result = drill.run(&mut state, dir.recorder(), Some(&stop), |_| {});
+                let summary = finish_run(dir, result, |s| (s.interrupted, s.simulated_s))?;
                 Ok(serde_json::to_value(&summary)?)
             })
             .collect()
