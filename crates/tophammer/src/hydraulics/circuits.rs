@@ -34,7 +34,9 @@ use super::motor::{MotorParams, RotationMotor};
 use super::orifice::{Orifice, OrificeParams};
 use super::pressure_valve::{PressureValve, PressureValveParams};
 use super::pump::{Pump, PumpParams};
-use super::valve::{DirectionalValve, DirectionalValveParams, SpoolSegment, SpoolState};
+use super::valve::{
+    DirectionalValve, DirectionalValveParams, SpoolDynamics, SpoolSegment, SpoolState,
+};
 use crate::error::{check_param, check_positive, ModelError, SimError};
 use crate::units::{BAR, LPM};
 
@@ -521,44 +523,75 @@ impl FeedCircuit {
         t_end: f64,
         inputs: &FeedInputs,
     ) -> Result<(), SimError> {
-        check_finite(
+        advance_in_segments(
             "feed_circuit",
-            "valve_command",
+            &[
+                ("valve_command", inputs.valve_command),
+                (
+                    "requested_supply_pressure_pa",
+                    inputs.requested_supply_pressure_pa,
+                ),
+                ("external_force_n", inputs.external_force_n),
+            ],
+            &mut self.solver,
+            &self.model.section.valve.spool,
+            SegmentState {
+                t: &mut state.t,
+                y: &mut state.y,
+                step_s: &mut state.step_s,
+                spool: &mut state.spool,
+            },
+            t_end,
             inputs.valve_command,
-            state.t,
-        )?;
-        check_finite(
-            "feed_circuit",
-            "requested_supply_pressure_pa",
-            inputs.requested_supply_pressure_pa,
-            state.t,
-        )?;
-        check_finite(
-            "feed_circuit",
-            "external_force_n",
-            inputs.external_force_n,
-            state.t,
-        )?;
-        let spool = self.model.section.valve.spool;
-        spool.command(&mut state.spool, state.t, inputs.valve_command);
-        while state.t < t_end {
-            let seg = spool.segment(&mut state.spool, state.t, t_end);
-            let ode = FeedOde {
+            &FEED_NAMES,
+            |seg| FeedOde {
                 model: &self.model,
                 seg,
                 inp: inputs,
-            };
-            let mut t = state.t;
-            self.solver
-                .integrate(&ode, &mut t, &mut state.y, &mut state.step_s, seg.t1)?;
-            state.t = seg.t1;
-            state.spool.position = seg.s1;
-        }
-        for (v, name) in state.y.iter().zip(FEED_NAMES) {
-            check_finite("feed_circuit", name, *v, state.t)?;
-        }
-        Ok(())
+            },
+        )
     }
+}
+
+/// The parts of a circuit state that [`advance_in_segments`] moves forward.
+struct SegmentState<'a> {
+    t: &'a mut f64,
+    y: &'a mut [f64],
+    step_s: &'a mut f64,
+    spool: &'a mut SpoolState,
+}
+
+/// Shared by both circuits: checks the inputs, applies the valve command to the spool, then
+/// integrates from `t` to `t_end` in segments over which the spool moves linearly (delay and
+/// rate limit), and checks the state at the end.
+#[allow(clippy::too_many_arguments)]
+fn advance_in_segments<O: OdeSystem>(
+    circuit: &str,
+    inputs: &[(&str, f64)],
+    solver: &mut TrBdf2,
+    spool: &SpoolDynamics,
+    st: SegmentState<'_>,
+    t_end: f64,
+    command: f64,
+    names: &[&str],
+    make_ode: impl Fn(SpoolSegment) -> O,
+) -> Result<(), SimError> {
+    for (name, v) in inputs {
+        check_finite(circuit, name, *v, *st.t)?;
+    }
+    spool.command(st.spool, *st.t, command);
+    while *st.t < t_end {
+        let seg = spool.segment(st.spool, *st.t, t_end);
+        let ode = make_ode(seg);
+        let mut t = *st.t;
+        solver.integrate(&ode, &mut t, st.y, st.step_s, seg.t1)?;
+        *st.t = seg.t1;
+        st.spool.position = seg.s1;
+    }
+    for (v, name) in st.y.iter().zip(names) {
+        check_finite(circuit, name, *v, *st.t)?;
+    }
+    Ok(())
 }
 
 /// The composed rotation model (no solver): evaluates rates and outputs.
@@ -666,42 +699,32 @@ impl RotationCircuit {
         t_end: f64,
         inputs: &RotationInputs,
     ) -> Result<(), SimError> {
-        check_finite(
+        advance_in_segments(
             "rotation_circuit",
-            "valve_command",
+            &[
+                ("valve_command", inputs.valve_command),
+                (
+                    "requested_supply_pressure_pa",
+                    inputs.requested_supply_pressure_pa,
+                ),
+                ("load_torque_nm", inputs.load_torque_nm),
+            ],
+            &mut self.solver,
+            &self.model.section.valve.spool,
+            SegmentState {
+                t: &mut state.t,
+                y: &mut state.y,
+                step_s: &mut state.step_s,
+                spool: &mut state.spool,
+            },
+            t_end,
             inputs.valve_command,
-            state.t,
-        )?;
-        check_finite(
-            "rotation_circuit",
-            "requested_supply_pressure_pa",
-            inputs.requested_supply_pressure_pa,
-            state.t,
-        )?;
-        check_finite(
-            "rotation_circuit",
-            "load_torque_nm",
-            inputs.load_torque_nm,
-            state.t,
-        )?;
-        let spool = self.model.section.valve.spool;
-        spool.command(&mut state.spool, state.t, inputs.valve_command);
-        while state.t < t_end {
-            let seg = spool.segment(&mut state.spool, state.t, t_end);
-            let ode = RotationOde {
+            &ROT_NAMES,
+            |seg| RotationOde {
                 model: &self.model,
                 seg,
                 inp: inputs,
-            };
-            let mut t = state.t;
-            self.solver
-                .integrate(&ode, &mut t, &mut state.y, &mut state.step_s, seg.t1)?;
-            state.t = seg.t1;
-            state.spool.position = seg.s1;
-        }
-        for (v, name) in state.y.iter().zip(ROT_NAMES) {
-            check_finite("rotation_circuit", name, *v, state.t)?;
-        }
-        Ok(())
+            },
+        )
     }
 }
