@@ -250,6 +250,16 @@ fn finish_run<S: serde::Serialize>(
     Ok(summary)
 }
 
+/// Draws a run's plots, which read its CSV files; says so when CSV output is off.
+fn plot_from_csv(csv_on: bool, plot: impl FnOnce() -> Result<()>) -> Result<()> {
+    if csv_on {
+        plot().context("plotting")
+    } else {
+        println!("plots skipped: they are drawn from the CSV files (output.csv = false)");
+        Ok(())
+    }
+}
+
 /// A stop flag raised by Ctrl-C.
 fn ctrl_c_flag() -> StopFlag {
     let flag = StopFlag::new();
@@ -269,11 +279,7 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     let result = run_impact(&model, &sc.impact, dir.recorder(), Some(&stop));
     let summary = finish_run(dir, result, |s| (s.interrupted, s.simulated_s))?;
     let out = o.out.clone();
-    if sc.output.csv {
-        plot_impact(&out, &name).context("plotting")?;
-    } else {
-        println!("plots skipped: they are drawn from the CSV files (output.csv = false)");
-    }
+    plot_from_csv(sc.output.csv, || plot_impact(&out, &name))?;
     println!(
         "{name}: {} steps, blow energy {:.1} J, {:.1} % reached the rock, peak gauge stress {:.1} MPa",
         summary.steps,
@@ -526,11 +532,7 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
     bar.finish_and_clear();
     let summary = finish_run(dir, result, |s| (s.interrupted, s.simulated_s))?;
     let out = o.out.clone();
-    if sc.output.csv {
-        plot_drill(&out, &name).context("plotting")?;
-    } else {
-        println!("plots skipped: they are drawn from the CSV files (output.csv = false)");
-    }
+    plot_from_csv(sc.output.csv, || plot_drill(&out, &name))?;
     println!(
         "{name}: {:.3} s drilled to {:.4} m, {:.2} m/min, {:.0} rpm, {} blows of {:.0} J, {:.1} % of the wave energy not delivered to the rock{}",
         summary.simulated_s,
