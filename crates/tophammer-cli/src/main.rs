@@ -486,18 +486,8 @@ fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
 
 /// Builds the drill string and the coupled drill of a scenario.
 fn build_drill(a: &ScenarioArgs, sc: &Scenario) -> Result<Drill> {
-    let model = DrillStringModel::new(&sc.drill_string)
-        .with_context(|| format!("{}: building the drill string", a.scenario.display()))?;
-    Drill::new(
-        model,
-        sc.circuits.params.clone(),
-        sc.percussion.clone(),
-        sc.rock.clone(),
-        sc.rock_profile.clone(),
-        sc.drilling.clone(),
-    )
-    .and_then(|d| d.with_controller(sc.controller.clone()))
-    .with_context(|| format!("{}: building the drill", a.scenario.display()))
+    Drill::from_scenario(sc)
+        .with_context(|| format!("{}: building the drill", a.scenario.display()))
 }
 
 fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {

@@ -355,6 +355,21 @@ impl Drill {
         Ok(drill)
     }
 
+    /// The drill of a scenario: its `[drill_string]` model, `[circuits.params]`,
+    /// `[percussion]`, `[rock]`, `[rock_profile]`, `[drilling]` and `[controller]`.
+    pub fn from_scenario(sc: &crate::scenario::Scenario) -> Result<Self, ModelError> {
+        let model = DrillStringModel::new(&sc.drill_string)?;
+        Self::new(
+            model,
+            sc.circuits.params.clone(),
+            sc.percussion.clone(),
+            sc.rock.clone(),
+            sc.rock_profile.clone(),
+            sc.drilling.clone(),
+        )?
+        .with_controller(sc.controller.clone())
+    }
+
     /// The drill with the built-in controller `cfg` (the scenario's `[controller]`) used by
     /// [`Drill::run`]; `ControllerKind::None` keeps the open-loop commands.
     pub fn with_controller(mut self, cfg: ControllerConfig) -> Result<Self, ModelError> {
@@ -501,9 +516,6 @@ impl Drill {
         }
         rec.add_channel(g_fast, "string.bit.boundary_force", "N")?;
         rec.add_channel(g_fast, "percussion.force", "N")?;
-        let i_fb = string
-            .output_index("string.bit.boundary_force")
-            .expect("output");
         let i_ub = string
             .output_index("string.bit.displacement")
             .expect("output");
@@ -547,7 +559,13 @@ impl Drill {
 
         let mut sum = DrillSummary::default();
         let (mut w_perc, mut w_rock, mut p_rock_prev) = (0.0, 0.0, 0.0);
-        let mut x_prev = string.output(&state.string, &StringInputs::default(), i_xd);
+        let mut x_prev = 0.0;
+        // whether x_prev holds the drill-end displacement of the current state
+        let mut x_valid = false;
+        // rows evaluated with each step: ub, vb, [xd], [recorded channels]
+        let mut obs_rows = vec![i_ub, i_vb, i_xd];
+        obs_rows.extend_from_slice(&fast_idx);
+        let mut obs = vec![0.0; obs_rows.len()];
         let (mut n_rot, mut s_rot, mut s2_rot) = (0u64, 0.0, 0.0);
         let depth0 = p.initial_depth_m;
         let blows0 = state.percussion.blows;
@@ -605,8 +623,11 @@ impl Drill {
                 string = next;
                 sum.boundary_updates += 1;
             }
-            let dk = k_now - string.boundary().k_axial_n_per_m;
-            let dd = d_now - string.boundary().d_axial_n_s_per_m;
+            let (k_model, d_model) = (
+                string.boundary().k_axial_n_per_m,
+                string.boundary().d_axial_n_s_per_m,
+            );
+            let (dk, dd) = (k_now - k_model, d_now - d_model);
 
             // 2. commands: the schedules, or a controller's held commands
             let c = &p.commands;
@@ -741,33 +762,64 @@ impl Drill {
             feed.advance(&mut state.feed, t_next, &fin)?;
             rot.advance(&mut state.rotation, t_next, &rin_h)?;
 
-            // 5. string and percussion
+            // 5. string and percussion. Each step evaluates, in the step's own pass over the
+            // axial states, the bit motion and boundary force (energy accounting), the
+            // drill-end displacement while the percussion force acts, and the recorded
+            // channels when a row is due.
+            let hold = self.percussion.hold(q_perc, p_perc, dt);
             for _ in 0..n_sub {
                 let ts = string.time(&state.string);
                 let f_perc = self
                     .percussion
-                    .force(&mut state.percussion, ts, dt, q_perc, p_perc);
+                    .force_held(&mut state.percussion, ts, dt, &hold);
+                let blow = f_perc != 0.0;
+                if blow && !x_valid {
+                    // drill-end displacement at the start of the blow's first step (the
+                    // inputs of the last step still in `sinputs`)
+                    x_prev = string.output(&state.string, &sinputs, i_xd);
+                    x_valid = true;
+                }
                 sinputs.drill_axial_force_n = f_perc + f_rock;
                 sinputs.bit_axial_force_n = -(dk * ub_prev + dd * vb_prev);
-                string.step(&mut state.string, &sinputs);
-                let ts = string.time(&state.string);
-                let xd = string.output(&state.string, &sinputs, i_xd);
-                w_perc += f_perc * (xd - x_prev);
-                x_prev = xd;
-                let fb = string.output(&state.string, &sinputs, i_fb);
-                ub_prev = string.output(&state.string, &sinputs, i_ub);
-                vb_prev = string.output(&state.string, &sinputs, i_vb);
+                let ts = (state.string.step + 1) as f64 * dt;
+                let due = rec.due(g_fast, ts);
+                let mut n_obs = 2;
+                if blow {
+                    obs_rows[n_obs] = i_xd;
+                    n_obs += 1;
+                }
+                let i_rec = n_obs;
+                if due {
+                    obs_rows[n_obs..n_obs + fast_idx.len()].copy_from_slice(&fast_idx);
+                    n_obs += fast_idx.len();
+                }
+                string.step_observe(
+                    &mut state.string,
+                    &sinputs,
+                    &obs_rows[..n_obs],
+                    &mut obs[..n_obs],
+                );
+                let (ub, vb) = (obs[0], obs[1]);
+                // the model's boundary force (the `string.bit.boundary_force` output)
+                let fb = k_model * ub + d_model * vb;
+                ub_prev = ub;
+                vb_prev = vb;
+                if blow {
+                    let xd = obs[2];
+                    w_perc += f_perc * (xd - x_prev);
+                    x_prev = xd;
+                } else {
+                    x_valid = false;
+                }
                 let p_rock = (fb + dk * ub_prev + dd * vb_prev) * vb_prev;
                 if fb + dk * ub_prev + dd * vb_prev < 0.0 {
                     sum.poor_contact_time_s += dt;
                 }
                 w_rock += 0.5 * (p_rock + p_rock_prev) * dt;
                 p_rock_prev = p_rock;
-                if rec.due(g_fast, ts) {
-                    for (v, &i) in fast.iter_mut().zip(&fast_idx) {
-                        *v = string.output(&state.string, &sinputs, i);
-                    }
+                if due {
                     let n = fast_idx.len();
+                    fast[..n].copy_from_slice(&obs[i_rec..i_rec + n]);
                     fast[n] = fb;
                     fast[n + 1] = f_perc;
                     if !fast.iter().all(|v| v.is_finite()) {

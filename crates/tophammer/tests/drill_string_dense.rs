@@ -215,3 +215,45 @@ fn dense_model_refuses_bad_input_with_errors() {
         .expect_err("a negative step must be refused");
     assert!(err.to_string().contains("time_step_s"), "error: {err}");
 }
+
+/// `step_observe` (the fused step + outputs the coupled loop uses) against `step` followed by
+/// `output`: the same operations in the same order, so they must agree bit for bit, for every
+/// standard output, with the lateral and roll families at rest (skipped) or loaded.
+#[test]
+fn fused_step_and_outputs_equal_step_then_output_bitwise() {
+    let model = DrillStringModel::new(&DrillStringParams::default()).expect("paper model");
+    let s = &model.reduced;
+    let n_out = s.outputs().len();
+    for all in [false, true] {
+        let mut a = s.zero_state();
+        let mut b = s.zero_state();
+        // every standard output, plus a selection longer than the fused limit of 8
+        let rows: Vec<usize> = (0..n_out).chain(0..n_out).collect();
+        let mut fused = vec![0.0; rows.len()];
+        for k in 0..400 {
+            let u = inputs_at(k, s.dt(), all);
+            s.step(&mut a, &u);
+            s.step_observe(&mut b, &u, &rows, &mut fused);
+            for (j, &i) in rows.iter().enumerate() {
+                let y = s.output(&a, &u, i);
+                assert_eq!(
+                    fused[j].to_bits(),
+                    y.to_bits(),
+                    "step {k}, output {} ({all})",
+                    s.outputs()[i].name
+                );
+            }
+        }
+        assert_eq!(a, b);
+        // a family that was never loaded stays exactly at rest
+        let lateral_moves = s
+            .modal_state(&a)
+            .iter()
+            .zip(s.eigenvalues())
+            .any(|(z, (f, _))| f == Family::Lateral && z.norm() > 0.0);
+        assert_eq!(
+            lateral_moves, all,
+            "lateral family at rest only when unloaded"
+        );
+    }
+}

@@ -24,6 +24,7 @@
 pub mod assembly;
 pub mod dense;
 pub mod element;
+mod lanes;
 pub mod modal;
 pub mod params;
 pub mod reduced;

@@ -37,6 +37,7 @@ use std::sync::Arc;
 use faer::{c64, Mat};
 
 use super::assembly::AssembledString;
+use super::lanes::{self, Lane, RowLanes, StepLanes};
 use super::modal::StringModes;
 use super::params::{BoundaryParams, DrillStringParams, Family};
 use crate::error::ModelError;
@@ -67,13 +68,20 @@ impl StringInputs {
     }
 }
 
-/// The modal state of the reduced string: `Clone`, serializable data owned by the caller.
+/// The modal state of the reduced string: `Clone` data owned by the caller.
+///
+/// The complex modal coordinates of each family are stored as real and imaginary parts in
+/// chunks of eight (the layout the step kernel vectorises); [`ReducedString::modal_state`]
+/// gives them as complex numbers.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StringState {
     /// Number of steps taken; the time is `step * dt`.
     pub step: u64,
-    /// Modal coordinates of every family, concatenated.
-    pub z: Vec<c64>,
+    re: Vec<Lane>,
+    im: Vec<Lane>,
+    /// Per family (in the model's order): whether its state may be non-zero. A family at rest
+    /// with zero inputs stays exactly at rest and is not stepped.
+    moving: [bool; 3],
 }
 
 /// The reduced, discretised data of one family.
@@ -87,17 +95,19 @@ struct ReducedFamily {
     /// r x 2: P^T [e_drill, e_bit] (the drill column is zero when the drill end is fixed).
     b_r: Mat<f64>,
     w_s: f64,
-    /// Representatives: eigenvalue, weight, e^(lambda dt), the two input gains.
+    /// Representatives: eigenvalue and weight (the step's `e^(lambda dt)` and input gains are
+    /// in `lanes`).
     lambda: Vec<c64>,
     weight: Vec<f64>,
-    a: Vec<c64>,
-    g: Vec<[c64; 2]>,
     /// Modal input gains per unit input, V^-1 B_s (for static equilibria).
     g_cont: Vec<[c64; 2]>,
     /// Kept right eigenvectors (2r x m) and rows of V^-1 (m x 2r).
     v: Mat<c64>,
     v_inv: Mat<c64>,
-    offset: usize,
+    /// First chunk of the family's states in [`StringState`].
+    chunk0: usize,
+    /// The step coefficients `a`, `g` in lanes.
+    lanes: StepLanes,
     /// Residual static flexibility of the truncated modes for the two inputs,
     /// `K^-1 e_j - P K_r^-1 P^T e_j` (n-vectors), or `None` when `K` is singular or no mode is
     /// truncated.
@@ -113,6 +123,17 @@ impl ReducedFamily {
     }
     fn m(&self) -> usize {
         self.lambda.len()
+    }
+    fn chunk_range(&self) -> std::ops::Range<usize> {
+        self.chunk0..self.chunk0 + self.lanes.len()
+    }
+    fn z(&self, state: &StringState, i: usize) -> c64 {
+        let c = self.chunk_range();
+        lanes::get(&state.re[c.clone()], &state.im[c], i)
+    }
+    fn set_z(&self, state: &mut StringState, i: usize, v: c64) {
+        let c = self.chunk_range();
+        lanes::set(&mut state.re[c.clone()], &mut state.im[c], i, v)
     }
 }
 
@@ -135,7 +156,7 @@ pub struct OutputDef {
 #[derive(Debug, Clone)]
 struct OutputRow {
     family: usize,
-    h: Vec<c64>,
+    h: RowLanes,
     /// Static-correction feedthrough on the family's two inputs.
     feed: [f64; 2],
 }
@@ -151,6 +172,10 @@ pub struct ReducedString {
     outputs: Vec<OutputDef>,
     rows: Vec<OutputRow>,
     n_states: usize,
+    n_chunks: usize,
+    /// The instruction set the step kernel runs with (detected once; every choice gives
+    /// bit-identical results).
+    arch: pulp::Arch,
 }
 
 /// Energy terms of the reduced model at one instant.
@@ -184,7 +209,7 @@ impl ReducedString {
             }
             let red = ReducedMatrices::new(params, assembled, modes, f, r);
             let rf = ReducedFamily::build(red, dt, offset)?;
-            offset += rf.m();
+            offset += rf.lanes.len();
             families.push(rf);
         }
         Self::assemble(
@@ -199,9 +224,10 @@ impl ReducedString {
         params: DrillStringParams,
         assembled: Arc<AssembledString>,
         families: Vec<ReducedFamily>,
-        n_states: usize,
+        n_chunks: usize,
     ) -> Result<Self, ModelError> {
         let defs = standard_outputs(&params, &assembled);
+        let n_states = families.iter().map(|f| f.m()).sum();
         let mut model = Self {
             dt: params.time_step_s,
             params,
@@ -210,6 +236,8 @@ impl ReducedString {
             outputs: Vec::new(),
             rows: Vec::new(),
             n_states,
+            n_chunks,
+            arch: pulp::Arch::new(),
         };
         for def in defs {
             model.add_output(def)?;
@@ -238,7 +266,7 @@ impl ReducedString {
         for f in &self.families {
             let red = ReducedMatrices::from_shapes(&params, &assembled, f.family, f.shapes.clone());
             let rf = ReducedFamily::build(red, self.dt, offset)?;
-            offset += rf.m();
+            offset += rf.lanes.len();
             families.push(rf);
         }
         Self::assemble(params, Arc::new(assembled), families, offset)
@@ -255,10 +283,19 @@ impl ReducedString {
     pub fn transfer_state(&self, from: &ReducedString, state: &StringState) -> StringState {
         let mut out = self.zero_state();
         out.step = state.step;
-        for f in &self.families {
+        for (fi, f) in self.families.iter().enumerate() {
+            let moving = from
+                .families
+                .iter()
+                .position(|g| g.family == f.family)
+                .is_some_and(|gi| state.moving[gi]);
+            if !moving {
+                continue;
+            }
             if let Some((q, qd)) = from.reduced_coordinates(state, f.family) {
                 self.set_reduced_coordinates(&mut out, f.family, &q, &qd);
             }
+            out.moving[fi] = true;
         }
         out
     }
@@ -290,6 +327,15 @@ impl ReducedString {
         })
     }
 
+    /// The complex modal coordinates of `state`, family after family, in the order of
+    /// [`ReducedString::eigenvalues`] (allocates).
+    pub fn modal_state(&self, state: &StringState) -> Vec<c64> {
+        self.families
+            .iter()
+            .flat_map(|f| (0..f.m()).map(move |i| f.z(state, i)))
+            .collect()
+    }
+
     /// The eigenvalues of the stepped modal states [1/s] (one per conjugate pair).
     pub fn eigenvalues(&self) -> Vec<(Family, c64)> {
         self.families
@@ -302,7 +348,9 @@ impl ReducedString {
     pub fn zero_state(&self) -> StringState {
         StringState {
             step: 0,
-            z: vec![c64::new(0.0, 0.0); self.n_states],
+            re: vec![[0.0; lanes::LANES]; self.n_chunks],
+            im: vec![[0.0; lanes::LANES]; self.n_chunks],
+            moving: [false; 3],
         }
     }
 
@@ -310,15 +358,16 @@ impl ReducedString {
     /// motion, are left at rest).
     pub fn static_state(&self, inputs: &StringInputs) -> StringState {
         let mut s = self.zero_state();
-        for f in &self.families {
+        for (fi, f) in self.families.iter().enumerate() {
             let u = inputs.of(f.family);
             for i in 0..f.m() {
                 let l = f.lambda[i];
                 if l.norm() > 0.0 {
                     let g = f.g_cont[i];
-                    s.z[f.offset + i] = -(g[0] * u[0] + g[1] * u[1]) / l;
+                    f.set_z(&mut s, i, -(g[0] * u[0] + g[1] * u[1]) / l);
                 }
             }
+            s.moving[fi] = u != [0.0, 0.0];
         }
         s
     }
@@ -326,14 +375,98 @@ impl ReducedString {
     /// Advances `state` by one step with `inputs` held over the step. Allocation-free.
     #[inline]
     pub fn step(&self, state: &mut StringState, inputs: &StringInputs) {
-        for f in &self.families {
-            let [u0, u1] = inputs.of(f.family);
-            let z = &mut state.z[f.offset..f.offset + f.a.len()];
-            for ((zi, &ai), gi) in z.iter_mut().zip(&f.a).zip(&f.g) {
-                *zi = ai * *zi + gi[0] * u0 + gi[1] * u1;
-            }
+        for fi in 0..self.families.len() {
+            self.step_family(state, fi, inputs);
         }
         state.step += 1;
+    }
+
+    /// Steps family `fi` (the step counter is the caller's); a family at rest with zero
+    /// inputs stays at rest and is skipped.
+    #[inline]
+    fn step_family(&self, state: &mut StringState, fi: usize, inputs: &StringInputs) {
+        let f = &self.families[fi];
+        let u = inputs.of(f.family);
+        if !state.moving[fi] {
+            if u == [0.0, 0.0] {
+                return;
+            }
+            state.moving[fi] = true;
+        }
+        let c = f.chunk_range();
+        lanes::step(
+            self.arch,
+            &f.lanes,
+            &mut state.re[c.clone()],
+            &mut state.im[c],
+            u,
+        );
+    }
+
+    /// [`ReducedString::step`], then outputs `rows` of the new state into `out` (as
+    /// [`ReducedString::output`] with the same inputs, bit for bit). Up to eight outputs of
+    /// one family are evaluated in the same pass over its states as the step; the rest after.
+    /// Allocation-free.
+    ///
+    /// # Panics
+    /// If `out` is shorter than `rows` or a row index is out of range (programmer errors).
+    #[inline]
+    pub fn step_observe(
+        &self,
+        state: &mut StringState,
+        inputs: &StringInputs,
+        rows: &[usize],
+        out: &mut [f64],
+    ) {
+        assert!(out.len() >= rows.len(), "step_observe: `out` too short");
+        let fam = rows.first().map(|&i| self.rows[i].family);
+        let fused = match fam {
+            Some(fam) if state.moving[fam] => rows
+                .iter()
+                .take(lanes::MAX_FUSED)
+                .take_while(|&&i| self.rows[i].family == fam)
+                .count(),
+            _ => 0,
+        };
+        if fused == 0 {
+            self.step(state, inputs);
+            for (o, &i) in out.iter_mut().zip(rows) {
+                *o = self.output(state, inputs, i);
+            }
+            return;
+        }
+        let fam = fam.expect("rows not empty");
+        for (fi, f) in self.families.iter().enumerate() {
+            let u = inputs.of(f.family);
+            let c = f.chunk_range();
+            if fi == fam {
+                let mut h: [&RowLanes; lanes::MAX_FUSED] =
+                    [&self.rows[rows[0]].h; lanes::MAX_FUSED];
+                for (hj, &i) in h.iter_mut().zip(&rows[..fused]) {
+                    *hj = &self.rows[i].h;
+                }
+                lanes::step_observe(
+                    self.arch,
+                    &f.lanes,
+                    &mut state.re[c.clone()],
+                    &mut state.im[c],
+                    u,
+                    &h[..fused],
+                    out,
+                );
+                for (o, &i) in out.iter_mut().zip(&rows[..fused]) {
+                    let feed = self.rows[i].feed;
+                    // same association as `output`: (dynamic + f0 u0) + f1 u1
+                    *o = *o + feed[0] * u[0] + feed[1] * u[1];
+                }
+                continue;
+            }
+            self.step_family(state, fi, inputs);
+        }
+        state.step += 1;
+        for (o, &i) in out.iter_mut().zip(rows).skip(fused) {
+            *o = self.output(state, inputs, i);
+        }
     }
 
     /// Simulated time of a state [s].
@@ -359,7 +492,7 @@ impl ReducedString {
         let f = &self.families[fi];
         let r = f.r();
         let (cx, feed) = output_coefficients(&f.shapes, f.w_s, f.residual_flex.as_ref(), &def);
-        let h = (0..f.m())
+        let h: Vec<c64> = (0..f.m())
             .map(|i| {
                 let s: c64 = (0..2 * r).map(|k| f.v[(k, i)] * cx[k]).sum();
                 s * f.weight[i]
@@ -367,7 +500,7 @@ impl ReducedString {
             .collect();
         self.rows.push(OutputRow {
             family: fi,
-            h,
+            h: RowLanes::new(&h),
             feed,
         });
         self.outputs.push(def);
@@ -380,14 +513,9 @@ impl ReducedString {
     pub fn output(&self, state: &StringState, inputs: &StringInputs, i: usize) -> f64 {
         let row = &self.rows[i];
         let f = &self.families[row.family];
-        let z = &state.z[f.offset..f.offset + f.m()];
+        let c = f.chunk_range();
         let [u0, u1] = inputs.of(f.family);
-        let dynamic: f64 = row
-            .h
-            .iter()
-            .zip(z)
-            .map(|(h, z)| h.re * z.re - h.im * z.im)
-            .sum();
+        let dynamic = lanes::dot(self.arch, &row.h, &state.re[c.clone()], &state.im[c]);
         dynamic + row.feed[0] * u0 + row.feed[1] * u1
     }
 
@@ -406,7 +534,7 @@ impl ReducedString {
     ) -> Option<(Vec<f64>, Vec<f64>)> {
         let f = self.families.iter().find(|f| f.family == family)?;
         let r = f.r();
-        let z = &state.z[f.offset..f.offset + f.m()];
+        let z: Vec<c64> = (0..f.m()).map(|i| f.z(state, i)).collect();
         let mut x = vec![0.0; 2 * r];
         for (k, xk) in x.iter_mut().enumerate() {
             *xk = (0..f.m())
@@ -428,7 +556,8 @@ impl ReducedString {
         q: &[f64],
         qd: &[f64],
     ) -> Option<()> {
-        let f = self.families.iter().find(|f| f.family == family)?;
+        let fi = self.families.iter().position(|f| f.family == family)?;
+        let f = &self.families[fi];
         let r = f.r();
         assert_eq!(
             (q.len(), qd.len()),
@@ -438,8 +567,9 @@ impl ReducedString {
         for i in 0..f.m() {
             let zq: c64 = (0..r).map(|k| f.v_inv[(i, k)] * q[k]).sum();
             let zv: c64 = (0..r).map(|k| f.v_inv[(i, r + k)] * (qd[k] / f.w_s)).sum();
-            state.z[f.offset + i] = zq + zv;
+            f.set_z(state, i, zq + zv);
         }
+        state.moving[fi] = true;
         Some(())
     }
 
@@ -661,7 +791,7 @@ fn project(p: &Mat<f64>, x: &Mat<f64>) -> Mat<f64> {
 }
 
 impl ReducedFamily {
-    fn build(red: ReducedMatrices, dt: f64, offset: usize) -> Result<Self, ModelError> {
+    fn build(red: ReducedMatrices, dt: f64, chunk0: usize) -> Result<Self, ModelError> {
         let (a_s, b_s) = red.scaled_first_order();
         let ReducedMatrices {
             family,
@@ -728,6 +858,7 @@ impl ReducedFamily {
             g.push([gi[0] * p1, gi[1] * p1]);
             g_cont.push(gi);
         }
+        let lanes = StepLanes::new(&a, &g);
         Ok(Self {
             family,
             shapes,
@@ -737,12 +868,11 @@ impl ReducedFamily {
             w_s,
             lambda,
             weight,
-            a,
-            g,
             g_cont,
+            lanes,
             v,
             v_inv,
-            offset,
+            chunk0,
             residual_flex,
             residual: eig.residual,
             condition: eig.condition,

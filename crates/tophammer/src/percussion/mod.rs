@@ -50,6 +50,15 @@ use crate::error::{check_non_negative, check_param, check_positive, ConfigError,
 use crate::units::{BAR, LPM, MPA};
 use table::{Interp, TableRules};
 
+/// What [`Percussion::hold`] evaluates once for steps with the flow and pressure held.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PercussionHold {
+    /// Phase advance per step, `f(Q) dt` [-].
+    pub dphi: f64,
+    /// Force amplitude of a blow struck now, `A_F` [N].
+    pub amplitude_n: f64,
+}
+
 /// Parameters of the percussion force, section III.E.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -361,6 +370,15 @@ impl Percussion {
         self.cumulative[k] + h * (self.profile.y[k] + y_tau) / 2.0
     }
 
+    /// The blow rate and amplitude at flow `q_perc` [m^3/s] and pressure `p_perc` [Pa], for
+    /// [`Percussion::force_held`] over steps of `dt` with both held (evaluate once per hold).
+    pub fn hold(&self, q_perc: f64, p_perc: f64, dt: f64) -> PercussionHold {
+        PercussionHold {
+            dphi: self.frequency_hz(q_perc) * dt,
+            amplitude_n: self.amplitude_n(q_perc, p_perc),
+        }
+    }
+
     /// Advances the percussion over one string step `[t, t + dt]` with flow `q_perc`
     /// [m^3/s] and pressure `p_perc` [Pa] held over it; returns the force [N] to hold over the
     /// step (the mean of the pulse over it). Allocates nothing.
@@ -372,6 +390,12 @@ impl Percussion {
         q_perc: f64,
         p_perc: f64,
     ) -> f64 {
+        self.force_held(st, t, dt, &self.hold(q_perc, p_perc, dt))
+    }
+
+    /// [`Percussion::force`] with the rate and amplitude of [`Percussion::hold`] (the same
+    /// result, bit for bit, without the table look-ups of every step).
+    pub fn force_held(&self, st: &mut PercussionState, t: f64, dt: f64, h: &PercussionHold) -> f64 {
         // impulse of the running blow over the step
         let mut impulse = 0.0;
         if let Some(tau0) = st.time_since_blow_s {
@@ -380,14 +404,14 @@ impl Percussion {
             st.time_since_blow_s = Some(tau0 + dt);
         }
         // blows starting in the step: the integers n with ϕ0 ≤ n < ϕ0 + f dt
-        let dphi = self.frequency_hz(q_perc) * dt;
+        let dphi = h.dphi;
         let phi1 = st.phase + dphi;
         if dphi > 0.0 {
             let mut n = st.phase.ceil();
             while n < phi1 {
                 let s = (n - st.phase) / dphi; // fraction of the step before the blow
                 let rest = (1.0 - s) * dt;
-                let a = self.amplitude_n(q_perc, p_perc);
+                let a = h.amplitude_n;
                 impulse += a * self.cumulative_at(rest);
                 st.blows += 1;
                 st.blow_amplitude_n = a;

@@ -1,0 +1,60 @@
+//! Real-time factor of the coupled drill (`tophammer run` without its plots) on the bundled
+//! paper scenario, with the gauge strain recorded at 1 MHz and at 100 kHz.
+//!
+//! Run: `cargo bench -p tophammer --bench coupled`. Each sample builds nothing: the models are
+//! built once, then `Drill::run` drills `SIMULATED_S` from rest into a fresh results folder
+//! that streams NPZ only (CSV and MAT off: the text formatting of a 1 MHz CSV is measured by
+//! the `record` benchmark). RTF = `SIMULATED_S / (time per run)`; one core.
+
+use std::path::PathBuf;
+
+use divan::Bencher;
+use tophammer::record::{OutputFormats, ResultsDir};
+use tophammer::scenario::Scenario;
+use tophammer::simulator::Drill;
+
+fn main() {
+    divan::main();
+}
+
+/// Simulated time of one sample [s].
+const SIMULATED_S: f64 = 0.2;
+
+fn paper_drill(strain_period_s: f64) -> Drill {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml");
+    let sets = [
+        format!("drilling.strain_period_s={strain_period_s:e}"),
+        format!("drilling.duration_s={SIMULATED_S}"),
+    ];
+    let sc = Scenario::load(&path, &sets).expect("paper scenario");
+    Drill::from_scenario(&sc).expect("drill")
+}
+
+/// Gauge recording periods: 1 MHz and 100 kHz [s].
+const STRAIN_PERIODS: [f64; 2] = [1e-6, 1e-5];
+
+/// One run of `SIMULATED_S` (0.2 s: about 12 blows) of the paper scenario; the RTF is
+/// `0.2 s / time`.
+#[divan::bench(args = STRAIN_PERIODS, sample_count = 5, sample_size = 1)]
+fn paper_run(bencher: Bencher, strain_period_s: f64) {
+    let drill = paper_drill(strain_period_s);
+    let out = std::env::temp_dir().join(format!("tophammer-bench-coupled-{}", std::process::id()));
+    let formats = OutputFormats {
+        csv: false,
+        npz: true,
+        mat: false,
+        ..OutputFormats::default()
+    };
+    bencher.bench_local(|| {
+        let mut dir = ResultsDir::create_with(&out, true, formats.clone()).expect("results");
+        let mut state = drill.initial_state().expect("state");
+        let sum = drill
+            .run(&mut state, dir.recorder(), None, |_| {})
+            .expect("run");
+        dir.write_summary(&sum).expect("summary");
+        dir.finish(tophammer::record::RunStatus::Complete)
+            .expect("finish");
+        sum
+    });
+    let _ = std::fs::remove_dir_all(&out);
+}
