@@ -84,6 +84,9 @@ pub enum ModelError {
         /// What went wrong, with the measured figure.
         detail: String,
     },
+    /// Several problems of one parameter set, all reported together (see [`Problems`]).
+    #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
+    Many(Vec<ModelError>),
 }
 
 impl ModelError {
@@ -105,8 +108,87 @@ impl ModelError {
                 what: format!("{section}: {what}"),
                 detail,
             },
+            ModelError::Many(list) => {
+                ModelError::Many(list.into_iter().map(|e| e.within(section)).collect())
+            }
         }
     }
+
+    /// The single problems: the list of a [`ModelError::Many`], or this one alone.
+    pub fn into_list(self) -> Vec<ModelError> {
+        match self {
+            ModelError::Many(list) => list.into_iter().flat_map(ModelError::into_list).collect(),
+            e => vec![e],
+        }
+    }
+}
+
+/// Collects every problem of a parameter set instead of stopping at the first (`?`), so that
+/// validation reports them all together. `finish` gives `Ok`, the single error, or
+/// [`ModelError::Many`].
+#[derive(Debug, Default)]
+pub struct Problems(Vec<ModelError>);
+
+impl Problems {
+    /// No problem yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Records the error of a check, if any.
+    pub fn check(&mut self, r: Result<(), ModelError>) -> &mut Self {
+        self.part(r);
+        self
+    }
+
+    /// Records the error of a part's constructor, if any; the part when it was built.
+    pub fn part<T>(&mut self, r: Result<T, ModelError>) -> Option<T> {
+        match r {
+            Ok(v) => Some(v),
+            Err(e) => {
+                self.0.extend(e.into_list());
+                None
+            }
+        }
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The recorded problems, one by one.
+    pub fn into_vec(self) -> Vec<ModelError> {
+        self.0
+    }
+
+    /// `Ok` when nothing was recorded, else the single error or [`ModelError::Many`].
+    pub fn finish(mut self) -> Result<(), ModelError> {
+        match self.0.len() {
+            0 => Ok(()),
+            1 => Err(self.0.remove(0)),
+            _ => Err(ModelError::Many(self.0)),
+        }
+    }
+
+    /// [`Problems::finish`], then `make()` (which unwraps the parts kept by [`Problems::part`];
+    /// they are all there when nothing was recorded).
+    pub fn build<T>(self, make: impl FnOnce() -> Option<T>) -> Result<T, ModelError> {
+        self.finish()?;
+        make().ok_or_else(|| ModelError::Numerical {
+            what: "parameter check".into(),
+            detail: "a part was not built although no problem was recorded".into(),
+        })
+    }
+}
+
+/// Every error of `checks` together ([`Problems::finish`]).
+pub fn all_of(checks: impl IntoIterator<Item = Result<(), ModelError>>) -> Result<(), ModelError> {
+    let mut p = Problems::new();
+    for c in checks {
+        p.check(c);
+    }
+    p.finish()
 }
 
 /// A failure during a run. The run stops; what was recorded up to then is kept, marked failed.

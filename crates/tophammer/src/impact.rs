@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::drill_string::{DrillStringModel, StringInputs};
-use crate::error::{check_param, check_positive, ConfigError, ModelError, SimError};
+use crate::error::{all_of, check_param, check_positive, ConfigError, ModelError, SimError};
 use crate::record::{Recorder, StopFlag};
 use crate::scenario::resolve_path;
 
@@ -109,42 +109,41 @@ impl PulseSpec {
                 rise_time_s,
                 flat_time_s,
                 fall_time_s,
-            } => {
-                check_param("pulse.amplitude_n", *amplitude_n, true, "must be finite")?;
-                check_positive("pulse.rise_time_s", *rise_time_s)?;
+            } => all_of([
+                check_param("pulse.amplitude_n", *amplitude_n, true, "must be finite"),
+                check_positive("pulse.rise_time_s", *rise_time_s),
                 check_param(
                     "pulse.flat_time_s",
                     *flat_time_s,
                     *flat_time_s >= 0.0,
                     "must be >= 0",
-                )?;
-                check_positive("pulse.fall_time_s", *fall_time_s)
-            }
-            PulseSpec::Table { points } => {
-                check_param(
+                ),
+                check_positive("pulse.fall_time_s", *fall_time_s),
+            ]),
+            PulseSpec::Table { points } => all_of(
+                std::iter::once(check_param(
                     "pulse.points",
                     points.len() as f64,
                     points.len() >= 2,
                     "needs at least two [t, F] points",
-                )?;
-                for (i, w) in points.windows(2).enumerate() {
+                ))
+                .chain(points.windows(2).enumerate().map(|(i, w)| {
                     check_param(
                         &format!("pulse.points[{}][0]", i + 1),
                         w[1][0],
                         w[1][0] > w[0][0],
                         "times must increase",
-                    )?;
-                }
-                for (i, p) in points.iter().enumerate() {
+                    )
+                }))
+                .chain(points.iter().enumerate().map(|(i, p)| {
                     check_param(
                         &format!("pulse.points[{i}][1]"),
                         p[1],
                         true,
                         "must be finite",
-                    )?;
-                }
-                Ok(())
-            }
+                    )
+                })),
+            ),
             PulseSpec::TableFile { .. } => Ok(()),
         }
     }
@@ -200,14 +199,16 @@ impl ImpactParams {
 
     /// Checks the ranges.
     pub fn validate(&self) -> Result<(), ModelError> {
-        self.pulse.validate()?;
-        check_param(
-            "duration_s",
-            self.duration_s,
-            self.duration_s > 0.0 && self.duration_s <= 10.0,
-            "must be in (0, 10] s",
-        )?;
-        check_positive("sample_period_s", self.sample_period_s)
+        all_of([
+            self.pulse.validate(),
+            check_param(
+                "duration_s",
+                self.duration_s,
+                self.duration_s > 0.0 && self.duration_s <= 10.0,
+                "must be in (0, 10] s",
+            ),
+            check_positive("sample_period_s", self.sample_period_s),
+        ])
     }
 }
 

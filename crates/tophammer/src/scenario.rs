@@ -271,6 +271,11 @@ fn locate_in(path: &Path, section: &str, loc: &KeyLocator, e: ModelError) -> Con
                 allowed,
             }
         }
+        ModelError::Many(list) => ConfigError::Many(
+            list.into_iter()
+                .map(|e| locate_in(path, section, loc, e))
+                .collect(),
+        ),
         other => ConfigError::Parse {
             path: path.to_path_buf(),
             message: format!("{section}: {other}"),
@@ -293,6 +298,9 @@ fn strip_name(e: ModelError, from: &str) -> ModelError {
             value,
             allowed,
         },
+        ModelError::Many(list) => {
+            ModelError::Many(list.into_iter().map(|e| strip_name(e, from)).collect())
+        }
         other => other,
     }
 }
@@ -393,12 +401,17 @@ impl Scenario {
         let mut errors = Vec::new();
         let mut push = |section: &str, r: Result<(), ModelError>| {
             if let Err(e) = r {
-                errors.push(locate_in(path, section, loc, e));
+                errors.extend(
+                    e.into_list()
+                        .into_iter()
+                        .map(|e| locate_in(path, section, loc, e)),
+                );
             }
         };
-        for e in self.drill_string.validate_all() {
-            push("drill_string", Err(e));
-        }
+        push(
+            "drill_string",
+            crate::error::all_of(self.drill_string.validate_all().into_iter().map(Err)),
+        );
         push("impact", self.impact.validate());
         let ds_dt = self.drill_string.time_step_s;
         push(

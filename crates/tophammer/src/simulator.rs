@@ -54,7 +54,7 @@ use crate::control::{
     Commands, ControllerConfig, ControllerKind, Measurements, SensorParams, Sensors,
 };
 use crate::drill_string::{DrillStringModel, ReducedString, StringInputs, StringState};
-use crate::error::{check_param, check_positive, ModelError, SimError};
+use crate::error::{check_param, check_positive, ModelError, Problems, SimError};
 use crate::hydraulics::circuits::{
     FeedCircuit, FeedInputs, FeedState, RotationCircuit, RotationInputs, RotationState,
 };
@@ -134,49 +134,52 @@ impl Default for DrillingParams {
 impl DrillingParams {
     /// Checks ranges (the string's step is needed to check the periods).
     pub fn validate(&self, string_dt: f64) -> Result<(), ModelError> {
-        check_param(
+        let mut p = Problems::new();
+        p.check(check_param(
             "duration_s",
             self.duration_s,
             self.duration_s > 0.0 && self.duration_s <= 3600.0,
             "must be in (0, 3600] s",
-        )?;
-        check_param(
+        ));
+        let in_range = p.part(check_param(
             "exchange_period_s",
             self.exchange_period_s,
             self.exchange_period_s >= string_dt && self.exchange_period_s <= 1e-3,
             &format!("must be in [drill_string.time_step_s = {string_dt} s, 1e-3 s]"),
-        )?;
+        ));
         let n = self.exchange_period_s / string_dt;
-        check_param(
-            "exchange_period_s",
-            self.exchange_period_s,
-            (n - n.round()).abs() < 1e-6,
-            &format!("must be a whole multiple of drill_string.time_step_s = {string_dt} s"),
-        )?;
-        check_param(
+        if in_range.is_some() {
+            p.check(check_param(
+                "exchange_period_s",
+                self.exchange_period_s,
+                (n - n.round()).abs() < 1e-6,
+                &format!("must be a whole multiple of drill_string.time_step_s = {string_dt} s"),
+            ));
+        }
+        p.check(check_param(
             "initial_depth_m",
             self.initial_depth_m,
             self.initial_depth_m >= 0.0,
             "must be >= 0",
-        )?;
-        check_param(
+        ));
+        p.check(check_param(
             "boundary_update_rel",
             self.boundary_update_rel,
             self.boundary_update_rel > 0.0 && self.boundary_update_rel <= 0.1,
             "must be in (0, 0.1]",
-        )?;
-        check_param(
+        ));
+        p.check(check_param(
             "strain_period_s",
             self.strain_period_s,
             self.strain_period_s >= string_dt * (1.0 - 1e-9),
             &format!("must be >= drill_string.time_step_s = {string_dt} s"),
-        )?;
-        check_positive("drill_period_s", self.drill_period_s)?;
+        ));
+        p.check(check_positive("drill_period_s", self.drill_period_s));
         for (name, s) in [
             ("commands.feed_valve", &self.commands.feed_valve),
             ("commands.rotation_valve", &self.commands.rotation_valve),
         ] {
-            s.validate_values(name, |v| (-1.0..=1.0).contains(&v), "must be in [-1, 1]")?;
+            p.check(s.validate_values(name, |v| (-1.0..=1.0).contains(&v), "must be in [-1, 1]"));
         }
         for (name, s) in [
             (
@@ -196,9 +199,9 @@ impl DrillingParams {
                 &self.commands.percussion_pressure_pa,
             ),
         ] {
-            s.validate_values(name, |v| v >= 0.0, "must be >= 0")?;
+            p.check(s.validate_values(name, |v| v >= 0.0, "must be >= 0"));
         }
-        Ok(())
+        p.finish()
     }
 }
 

@@ -298,3 +298,31 @@ fn defaults_output_loads_back() {
     let sc = Scenario::from_toml_str(&text, Path::new("defaults.toml"), &[]).unwrap();
     assert_eq!(sc, Scenario::default(), "defaults round trip");
 }
+
+#[test]
+fn every_range_error_within_one_section_is_reported() {
+    let text = "[percussion]\nrod_area_m2 = -1.0\nnominal_pressure_pa = 0.0\n\
+                amplitude_pressure_exponent = -2.0\n\n[circuits.params.feed.pump]\n\
+                speed_rad_per_s = -1.0\nbulk_modulus_pa = 0.0\n\n\
+                [circuits.params.feed.cylinder.friction]\ncoulomb_force_n = -5.0\n\n\
+                [rock]\nc1 = -1.0\nm1_kg = 0.0\n";
+    let e = load(text, &[]).unwrap_err();
+    let ConfigError::Many(list) = &e else {
+        panic!("expected ConfigError::Many, got {e}");
+    };
+    assert_eq!(list.len(), 8, "number of errors reported:\n{e}");
+    assert_has(
+        &e.to_string(),
+        &[
+            "bad.toml: line 2: key `percussion.rod_area_m2` = -1: must be > 0",
+            "bad.toml: line 3: key `percussion.nominal_pressure_pa` = 0: must be > 0",
+            "bad.toml: line 4: key `percussion.amplitude_pressure_exponent` = -2: must be >= 0",
+            "bad.toml: line 7: key `circuits.params.feed.pump.speed_rad_per_s` = -1: must be > 0",
+            "bad.toml: line 8: key `circuits.params.feed.pump.bulk_modulus_pa` = 0: must be > 0",
+            "bad.toml: line 11: key `circuits.params.feed.cylinder.friction.coulomb_force_n` = -5: \
+             must be > 0",
+            "bad.toml: line 14: key `rock.c1` = -1: must be > 0",
+            "bad.toml: line 15: key `rock.m1_kg` = 0: must be > 0",
+        ],
+    );
+}

@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use super::pid::{Pid, PidParams};
 use super::{Commands, Controller, Measurements};
-use crate::error::{check_non_negative, check_positive, ModelError};
+use crate::error::{all_of, check_non_negative, check_positive, ModelError};
 use crate::simulator::DrillCommands;
 use crate::units::BAR;
 
@@ -97,8 +97,10 @@ impl Default for FeedPressureParams {
 impl FeedPressureParams {
     /// Checks ranges.
     pub fn validate(&self) -> Result<(), ModelError> {
-        check_non_negative("setpoint_pa", self.setpoint_pa)?;
-        self.pid.validate().map_err(|e| e.within("pid"))
+        all_of([
+            check_non_negative("setpoint_pa", self.setpoint_pa),
+            self.pid.validate().map_err(|e| e.within("pid")),
+        ])
     }
 }
 

@@ -30,7 +30,7 @@ pub mod pid;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_non_negative, check_param, check_positive, ModelError};
+use crate::error::{all_of, check_non_negative, check_param, check_positive, ModelError, Problems};
 
 pub use builtin::{FeedPressureControl, FeedPressureParams, OpenLoop};
 pub use pid::{Pid, PidParams};
@@ -142,24 +142,29 @@ impl Default for SensorParams {
 impl SensorParams {
     /// Checks ranges.
     pub fn validate(&self) -> Result<(), ModelError> {
-        check_positive("sample_period_s", self.sample_period_s)?;
-        check_param(
-            "delay_s",
-            self.delay_s,
-            (0.0..=1.0).contains(&self.delay_s),
-            "must be in [0, 1] s",
-        )?;
-        for (n, v) in [
-            ("pressure_noise_pa", self.pressure_noise_pa),
-            ("flow_noise_m3_per_s", self.flow_noise_m3_per_s),
-            ("strain_noise", self.strain_noise),
-            ("position_noise_m", self.position_noise_m),
-            ("velocity_noise_m_per_s", self.velocity_noise_m_per_s),
-            ("speed_noise_rad_per_s", self.speed_noise_rad_per_s),
-        ] {
-            check_non_negative(n, v)?;
-        }
-        Ok(())
+        all_of(
+            [
+                check_positive("sample_period_s", self.sample_period_s),
+                check_param(
+                    "delay_s",
+                    self.delay_s,
+                    (0.0..=1.0).contains(&self.delay_s),
+                    "must be in [0, 1] s",
+                ),
+            ]
+            .into_iter()
+            .chain(
+                [
+                    ("pressure_noise_pa", self.pressure_noise_pa),
+                    ("flow_noise_m3_per_s", self.flow_noise_m3_per_s),
+                    ("strain_noise", self.strain_noise),
+                    ("position_noise_m", self.position_noise_m),
+                    ("velocity_noise_m_per_s", self.velocity_noise_m_per_s),
+                    ("speed_noise_rad_per_s", self.speed_noise_rad_per_s),
+                ]
+                .map(|(n, v)| check_non_negative(n, v)),
+            ),
+        )
     }
 }
 
@@ -309,37 +314,41 @@ impl Default for ControllerConfig {
 impl ControllerConfig {
     /// Checks every range (also of the parameters of the controllers not selected).
     pub fn validate(&self) -> Result<(), ModelError> {
-        check_positive("sample_period_s", self.sample_period_s)?;
-        self.sensors.validate().map_err(|e| e.within("sensors"))?;
-        self.feed_pressure
-            .validate()
-            .map_err(|e| e.within("feed_pressure"))
+        all_of([
+            check_positive("sample_period_s", self.sample_period_s),
+            self.sensors.validate().map_err(|e| e.within("sensors")),
+            self.feed_pressure
+                .validate()
+                .map_err(|e| e.within("feed_pressure")),
+        ])
     }
 
     /// [`ControllerConfig::validate`], and, when a controller is selected, both sample
     /// periods `>= h`, the drill's exchange interval [s] (controller and sensors are evaluated
     /// at exchange-interval starts).
     pub fn validate_for_exchange(&self, h: f64) -> Result<(), ModelError> {
-        self.validate()?;
+        let mut p = Problems::new();
+        p.check(self.validate());
         if self.kind == ControllerKind::None {
-            return Ok(());
+            return p.finish();
         }
         let msg = format!(
             "must be >= drilling.exchange_period_s = {h} s (controller and sensors are \
              evaluated at exchange-interval starts)"
         );
-        check_param(
+        p.check(check_param(
             "sample_period_s",
             self.sample_period_s,
             self.sample_period_s >= h * (1.0 - 1e-9),
             &msg,
-        )?;
-        check_param(
+        ));
+        p.check(check_param(
             "sensors.sample_period_s",
             self.sensors.sample_period_s,
             self.sensors.sample_period_s >= h * (1.0 - 1e-9),
             &msg,
-        )
+        ));
+        p.finish()
     }
 
     /// The selected controller, or `None` for [`ControllerKind::None`]. `open_loop` is the

@@ -29,7 +29,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_non_negative, check_param, ModelError};
+use crate::error::{all_of, check_non_negative, check_param, ModelError};
 
 /// Gains and limits of a [`Pid`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,26 +70,30 @@ impl Default for PidParams {
 impl PidParams {
     /// Checks ranges.
     pub fn validate(&self) -> Result<(), ModelError> {
-        for (n, v) in [
-            ("kp", self.kp),
-            ("ki_per_s", self.ki_per_s),
-            ("kd_s", self.kd_s),
-            ("derivative_filter_s", self.derivative_filter_s),
-        ] {
-            check_non_negative(n, v)?;
-        }
-        check_param("output_min", self.output_min, true, "must be finite")?;
-        check_param(
-            "output_max",
-            self.output_max,
-            self.output_max > self.output_min,
-            "must be > output_min",
-        )?;
-        check_param(
-            "initial_integral",
-            self.initial_integral,
-            true,
-            "must be finite",
+        all_of(
+            [
+                ("kp", self.kp),
+                ("ki_per_s", self.ki_per_s),
+                ("kd_s", self.kd_s),
+                ("derivative_filter_s", self.derivative_filter_s),
+            ]
+            .map(|(n, v)| check_non_negative(n, v))
+            .into_iter()
+            .chain([
+                check_param("output_min", self.output_min, true, "must be finite"),
+                check_param(
+                    "output_max",
+                    self.output_max,
+                    self.output_max > self.output_min,
+                    "must be > output_min",
+                ),
+                check_param(
+                    "initial_integral",
+                    self.initial_integral,
+                    true,
+                    "must be finite",
+                ),
+            ]),
         )
     }
 }

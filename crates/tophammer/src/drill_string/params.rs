@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_non_negative, check_param, check_positive, ModelError};
+use crate::error::{all_of, check_non_negative, check_param, check_positive, ModelError};
 
 /// One uniform segment of the string (the rod or the bit).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -76,22 +76,22 @@ impl SegmentParams {
 
     fn validate(&self, name: &str) -> Result<(), ModelError> {
         let k = |f: &str| format!("{name}.{f}");
-        check_positive(&k("length_m"), self.length_m)?;
-        check_positive(&k("area_m2"), self.area_m2)?;
-        check_param(
-            &k("n_elements"),
-            self.n_elements as f64,
-            (1..=20_000).contains(&self.n_elements),
-            "must be an integer in 1..=20000",
-        )?;
-        check_positive(&k("youngs_modulus_pa"), self.youngs_modulus_pa)?;
-        check_positive(&k("shear_modulus_pa"), self.shear_modulus_pa)?;
-        check_positive(&k("polar_moment_m4"), self.polar_moment_m4)?;
-        if let Some(i) = self.area_moment_m4 {
-            check_positive(&k("area_moment_m4"), i)?;
-        }
-        check_positive(&k("density_kg_per_m3"), self.density_kg_per_m3)?;
-        Ok(())
+        all_of([
+            check_positive(&k("length_m"), self.length_m),
+            check_positive(&k("area_m2"), self.area_m2),
+            check_param(
+                &k("n_elements"),
+                self.n_elements as f64,
+                (1..=20_000).contains(&self.n_elements),
+                "must be an integer in 1..=20000",
+            ),
+            check_positive(&k("youngs_modulus_pa"), self.youngs_modulus_pa),
+            check_positive(&k("shear_modulus_pa"), self.shear_modulus_pa),
+            check_positive(&k("polar_moment_m4"), self.polar_moment_m4),
+            self.area_moment_m4
+                .map_or(Ok(()), |i| check_positive(&k("area_moment_m4"), i)),
+            check_positive(&k("density_kg_per_m3"), self.density_kg_per_m3),
+        ])
     }
 }
 
@@ -176,13 +176,14 @@ impl BoundaryParams {
     }
 
     fn validate(&self) -> Result<(), ModelError> {
-        check_non_negative("boundary.k_axial_n_per_m", self.k_axial_n_per_m)?;
-        check_non_negative("boundary.d_axial_n_s_per_m", self.d_axial_n_s_per_m)?;
-        check_non_negative("boundary.k_lateral_n_per_m", self.k_lateral_n_per_m)?;
-        check_non_negative("boundary.d_lateral_n_s_per_m", self.d_lateral_n_s_per_m)?;
-        check_non_negative("boundary.k_roll_n_m_per_rad", self.k_roll_n_m_per_rad)?;
-        check_non_negative("boundary.d_roll_n_m_s_per_rad", self.d_roll_n_m_s_per_rad)?;
-        Ok(())
+        all_of([
+            check_non_negative("boundary.k_axial_n_per_m", self.k_axial_n_per_m),
+            check_non_negative("boundary.d_axial_n_s_per_m", self.d_axial_n_s_per_m),
+            check_non_negative("boundary.k_lateral_n_per_m", self.k_lateral_n_per_m),
+            check_non_negative("boundary.d_lateral_n_s_per_m", self.d_lateral_n_s_per_m),
+            check_non_negative("boundary.k_roll_n_m_per_rad", self.k_roll_n_m_per_rad),
+            check_non_negative("boundary.d_roll_n_m_s_per_rad", self.d_roll_n_m_s_per_rad),
+        ])
     }
 }
 
@@ -363,23 +364,27 @@ impl DrillStringParams {
             }
             ModeSelection::PerFamily => {
                 let want = [m.axial, m.lateral, m.roll];
-                for f in Family::ALL {
-                    let (w, a) = (want[f.index()], avail[f.index()]);
-                    check_param(
-                        &format!("modes.{}", f.name()),
-                        w as f64,
-                        w <= a,
-                        &format!(
-                            "must be in 0..={a} (the {} degrees of freedom of the mesh)",
-                            f.name()
-                        ),
-                    )?;
-                }
-                check_param(
-                    "modes.axial",
-                    m.axial as f64,
-                    want.iter().sum::<usize>() > 0,
-                    "at least one mode must be kept (axial + lateral + roll > 0)",
+                all_of(
+                    Family::ALL
+                        .into_iter()
+                        .map(|f| {
+                            let (w, a) = (want[f.index()], avail[f.index()]);
+                            check_param(
+                                &format!("modes.{}", f.name()),
+                                w as f64,
+                                w <= a,
+                                &format!(
+                                    "must be in 0..={a} (the {} degrees of freedom of the mesh)",
+                                    f.name()
+                                ),
+                            )
+                        })
+                        .chain([check_param(
+                            "modes.axial",
+                            m.axial as f64,
+                            want.iter().sum::<usize>() > 0,
+                            "at least one mode must be kept (axial + lateral + roll > 0)",
+                        )]),
                 )
             }
         }
@@ -396,7 +401,11 @@ impl DrillStringParams {
         let mut errors = Vec::new();
         let segments_ok = [("rod", &self.rod), ("bit", &self.bit)]
             .into_iter()
-            .map(|(name, seg)| seg.validate(name).map_err(|e| errors.push(e)).is_ok())
+            .map(|(name, seg)| {
+                seg.validate(name)
+                    .map_err(|e| errors.extend(e.into_list()))
+                    .is_ok()
+            })
             .fold(true, |a, b| a & b);
         let checks = [
             self.boundary.validate(),
@@ -415,12 +424,17 @@ impl DrillStringParams {
                 "must be in (0, 1e-3] s",
             ),
         ];
-        errors.extend(checks.into_iter().filter_map(Result::err));
+        errors.extend(
+            checks
+                .into_iter()
+                .filter_map(Result::err)
+                .flat_map(ModelError::into_list),
+        );
         if segments_ok {
             // Element counts are valid, so the DOF counts are meaningful.
             if with_modes {
                 if let Err(e) = self.validate_modes() {
-                    errors.push(e);
+                    errors.extend(e.into_list());
                 }
             }
             let len = self.total_length();
@@ -442,9 +456,6 @@ impl DrillStringParams {
     /// analysis need none; the model build checks them against the computed modes); the error
     /// names the parameter.
     pub fn validate(&self) -> Result<(), ModelError> {
-        match self.problems(false).into_iter().next() {
-            Some(e) => Err(e),
-            None => Ok(()),
-        }
+        all_of(self.problems(false).into_iter().map(Err))
     }
 }

@@ -37,7 +37,7 @@ use super::pump::{Pump, PumpParams};
 use super::valve::{
     DirectionalValve, DirectionalValveParams, SpoolDynamics, SpoolSegment, SpoolState,
 };
-use crate::error::{check_param, check_positive, ModelError, SimError};
+use crate::error::{all_of, check_param, check_positive, ModelError, Problems, SimError};
 use crate::units::{BAR, LPM};
 
 /// The load-sense line: damping orifice, volume and the pressure-reducing valve (section II.B).
@@ -321,18 +321,30 @@ impl Section {
         ls: &LoadSenseParams,
         valve: &DirectionalValveParams,
     ) -> Result<Self, ModelError> {
-        check_param("tank_pressure_pa", p_t, true, "must be finite")?;
-        check_positive("load_sense.volume_m3", ls.volume_m3)?;
-        check_positive("load_sense.bulk_modulus_pa", ls.bulk_modulus_pa)?;
-        Ok(Self {
-            p_t,
-            pump: Pump::new(pump.clone()).map_err(|e| e.within("pump"))?,
-            comp: PressureCompensator::new(comp.clone()).map_err(|e| e.within("compensator"))?,
-            ls_orifice: Orifice::new(ls.orifice.clone())
-                .map_err(|e| e.within("load_sense.orifice"))?,
-            ls_prv: PressureValve::new(ls.prv.clone()).map_err(|e| e.within("load_sense.prv"))?,
-            ls_stiffness: ls.bulk_modulus_pa / ls.volume_m3,
-            valve: DirectionalValve::new(valve.clone()).map_err(|e| e.within("valve"))?,
+        let mut p = Problems::new();
+        p.check(all_of([
+            check_param("tank_pressure_pa", p_t, true, "must be finite"),
+            check_positive("load_sense.volume_m3", ls.volume_m3),
+            check_positive("load_sense.bulk_modulus_pa", ls.bulk_modulus_pa),
+        ]));
+        let pump = p.part(Pump::new(pump.clone()).map_err(|e| e.within("pump")));
+        let comp =
+            p.part(PressureCompensator::new(comp.clone()).map_err(|e| e.within("compensator")));
+        let ls_orifice =
+            p.part(Orifice::new(ls.orifice.clone()).map_err(|e| e.within("load_sense.orifice")));
+        let ls_prv =
+            p.part(PressureValve::new(ls.prv.clone()).map_err(|e| e.within("load_sense.prv")));
+        let valve = p.part(DirectionalValve::new(valve.clone()).map_err(|e| e.within("valve")));
+        p.build(|| {
+            Some(Self {
+                p_t,
+                pump: pump?,
+                comp: comp?,
+                ls_orifice: ls_orifice?,
+                ls_prv: ls_prv?,
+                ls_stiffness: ls.bulk_modulus_pa / ls.volume_m3,
+                valve: valve?,
+            })
         })
     }
 
@@ -474,21 +486,27 @@ pub struct FeedCircuit {
 impl FeedCircuit {
     /// Builds and validates all components.
     pub fn new(params: FeedCircuitParams) -> Result<Self, ModelError> {
-        let section = Section::new(
+        let mut p = Problems::new();
+        let section = p.part(Section::new(
             params.tank_pressure_pa,
             &params.pump,
             &params.compensator,
             &params.load_sense,
             &params.valve,
-        )?;
+        ));
         let cylinder =
-            FeedCylinder::new(params.cylinder.clone()).map_err(|e| e.within("cylinder"))?;
+            p.part(FeedCylinder::new(params.cylinder.clone()).map_err(|e| e.within("cylinder")));
         let typical = [1e7, 1e6, 1e7, 1e7, 1e7, 1e7, 1.0, 0.1, 1e-4];
-        let solver = TrBdf2::new(&typical, params.solver.clone(), "feed_circuit")?;
-        Ok(Self {
-            params,
-            model: FeedModel { section, cylinder },
-            solver,
+        let solver = p.part(TrBdf2::new(&typical, params.solver.clone(), "feed_circuit"));
+        p.build(|| {
+            Some(Self {
+                params,
+                model: FeedModel {
+                    section: section?,
+                    cylinder: cylinder?,
+                },
+                solver: solver?,
+            })
         })
     }
 
@@ -652,20 +670,30 @@ pub struct RotationCircuit {
 impl RotationCircuit {
     /// Builds and validates all components.
     pub fn new(params: RotationCircuitParams) -> Result<Self, ModelError> {
-        let section = Section::new(
+        let mut p = Problems::new();
+        let section = p.part(Section::new(
             params.tank_pressure_pa,
             &params.pump,
             &params.compensator,
             &params.load_sense,
             &params.valve,
-        )?;
-        let motor = RotationMotor::new(params.motor.clone()).map_err(|e| e.within("motor"))?;
+        ));
+        let motor = p.part(RotationMotor::new(params.motor.clone()).map_err(|e| e.within("motor")));
         let typical = [1e7, 1e6, 1e7, 1e7, 1e7, 1e7, 1.0, 10.0];
-        let solver = TrBdf2::new(&typical, params.solver.clone(), "rotation_circuit")?;
-        Ok(Self {
-            params,
-            model: RotationModel { section, motor },
-            solver,
+        let solver = p.part(TrBdf2::new(
+            &typical,
+            params.solver.clone(),
+            "rotation_circuit",
+        ));
+        p.build(|| {
+            Some(Self {
+                params,
+                model: RotationModel {
+                    section: section?,
+                    motor: motor?,
+                },
+                solver: solver?,
+            })
         })
     }
 

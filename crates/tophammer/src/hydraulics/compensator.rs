@@ -24,7 +24,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::orifice::{Orifice, OrificeParams};
-use crate::error::{check_positive, ModelError};
+use crate::error::{all_of, check_positive, ModelError, Problems};
 use crate::units::{BAR, LPM};
 
 /// Parameters of the pressure compensator, eqs. (4)-(6).
@@ -75,12 +75,20 @@ pub struct PressureCompensator {
 impl PressureCompensator {
     /// Validates the parameters.
     pub fn new(params: CompensatorParams) -> Result<Self, ModelError> {
-        check_positive("spring_preload_pa", params.spring_preload_pa)?;
-        check_positive("spring_stiffness_pa", params.spring_stiffness_pa)?;
-        check_positive("volume_m3", params.volume_m3)?;
-        check_positive("bulk_modulus_pa", params.bulk_modulus_pa)?;
-        let orifice = Orifice::new(params.orifice.clone())?;
-        Ok(Self { params, orifice })
+        let mut p = Problems::new();
+        p.check(all_of([
+            check_positive("spring_preload_pa", params.spring_preload_pa),
+            check_positive("spring_stiffness_pa", params.spring_stiffness_pa),
+            check_positive("volume_m3", params.volume_m3),
+            check_positive("bulk_modulus_pa", params.bulk_modulus_pa),
+        ]));
+        let orifice = p.part(Orifice::new(params.orifice.clone()).map_err(|e| e.within("orifice")));
+        p.build(|| {
+            Some(Self {
+                params,
+                orifice: orifice?,
+            })
+        })
     }
 
     /// u_C [-] for load pressure `p_ls` and compensated pressure `p_c` [Pa], eq. (4).

@@ -28,7 +28,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::friction::{FrictionParams, LuGreFriction};
-use crate::error::{check_non_negative, check_param, check_positive, ModelError};
+use crate::error::{all_of, check_non_negative, check_param, check_positive, ModelError, Problems};
 
 /// Parameters of the feed cylinder, eqs. (12)-(13).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -114,34 +114,40 @@ pub struct FeedCylinder {
 impl FeedCylinder {
     /// Validates the parameters (`D > d > 0`, volumes and mass > 0).
     pub fn new(params: CylinderParams) -> Result<Self, ModelError> {
-        check_positive("bore_diameter_m", params.bore_diameter_m)?;
-        check_positive("rod_diameter_m", params.rod_diameter_m)?;
-        check_param(
-            "rod_diameter_m",
-            params.rod_diameter_m,
-            params.rod_diameter_m < params.bore_diameter_m,
-            "must be < bore_diameter_m",
-        )?;
-        check_positive("stroke_m", params.stroke_m)?;
-        check_positive("dead_volume_a_m3", params.dead_volume_a_m3)?;
-        check_positive("dead_volume_b_m3", params.dead_volume_b_m3)?;
-        check_positive("bulk_modulus_pa", params.bulk_modulus_pa)?;
-        check_positive("moving_mass_kg", params.moving_mass_kg)?;
-        check_positive(
-            "end_stop_stiffness_n_per_m",
-            params.end_stop_stiffness_n_per_m,
-        )?;
-        check_non_negative(
-            "end_stop_damping_n_s_per_m",
-            params.end_stop_damping_n_s_per_m,
-        )?;
-        let friction = LuGreFriction::new(params.friction.clone())?;
+        let mut p = Problems::new();
+        p.check(all_of([
+            check_positive("bore_diameter_m", params.bore_diameter_m),
+            check_positive("rod_diameter_m", params.rod_diameter_m),
+            check_param(
+                "rod_diameter_m",
+                params.rod_diameter_m,
+                params.rod_diameter_m < params.bore_diameter_m,
+                "must be < bore_diameter_m",
+            ),
+            check_positive("stroke_m", params.stroke_m),
+            check_positive("dead_volume_a_m3", params.dead_volume_a_m3),
+            check_positive("dead_volume_b_m3", params.dead_volume_b_m3),
+            check_positive("bulk_modulus_pa", params.bulk_modulus_pa),
+            check_positive("moving_mass_kg", params.moving_mass_kg),
+            check_positive(
+                "end_stop_stiffness_n_per_m",
+                params.end_stop_stiffness_n_per_m,
+            ),
+            check_non_negative(
+                "end_stop_damping_n_s_per_m",
+                params.end_stop_damping_n_s_per_m,
+            ),
+        ]));
+        let friction =
+            p.part(LuGreFriction::new(params.friction.clone()).map_err(|e| e.within("friction")));
         let q = std::f64::consts::FRAC_PI_4;
-        Ok(Self {
-            area_a: q * params.bore_diameter_m.powi(2),
-            area_b: q * (params.bore_diameter_m.powi(2) - params.rod_diameter_m.powi(2)),
-            friction,
-            params,
+        p.build(|| {
+            Some(Self {
+                area_a: q * params.bore_diameter_m.powi(2),
+                area_b: q * (params.bore_diameter_m.powi(2) - params.rod_diameter_m.powi(2)),
+                friction: friction?,
+                params,
+            })
         })
     }
 

@@ -30,7 +30,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_non_negative, check_param, check_positive, ModelError};
+use crate::error::{all_of, check_non_negative, check_param, check_positive, ModelError};
 
 /// Parameters of the friction model, eq. (13) and its LuGre dynamics.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -79,29 +79,31 @@ pub struct LuGreFriction {
 impl LuGreFriction {
     /// Validates `0 < F_C ≤ F_S`, `v_s > 0`, `σ0 > 0`, `σ1, σ2 ≥ 0`.
     pub fn new(params: FrictionParams) -> Result<Self, ModelError> {
-        check_positive("coulomb_force_n", params.coulomb_force_n)?;
-        check_param(
-            "static_force_n",
-            params.static_force_n,
-            params.static_force_n >= params.coulomb_force_n,
-            "must be >= coulomb_force_n",
-        )?;
-        check_positive(
-            "stribeck_velocity_m_per_s",
-            params.stribeck_velocity_m_per_s,
-        )?;
-        check_non_negative(
-            "viscous_coefficient_n_s_per_m",
-            params.viscous_coefficient_n_s_per_m,
-        )?;
-        check_positive(
-            "bristle_stiffness_n_per_m",
-            params.bristle_stiffness_n_per_m,
-        )?;
-        check_non_negative(
-            "bristle_damping_n_s_per_m",
-            params.bristle_damping_n_s_per_m,
-        )?;
+        all_of([
+            check_positive("coulomb_force_n", params.coulomb_force_n),
+            check_param(
+                "static_force_n",
+                params.static_force_n,
+                params.static_force_n >= params.coulomb_force_n,
+                "must be >= coulomb_force_n",
+            ),
+            check_positive(
+                "stribeck_velocity_m_per_s",
+                params.stribeck_velocity_m_per_s,
+            ),
+            check_non_negative(
+                "viscous_coefficient_n_s_per_m",
+                params.viscous_coefficient_n_s_per_m,
+            ),
+            check_positive(
+                "bristle_stiffness_n_per_m",
+                params.bristle_stiffness_n_per_m,
+            ),
+            check_non_negative(
+                "bristle_damping_n_s_per_m",
+                params.bristle_damping_n_s_per_m,
+            ),
+        ])?;
         Ok(Self { params })
     }
 

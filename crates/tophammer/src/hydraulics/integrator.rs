@@ -35,7 +35,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_param, check_positive, ModelError, SimError};
+use crate::error::{all_of, check_param, check_positive, ModelError, SimError};
 
 /// A first-order ODE system `y' = f(t, y)`.
 pub trait OdeSystem {
@@ -133,23 +133,30 @@ impl TrBdf2 {
         params: SolverParams,
         subsystem: &'static str,
     ) -> Result<Self, ModelError> {
-        check_positive("solver.relative_tolerance", params.relative_tolerance)?;
-        check_positive(
-            "solver.absolute_tolerance_scale",
-            params.absolute_tolerance_scale,
+        all_of(
+            [
+                check_positive("solver.relative_tolerance", params.relative_tolerance),
+                check_positive(
+                    "solver.absolute_tolerance_scale",
+                    params.absolute_tolerance_scale,
+                ),
+                check_positive("solver.max_step_s", params.max_step_s),
+                check_positive("solver.min_step_s", params.min_step_s),
+                check_positive("solver.initial_step_s", params.initial_step_s),
+                check_param(
+                    "solver.max_steps_per_call",
+                    params.max_steps_per_call as f64,
+                    params.max_steps_per_call > 0,
+                    "must be > 0",
+                ),
+            ]
+            .into_iter()
+            .chain(
+                typical
+                    .iter()
+                    .map(|&s| check_positive("typical state magnitude", s)),
+            ),
         )?;
-        check_positive("solver.max_step_s", params.max_step_s)?;
-        check_positive("solver.min_step_s", params.min_step_s)?;
-        check_positive("solver.initial_step_s", params.initial_step_s)?;
-        check_param(
-            "solver.max_steps_per_call",
-            params.max_steps_per_call as f64,
-            params.max_steps_per_call > 0,
-            "must be > 0",
-        )?;
-        for &s in typical {
-            check_positive("typical state magnitude", s)?;
-        }
         let n = typical.len();
         Ok(Self {
             n,

@@ -22,7 +22,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_non_negative, check_positive, ModelError};
+use crate::error::{all_of, check_non_negative, check_positive, ModelError};
 use crate::units::cm3_per_rev_to_m3_per_rad;
 
 /// Parameters of the rotation motor and the rotating inertia, eqs. (9)-(11).
@@ -91,16 +91,18 @@ pub struct RotationMotor {
 impl RotationMotor {
     /// Validates the parameters.
     pub fn new(params: MotorParams) -> Result<Self, ModelError> {
-        check_positive("displacement_m3_per_rad", params.displacement_m3_per_rad)?;
-        check_non_negative("leakage_m3_per_s_per_pa", params.leakage_m3_per_s_per_pa)?;
-        check_positive("port_volume_a_m3", params.port_volume_a_m3)?;
-        check_positive("port_volume_b_m3", params.port_volume_b_m3)?;
-        check_positive("bulk_modulus_pa", params.bulk_modulus_pa)?;
-        check_positive("inertia_kg_m2", params.inertia_kg_m2)?;
-        check_non_negative(
-            "viscous_friction_n_m_s_per_rad",
-            params.viscous_friction_n_m_s_per_rad,
-        )?;
+        all_of([
+            check_positive("displacement_m3_per_rad", params.displacement_m3_per_rad),
+            check_non_negative("leakage_m3_per_s_per_pa", params.leakage_m3_per_s_per_pa),
+            check_positive("port_volume_a_m3", params.port_volume_a_m3),
+            check_positive("port_volume_b_m3", params.port_volume_b_m3),
+            check_positive("bulk_modulus_pa", params.bulk_modulus_pa),
+            check_positive("inertia_kg_m2", params.inertia_kg_m2),
+            check_non_negative(
+                "viscous_friction_n_m_s_per_rad",
+                params.viscous_friction_n_m_s_per_rad,
+            ),
+        ])?;
         Ok(Self { params })
     }
 

@@ -25,7 +25,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_param, check_positive, ModelError};
+use crate::error::{all_of, check_param, check_positive, ModelError};
 
 /// Parameters of an orifice (one flow path), eqs. (5) and (7).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,15 +65,17 @@ pub struct Orifice {
 impl Orifice {
     /// Validates the parameters (all > 0, `Δp_nom ≥ p_TR`) and precomputes `C`.
     pub fn new(params: OrificeParams) -> Result<Self, ModelError> {
-        check_positive("nominal_flow_m3_per_s", params.nominal_flow_m3_per_s)?;
-        check_positive("nominal_pressure_drop_pa", params.nominal_pressure_drop_pa)?;
-        check_positive("transition_pressure_pa", params.transition_pressure_pa)?;
-        check_param(
-            "nominal_pressure_drop_pa",
-            params.nominal_pressure_drop_pa,
-            params.nominal_pressure_drop_pa >= params.transition_pressure_pa,
-            "must be >= transition_pressure_pa (the nominal point must be turbulent)",
-        )?;
+        all_of([
+            check_positive("nominal_flow_m3_per_s", params.nominal_flow_m3_per_s),
+            check_positive("nominal_pressure_drop_pa", params.nominal_pressure_drop_pa),
+            check_positive("transition_pressure_pa", params.transition_pressure_pa),
+            check_param(
+                "nominal_pressure_drop_pa",
+                params.nominal_pressure_drop_pa,
+                params.nominal_pressure_drop_pa >= params.transition_pressure_pa,
+                "must be >= transition_pressure_pa (the nominal point must be turbulent)",
+            ),
+        ])?;
         let coefficient = params.nominal_flow_m3_per_s / params.nominal_pressure_drop_pa.sqrt();
         Ok(Self {
             coefficient,

@@ -27,7 +27,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::orifice::{Orifice, OrificeParams};
-use crate::error::{check_param, check_positive, ModelError};
+use crate::error::{check_param, check_positive, ModelError, Problems};
 use crate::units::{BAR, LPM};
 
 /// Parameters of a pressure valve to tank (PRV or relief valve).
@@ -71,21 +71,24 @@ pub struct PressureValve {
 impl PressureValve {
     /// Validates `p_f > p_i` and the orifice.
     pub fn new(params: PressureValveParams) -> Result<Self, ModelError> {
-        check_param(
+        let mut p = Problems::new();
+        p.check(check_param(
             "opening_pressure_pa",
             params.opening_pressure_pa,
             true,
             "must be finite",
-        )?;
-        check_positive(
+        ));
+        p.check(check_positive(
             "full_opening_pressure_pa - opening_pressure_pa",
             params.full_opening_pressure_pa - params.opening_pressure_pa,
-        )?;
-        let orifice = Orifice::new(params.orifice.clone())?;
-        Ok(Self {
-            inv_span: 1.0 / (params.full_opening_pressure_pa - params.opening_pressure_pa),
-            orifice,
-            params,
+        ));
+        let orifice = p.part(Orifice::new(params.orifice.clone()).map_err(|e| e.within("orifice")));
+        p.build(|| {
+            Some(Self {
+                inv_span: 1.0 / (params.full_opening_pressure_pa - params.opening_pressure_pa),
+                orifice: orifice?,
+                params,
+            })
         })
     }
 

@@ -30,7 +30,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::pressure_valve::{PressureValve, PressureValveParams};
-use crate::error::{check_non_negative, check_positive, ModelError};
+use crate::error::{all_of, check_non_negative, check_positive, ModelError, Problems};
 use crate::units::{cm3_per_rev_to_m3_per_rad, RPM};
 
 /// Parameters of the pump, its controller, supply line and relief valve, eqs. (1)-(3).
@@ -108,19 +108,25 @@ pub struct Pump {
 impl Pump {
     /// Validates the parameters.
     pub fn new(params: PumpParams) -> Result<Self, ModelError> {
-        check_positive("speed_rad_per_s", params.speed_rad_per_s)?;
-        check_positive("displacement_m3_per_rad", params.displacement_m3_per_rad)?;
-        check_non_negative("leakage_m3_per_s_per_pa", params.leakage_m3_per_s_per_pa)?;
-        check_positive("angle_gain_per_pa", params.angle_gain_per_pa)?;
-        check_non_negative("lead_time_constant_s", params.lead_time_constant_s)?;
-        check_positive("lag_time_constant_s", params.lag_time_constant_s)?;
-        check_positive("supply_volume_m3", params.supply_volume_m3)?;
-        check_positive("bulk_modulus_pa", params.bulk_modulus_pa)?;
-        let relief = PressureValve::new(params.relief.clone())?;
-        Ok(Self {
-            ratio: params.lead_time_constant_s / params.lag_time_constant_s,
-            relief,
-            params,
+        let mut p = Problems::new();
+        p.check(all_of([
+            check_positive("speed_rad_per_s", params.speed_rad_per_s),
+            check_positive("displacement_m3_per_rad", params.displacement_m3_per_rad),
+            check_non_negative("leakage_m3_per_s_per_pa", params.leakage_m3_per_s_per_pa),
+            check_positive("angle_gain_per_pa", params.angle_gain_per_pa),
+            check_non_negative("lead_time_constant_s", params.lead_time_constant_s),
+            check_positive("lag_time_constant_s", params.lag_time_constant_s),
+            check_positive("supply_volume_m3", params.supply_volume_m3),
+            check_positive("bulk_modulus_pa", params.bulk_modulus_pa),
+        ]));
+        let relief =
+            p.part(PressureValve::new(params.relief.clone()).map_err(|e| e.within("relief")));
+        p.build(|| {
+            Some(Self {
+                ratio: params.lead_time_constant_s / params.lag_time_constant_s,
+                relief: relief?,
+                params,
+            })
         })
     }
 

@@ -39,7 +39,7 @@ use std::collections::VecDeque;
 use serde::{Deserialize, Serialize};
 
 use super::orifice::{Orifice, OrificeParams};
-use crate::error::{check_non_negative, check_param, check_positive, ModelError};
+use crate::error::{all_of, check_non_negative, check_param, check_positive, ModelError, Problems};
 use crate::units::{BAR, LPM};
 
 /// One flow path: its orifice and lap.
@@ -140,16 +140,22 @@ struct Path {
 
 impl Path {
     fn new(p: &FlowPathParams, sign: f64, name: &str) -> Result<Self, ModelError> {
-        check_param(
+        let mut problems = Problems::new();
+        problems.check(check_param(
             &format!("{name}.lap"),
             p.lap,
             p.lap > -1.0 && p.lap < 1.0,
             "must be in (-1, 1)",
-        )?;
-        Ok(Self {
-            orifice: Orifice::new(p.orifice.clone())?,
-            lap: p.lap,
-            sign,
+        ));
+        let orifice = problems.part(
+            Orifice::new(p.orifice.clone()).map_err(|e| e.within(&format!("{name}.orifice"))),
+        );
+        problems.build(|| {
+            Some(Self {
+                orifice: orifice?,
+                lap: p.lap,
+                sign,
+            })
         })
     }
 
@@ -176,14 +182,25 @@ pub struct DirectionalValve {
 impl DirectionalValve {
     /// Validates the parameters.
     pub fn new(params: DirectionalValveParams) -> Result<Self, ModelError> {
-        Ok(Self {
-            pa: Path::new(&params.p_to_a, 1.0, "p_to_a")?,
-            at: Path::new(&params.a_to_t, -1.0, "a_to_t")?,
-            pb: Path::new(&params.p_to_b, -1.0, "p_to_b")?,
-            bt: Path::new(&params.b_to_t, 1.0, "b_to_t")?,
-            makeup: Orifice::new(params.anticavitation.clone())?,
-            spool: SpoolDynamics::new(params.delay_s, params.rate_limit_per_s)?,
-            params,
+        let mut p = Problems::new();
+        let pa = p.part(Path::new(&params.p_to_a, 1.0, "p_to_a"));
+        let at = p.part(Path::new(&params.a_to_t, -1.0, "a_to_t"));
+        let pb = p.part(Path::new(&params.p_to_b, -1.0, "p_to_b"));
+        let bt = p.part(Path::new(&params.b_to_t, 1.0, "b_to_t"));
+        let makeup = p.part(
+            Orifice::new(params.anticavitation.clone()).map_err(|e| e.within("anticavitation")),
+        );
+        let spool = p.part(SpoolDynamics::new(params.delay_s, params.rate_limit_per_s));
+        p.build(|| {
+            Some(Self {
+                pa: pa?,
+                at: at?,
+                pb: pb?,
+                bt: bt?,
+                makeup: makeup?,
+                spool: spool?,
+                params,
+            })
         })
     }
 
@@ -284,8 +301,10 @@ impl SpoolDynamics {
 
     /// Validates `T_d ≥ 0` and `R > 0`.
     pub fn new(delay_s: f64, rate_limit_per_s: f64) -> Result<Self, ModelError> {
-        check_non_negative("delay_s", delay_s)?;
-        check_positive("rate_limit_per_s", rate_limit_per_s)?;
+        all_of([
+            check_non_negative("delay_s", delay_s),
+            check_positive("rate_limit_per_s", rate_limit_per_s),
+        ])?;
         Ok(Self {
             delay_s,
             rate_limit_per_s,

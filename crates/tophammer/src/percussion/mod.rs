@@ -46,7 +46,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_non_negative, check_param, check_positive, ConfigError, ModelError};
+use crate::error::{
+    all_of, check_non_negative, check_param, check_positive, ConfigError, ModelError, Problems,
+};
 use crate::units::{BAR, LPM, MPA};
 use table::{Interp, TableRules};
 
@@ -208,7 +210,8 @@ impl Percussion {
     /// starts at 0 and has a positive peak; pulses cannot overlap at the highest tabulated
     /// frequency) and the scalars.
     pub fn new(params: PercussionParams) -> Result<Self, ModelError> {
-        let mut profile = Interp::new(
+        let mut p = Problems::new();
+        let profile = p.part(Interp::new(
             &params.pulse_profile,
             &TableRules {
                 key: "percussion.pulse_profile",
@@ -216,17 +219,20 @@ impl Percussion {
                 y_name: "force",
                 min_rows: 2,
             },
-        )?;
-        check_param(
-            "percussion.pulse_profile[0].time_s",
-            profile.x[0],
-            profile.x[0] == 0.0,
-            "the profile must start at 0 s (the impact)",
-        )?;
-        let peak = profile.max_y();
-        check_positive("percussion.pulse_profile peak force", peak)?;
-        profile.y.iter_mut().for_each(|y| *y /= peak);
-        let frequency = Interp::new(
+        ));
+        if let Some(profile) = &profile {
+            p.check(check_param(
+                "percussion.pulse_profile[0].time_s",
+                profile.x[0],
+                profile.x[0] == 0.0,
+                "the profile must start at 0 s (the impact)",
+            ));
+            p.check(check_positive(
+                "percussion.pulse_profile peak force",
+                profile.max_y(),
+            ));
+        }
+        let frequency = p.part(Interp::new(
             &params.frequency_hz_vs_flow_m3_per_s,
             &TableRules {
                 key: "percussion.frequency_hz_vs_flow_m3_per_s",
@@ -234,8 +240,8 @@ impl Percussion {
                 y_name: "frequency_hz",
                 min_rows: 1,
             },
-        )?;
-        let stress = Interp::new(
+        ));
+        let stress = p.part(Interp::new(
             &params.stress_pa_vs_flow_m3_per_s,
             &TableRules {
                 key: "percussion.stress_pa_vs_flow_m3_per_s",
@@ -243,24 +249,31 @@ impl Percussion {
                 y_name: "stress_pa",
                 min_rows: 1,
             },
-        )?;
-        let duration = *profile.x.last().expect("at least two rows");
-        let f_max = frequency.max_y();
-        check_param(
-            "percussion.frequency_hz_vs_flow_m3_per_s (largest frequency)",
-            f_max,
-            f_max * duration <= 1.0,
-            &format!(
-                "must be <= 1/T_p = {} Hz so that pulses of length {duration} s do not overlap",
-                1.0 / duration
+        ));
+        if let (Some(profile), Some(frequency)) = (&profile, &frequency) {
+            let duration = *profile.x.last().expect("at least two rows");
+            let f_max = frequency.max_y();
+            p.check(check_param(
+                "percussion.frequency_hz_vs_flow_m3_per_s (largest frequency)",
+                f_max,
+                f_max * duration <= 1.0,
+                &format!(
+                    "must be <= 1/T_p = {} Hz so that pulses of length {duration} s do not overlap",
+                    1.0 / duration
+                ),
+            ));
+        }
+        p.check(all_of([
+            check_positive("percussion.rod_area_m2", params.rod_area_m2),
+            check_positive("percussion.nominal_pressure_pa", params.nominal_pressure_pa),
+            check_non_negative(
+                "percussion.amplitude_pressure_exponent",
+                params.amplitude_pressure_exponent,
             ),
-        )?;
-        check_positive("percussion.rod_area_m2", params.rod_area_m2)?;
-        check_positive("percussion.nominal_pressure_pa", params.nominal_pressure_pa)?;
-        check_non_negative(
-            "percussion.amplitude_pressure_exponent",
-            params.amplitude_pressure_exponent,
-        )?;
+        ]));
+        let (mut profile, frequency, stress) = p.build(|| Some((profile?, frequency?, stress?)))?;
+        let peak = profile.max_y();
+        profile.y.iter_mut().for_each(|y| *y /= peak);
         let mut cumulative = vec![0.0; profile.x.len()];
         let mut square_integral = 0.0;
         for k in 1..profile.x.len() {

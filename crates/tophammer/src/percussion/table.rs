@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_param, ConfigError, ModelError};
+use crate::error::{check_param, ConfigError, ModelError, Problems};
 
 /// A table of rows `[x, y]`: inline (`{ rows = [[x, y], ...] }`) or a CSV file
 /// (`{ csv_file = "path.csv" }`, two columns with a header naming their units, e.g.
@@ -100,26 +100,38 @@ impl Interp {
                 })
             }
         };
-        check_param(
+        let mut p = Problems::new();
+        p.check(check_param(
             &format!("{} (number of rows)", r.key),
             rows.len() as f64,
             rows.len() >= r.min_rows,
             &format!("needs at least {} rows", r.min_rows),
-        )?;
+        ));
         for (i, row) in rows.iter().enumerate() {
             let xn = format!("{}[{i}].{}", r.key, r.x_name);
             let yn = format!("{}[{i}].{}", r.key, r.y_name);
-            check_param(&xn, row[0], row[0] >= 0.0, "must be finite and >= 0")?;
-            check_param(&yn, row[1], row[1] >= 0.0, "must be finite and >= 0")?;
+            p.check(check_param(
+                &xn,
+                row[0],
+                row[0] >= 0.0,
+                "must be finite and >= 0",
+            ));
+            p.check(check_param(
+                &yn,
+                row[1],
+                row[1] >= 0.0,
+                "must be finite and >= 0",
+            ));
             if i > 0 {
-                check_param(
+                p.check(check_param(
                     &xn,
                     row[0],
                     row[0] > rows[i - 1][0],
                     &format!("must be greater than the previous row's {}", rows[i - 1][0]),
-                )?;
+                ));
             }
         }
+        p.finish()?;
         Ok(Self {
             x: rows.iter().map(|r| r[0]).collect(),
             y: rows.iter().map(|r| r[1]).collect(),

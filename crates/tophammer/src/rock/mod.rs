@@ -67,7 +67,7 @@ pub use profile::{RockLayer, RockProfile, RockProperties};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_non_negative, check_param, check_positive, ModelError};
+use crate::error::{all_of, check_non_negative, check_param, check_positive, ModelError};
 use crate::units::BAR;
 
 /// Parameters of the rock model, eqs. (29)-(30), Table II (interpreted; see the module doc).
@@ -220,60 +220,62 @@ impl RockModel {
     /// Validates the parameters.
     pub fn new(params: RockModelParams) -> Result<Self, ModelError> {
         let p = &params;
-        check_positive("rock_model.c1", p.c1)?;
-        check_positive("rock_model.m1_kg", p.m1_kg)?;
-        check_non_negative("rock_model.g_p1_s_per_m", p.g_p1_s_per_m)?;
-        check_positive("rock_model.g_f1_m2", p.g_f1_m2)?;
-        check_param(
-            "rock_model.g_t1_per_m",
-            p.g_t1_per_m,
-            true,
-            "must be finite",
-        )?;
-        check_non_negative("rock_model.g_ft_n_m3", p.g_ft_n_m3)?;
-        check_positive(
-            "rock_model.inv_torque_min_per_n_m",
-            p.inv_torque_min_per_n_m,
-        )?;
-        check_param(
-            "rock_model.inv_torque_max_per_n_m",
-            p.inv_torque_max_per_n_m,
-            p.inv_torque_max_per_n_m >= p.inv_torque_min_per_n_m,
-            &format!(
-                "must be >= inv_torque_min_per_n_m = {}",
-                p.inv_torque_min_per_n_m
+        all_of([
+            check_positive("rock_model.c1", p.c1),
+            check_positive("rock_model.m1_kg", p.m1_kg),
+            check_non_negative("rock_model.g_p1_s_per_m", p.g_p1_s_per_m),
+            check_positive("rock_model.g_f1_m2", p.g_f1_m2),
+            check_param(
+                "rock_model.g_t1_per_m",
+                p.g_t1_per_m,
+                true,
+                "must be finite",
             ),
-        )?;
-        check_positive(
-            "rock_model.b1_per_boundary_damping",
-            p.b1_per_boundary_damping,
-        )?;
-        check_positive("rock_model.feed_force_area_m2", p.feed_force_area_m2)?;
-        check_positive("rock_model.a1_kg_m2", p.a1_kg_m2)?;
-        check_positive("rock_model.a2_m", p.a2_m)?;
-        check_param("rock_model.a3_n", p.a3_n, true, "must be finite")?;
-        check_param(
-            "rock_model.a4_per_m",
-            p.a4_per_m,
-            p.a4_per_m != 0.0,
-            "must be finite and non-zero (the motor must reach the bit)",
-        )?;
-        check_param(
-            "rock_model.a5_per_pa_n",
-            p.a5_per_pa_n,
-            p.a5_per_pa_n != 0.0,
-            "must be finite and non-zero",
-        )?;
-        check_param("rock_model.a6_m2", p.a6_m2, true, "must be finite")?;
-        check_positive("rock_model.b2_n_m_s", p.b2_n_m_s)?;
-        check_positive(
-            "rock_model.percussion_pressure_floor_pa",
-            p.percussion_pressure_floor_pa,
-        )?;
-        check_positive(
-            "rock_model.rotation_stick_speed_rad_per_s",
-            p.rotation_stick_speed_rad_per_s,
-        )?;
+            check_non_negative("rock_model.g_ft_n_m3", p.g_ft_n_m3),
+            check_positive(
+                "rock_model.inv_torque_min_per_n_m",
+                p.inv_torque_min_per_n_m,
+            ),
+            check_param(
+                "rock_model.inv_torque_max_per_n_m",
+                p.inv_torque_max_per_n_m,
+                p.inv_torque_max_per_n_m >= p.inv_torque_min_per_n_m,
+                &format!(
+                    "must be >= inv_torque_min_per_n_m = {}",
+                    p.inv_torque_min_per_n_m
+                ),
+            ),
+            check_positive(
+                "rock_model.b1_per_boundary_damping",
+                p.b1_per_boundary_damping,
+            ),
+            check_positive("rock_model.feed_force_area_m2", p.feed_force_area_m2),
+            check_positive("rock_model.a1_kg_m2", p.a1_kg_m2),
+            check_positive("rock_model.a2_m", p.a2_m),
+            check_param("rock_model.a3_n", p.a3_n, true, "must be finite"),
+            check_param(
+                "rock_model.a4_per_m",
+                p.a4_per_m,
+                p.a4_per_m != 0.0,
+                "must be finite and non-zero (the motor must reach the bit)",
+            ),
+            check_param(
+                "rock_model.a5_per_pa_n",
+                p.a5_per_pa_n,
+                p.a5_per_pa_n != 0.0,
+                "must be finite and non-zero",
+            ),
+            check_param("rock_model.a6_m2", p.a6_m2, true, "must be finite"),
+            check_positive("rock_model.b2_n_m_s", p.b2_n_m_s),
+            check_positive(
+                "rock_model.percussion_pressure_floor_pa",
+                p.percussion_pressure_floor_pa,
+            ),
+            check_positive(
+                "rock_model.rotation_stick_speed_rad_per_s",
+                p.rotation_stick_speed_rad_per_s,
+            ),
+        ])?;
         Ok(Self { params })
     }
 

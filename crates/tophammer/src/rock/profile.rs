@@ -23,7 +23,9 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::drill_string::BoundaryParams;
-use crate::error::{check_non_negative, check_param, check_positive, ConfigError, ModelError};
+use crate::error::{
+    all_of, check_non_negative, check_param, check_positive, ConfigError, ModelError, Problems,
+};
 use crate::signal::Signal;
 
 /// One rock layer.
@@ -154,15 +156,18 @@ impl RockLayer {
 
     fn validate(&self, i: usize) -> Result<(), ModelError> {
         let k = |f: &str| format!("rock.layers[{i}].{f}");
-        check_param(&k("from_m"), self.from_m, true, "must be finite")?;
-        check_param(
-            &k("to_m"),
-            self.to_m,
-            self.to_m > self.from_m,
-            &format!("must be greater than from_m = {}", self.from_m),
-        )?;
-        check_non_negative(&k("k_axial_n_per_m"), self.k_axial_n_per_m)?;
-        check_positive(&k("d_axial_n_s_per_m"), self.d_axial_n_s_per_m)?;
+        let mut p = Problems::new();
+        p.check(all_of([
+            check_param(&k("from_m"), self.from_m, true, "must be finite"),
+            check_param(
+                &k("to_m"),
+                self.to_m,
+                self.to_m > self.from_m,
+                &format!("must be greater than from_m = {}", self.from_m),
+            ),
+            check_non_negative(&k("k_axial_n_per_m"), self.k_axial_n_per_m),
+            check_positive(&k("d_axial_n_s_per_m"), self.d_axial_n_s_per_m),
+        ]));
         for (name, v) in [
             ("k_lateral_n_per_m", self.k_lateral_n_per_m),
             ("d_lateral_n_s_per_m", self.d_lateral_n_s_per_m),
@@ -170,11 +175,15 @@ impl RockLayer {
             ("d_roll_n_m_s_per_rad", self.d_roll_n_m_s_per_rad),
         ] {
             if let Some(v) = v {
-                check_non_negative(&k(name), v)?;
+                p.check(check_non_negative(&k(name), v));
             }
         }
-        check_non_negative(&k("penetration_factor"), self.penetration_factor)?;
-        check_non_negative(&k("torque_factor"), self.torque_factor)
+        p.check(check_non_negative(
+            &k("penetration_factor"),
+            self.penetration_factor,
+        ));
+        p.check(check_non_negative(&k("torque_factor"), self.torque_factor));
+        p.finish()
     }
 }
 
@@ -206,36 +215,43 @@ impl RockProfile {
     /// Checks the layers (at least one, each valid, contiguous in increasing depth, each at
     /// least `transition_m` thick) and the multipliers (finite, > 0, files loaded).
     pub fn validate(&self) -> Result<(), ModelError> {
-        check_param(
+        let mut p = Problems::new();
+        p.check(check_param(
             "rock.layers (number of layers)",
             self.layers.len() as f64,
             !self.layers.is_empty(),
             "needs at least one layer",
-        )?;
-        check_non_negative("rock.transition_m", self.transition_m)?;
+        ));
+        p.check(check_non_negative("rock.transition_m", self.transition_m));
         for (i, l) in self.layers.iter().enumerate() {
-            l.validate(i)?;
-            check_param(
-                &format!("rock.layers[{i}] thickness (to_m - from_m)"),
-                l.to_m - l.from_m,
-                l.to_m - l.from_m >= self.transition_m,
-                &format!("must be >= transition_m = {}", self.transition_m),
-            )?;
+            if p.part(l.validate(i)).is_some() {
+                p.check(check_param(
+                    &format!("rock.layers[{i}] thickness (to_m - from_m)"),
+                    l.to_m - l.from_m,
+                    l.to_m - l.from_m >= self.transition_m,
+                    &format!("must be >= transition_m = {}", self.transition_m),
+                ));
+            }
             if i > 0 {
                 let prev = self.layers[i - 1].to_m;
-                check_param(
+                p.check(check_param(
                     &format!("rock.layers[{i}].from_m"),
                     l.from_m,
                     l.from_m == prev,
                     &format!("must equal the previous layer's to_m = {prev} (contiguous layers)"),
-                )?;
+                ));
             }
         }
         let positive = |v: f64| v > 0.0;
-        self.k_multiplier
-            .validate_values("rock.k_multiplier", positive, "must be > 0")?;
-        self.d_multiplier
-            .validate_values("rock.d_multiplier", positive, "must be > 0")
+        p.check(
+            self.k_multiplier
+                .validate_values("rock.k_multiplier", positive, "must be > 0"),
+        );
+        p.check(
+            self.d_multiplier
+                .validate_values("rock.d_multiplier", positive, "must be > 0"),
+        );
+        p.finish()
     }
 
     /// Loads multipliers given as CSV files (relative paths against `base_dir`).
