@@ -18,8 +18,8 @@ pub enum ConfigError {
         /// The underlying error.
         source: std::io::Error,
     },
-    /// The TOML text could not be parsed or does not match the scenario structure
-    /// (unknown key, wrong type, missing value). The message carries the line and column.
+    /// The TOML text could not be parsed (e.g. a key without a value) or has a key the
+    /// scenario does not know. The message carries the line.
     #[error("{path}: {message}")]
     Parse {
         /// The file.
@@ -41,6 +41,22 @@ pub enum ConfigError {
         value: String,
         /// What is allowed, e.g. `must be > 0`.
         allowed: String,
+    },
+    /// A value of the wrong type or form for its key (a string for a number, a negative or
+    /// fractional count, an unknown name); `message` says what was found and what is expected.
+    #[error("{path}: {}key `{key}` = {value}: {message}", place_prefix(.place))]
+    WrongType {
+        /// The file.
+        path: PathBuf,
+        /// Where the key is, as for [`ConfigError::OutOfRange`].
+        place: String,
+        /// The dotted key.
+        key: String,
+        /// The value as written (its first line, shortened).
+        value: String,
+        /// What was found and what is expected, e.g. `invalid type: string "abc", expected f64`
+        /// (boxed to keep the error as small as [`ConfigError::OutOfRange`]).
+        message: Box<str>,
     },
     /// A `--set key=value` override is malformed or names no key of the scenario.
     #[error("--set {text}: {reason}")]

@@ -15,9 +15,11 @@
 //!
 //! Malformed input never panics: every problem is a [`ConfigError`].
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
+use toml::de::{DeTable, DeValue};
 
 use crate::drill_string::DrillStringParams;
 use crate::error::{ConfigError, ModelError};
@@ -165,7 +167,10 @@ impl KeyLocator {
                 .chain(text.match_indices('\n').map(|(i, _)| i + 1))
                 .collect();
             let line_of = |offset: usize| starts.partition_point(|&s| s <= offset);
-            index_table(doc.get_ref(), "", &line_of, &mut lines);
+            lines = key_spans(doc.get_ref())
+                .into_iter()
+                .map(|k| (k.path, line_of(k.key.unwrap_or(k.value).start)))
+                .collect();
         }
         let overridden = overrides
             .iter()
@@ -208,39 +213,197 @@ impl KeyLocator {
     }
 }
 
-fn index_table(
-    t: &toml::de::DeTable<'_>,
-    prefix: &str,
-    line_of: &dyn Fn(usize) -> usize,
-    out: &mut Vec<(String, usize)>,
-) {
-    for (k, v) in t.iter() {
-        let path = if prefix.is_empty() {
-            k.get_ref().to_string()
+/// A key of a TOML text (or an element of an array, which has no key span) and the byte
+/// ranges of its key and value.
+struct KeySpan {
+    /// Dotted path, array elements as `[i]`.
+    path: String,
+    key: Option<Range<usize>>,
+    value: Range<usize>,
+}
+
+/// Every key and array element below `t`, depth first.
+fn key_spans(t: &DeTable<'_>) -> Vec<KeySpan> {
+    fn table(t: &DeTable<'_>, prefix: &str, out: &mut Vec<KeySpan>) {
+        for (k, v) in t.iter() {
+            let path = if prefix.is_empty() {
+                k.get_ref().to_string()
+            } else {
+                format!("{prefix}.{}", k.get_ref())
+            };
+            out.push(KeySpan {
+                path: path.clone(),
+                key: Some(k.span()),
+                value: v.span(),
+            });
+            value(v.get_ref(), &path, out);
+        }
+    }
+    fn value(v: &DeValue<'_>, path: &str, out: &mut Vec<KeySpan>) {
+        match v {
+            DeValue::Table(t) => table(t, path, out),
+            DeValue::Array(a) => {
+                for (i, e) in a.iter().enumerate() {
+                    let p = format!("{path}[{i}]");
+                    out.push(KeySpan {
+                        path: p.clone(),
+                        key: None,
+                        value: e.span(),
+                    });
+                    value(e.get_ref(), &p, out);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    table(t, "", &mut out);
+    out
+}
+
+/// What [`remove_span`] found.
+enum Removal {
+    /// Nothing with the span.
+    None,
+    /// The entry was removed.
+    Done,
+    /// The value (or an element of the array it is in) has the span: its entry is to go.
+    Here,
+}
+
+/// Removes the entry of `t` (at any depth) whose key or value spans `span`; an array element
+/// with that span removes its whole array.
+fn remove_span(t: &mut DeTable<'_>, span: &Range<usize>) -> Removal {
+    fn in_value(v: &mut toml::Spanned<DeValue<'_>>, span: &Range<usize>) -> Removal {
+        if v.span() == *span {
+            return Removal::Here;
+        }
+        match v.get_mut() {
+            DeValue::Table(t) => remove_span(t, span),
+            DeValue::Array(a) => a
+                .iter_mut()
+                .map(|e| in_value(e, span))
+                .find(|r| !matches!(r, Removal::None))
+                .unwrap_or(Removal::None),
+            _ => Removal::None,
+        }
+    }
+    let mut hit = None;
+    for (k, v) in t.iter_mut() {
+        let found = if k.span() == *span {
+            Removal::Here
         } else {
-            format!("{prefix}.{}", k.get_ref())
+            in_value(v, span)
         };
-        out.push((path.clone(), line_of(k.span().start)));
-        index_value(v.get_ref(), &path, line_of, out);
+        match found {
+            Removal::None => {}
+            Removal::Done => return Removal::Done,
+            Removal::Here => {
+                hit = Some(k.get_ref().to_string());
+                break;
+            }
+        }
+    }
+    match hit {
+        Some(k) => {
+            t.remove(k.as_str());
+            Removal::Done
+        }
+        None => Removal::None,
     }
 }
 
-fn index_value(
-    v: &toml::de::DeValue<'_>,
-    path: &str,
-    line_of: &dyn Fn(usize) -> usize,
-    out: &mut Vec<(String, usize)>,
-) {
-    match v {
-        toml::de::DeValue::Table(t) => index_table(t, path, line_of, out),
-        toml::de::DeValue::Array(a) => {
-            for (i, e) in a.iter().enumerate() {
-                let p = format!("{path}[{i}]");
-                out.push((p.clone(), line_of(e.span().start)));
-                index_value(e.get_ref(), &p, line_of, out);
-            }
+/// Deserializes `text` reporting every type error (wrong type, bad enum name, missing value of
+/// a required key), not only the first one serde meets: after each error the offending key is
+/// taken out of the document and the rest is deserialized again. Each error names the key,
+/// its place from `loc`, the value found and what was expected.
+fn deserialize_all<T: serde::de::DeserializeOwned>(
+    text: &str,
+    path: &Path,
+    loc: &KeyLocator,
+) -> Result<T, ConfigError> {
+    let parse_err = |mut e: toml::de::Error| {
+        e.set_input(Some(text));
+        ConfigError::Parse {
+            path: path.to_path_buf(),
+            message: e.to_string(),
         }
-        _ => {}
+    };
+    let mut doc = DeTable::parse(text).map_err(parse_err)?;
+    let keys = key_spans(doc.get_ref());
+    let mut errors = Vec::new();
+    let mut removed: Vec<&str> = Vec::new();
+    let within = |outer: &Range<usize>, inner: &Range<usize>| {
+        outer.start <= inner.start && inner.end <= outer.end
+    };
+    // Each pass removes one key, so this ends.
+    for _ in 0..=keys.len() {
+        let e = match T::deserialize(toml::de::Deserializer::from(doc.clone())) {
+            Ok(v) if errors.is_empty() => return Ok(v),
+            Ok(_) => break,
+            Err(e) => e,
+        };
+        // The key whose key or value is the smallest range around the error.
+        let hit = e.span().and_then(|s| {
+            keys.iter()
+                .filter_map(|k| {
+                    let r = [k.key.clone(), Some(k.value.clone())]
+                        .into_iter()
+                        .flatten()
+                        .filter(|r| within(r, &s))
+                        .min_by_key(|r| r.len())?;
+                    Some((r.len(), k))
+                })
+                .min_by_key(|(len, _)| *len)
+                .map(|(_, k)| k)
+        });
+        let Some(k) = hit else {
+            errors.push((usize::MAX, parse_err(e)));
+            break;
+        };
+        // A required key missing because an earlier pass removed a wrong one is no new error.
+        let below = |r: &&str| {
+            r.strip_prefix(k.path.as_str())
+                .is_some_and(|rest| rest.starts_with(['.', '[']))
+        };
+        if !removed.iter().any(below) {
+            errors.push((
+                k.value.start,
+                ConfigError::WrongType {
+                    path: path.to_path_buf(),
+                    place: loc.place(&k.path),
+                    key: k.path.clone(),
+                    value: excerpt(&text[k.value.clone()]),
+                    message: e.message().into(),
+                },
+            ));
+        }
+        if !matches!(remove_span(doc.get_mut(), &k.value), Removal::Done) {
+            break;
+        }
+        removed.push(&k.path);
+    }
+    // In the order of the text (serde meets the keys in sorted order).
+    errors.sort_by_key(|(at, _)| *at);
+    Err(many(errors.into_iter().map(|(_, e)| e).collect()))
+}
+
+/// `text` on one line, at most 60 characters.
+fn excerpt(text: &str) -> String {
+    let line = text.trim().lines().next().unwrap_or("");
+    if line.chars().count() > 60 || line.len() < text.trim().len() {
+        format!("{}...", line.chars().take(60).collect::<String>())
+    } else {
+        line.to_string()
+    }
+}
+
+/// The one error of `errors`, or [`ConfigError::Many`].
+fn many(mut errors: Vec<ConfigError>) -> ConfigError {
+    if errors.len() == 1 {
+        errors.pop().expect("one error")
+    } else {
+        ConfigError::Many(errors)
     }
 }
 
@@ -312,50 +475,59 @@ impl Scenario {
         path: &Path,
         overrides: &[String],
     ) -> Result<Self, ConfigError> {
-        let parse_err = |e: toml::de::Error| ConfigError::Parse {
+        // Pass 0: every syntax error of the file (a key without a value, a missing quote).
+        let (_, syntax) = DeTable::parse_recoverable(text);
+        if !syntax.is_empty() {
+            return Err(many(
+                syntax
+                    .into_iter()
+                    .map(|mut e| {
+                        e.set_input(Some(text));
+                        ConfigError::Parse {
+                            path: path.to_path_buf(),
+                            message: e.to_string(),
+                        }
+                    })
+                    .collect(),
+            ));
+        }
+        let mut doc: toml::Table = toml::from_str(text).map_err(|e| ConfigError::Parse {
             path: path.to_path_buf(),
             message: e.to_string(),
+        })?;
+        // Pass 1: overrides on the document, then every unknown key (serde stops at the first).
+        let mut errors: Vec<ConfigError> = overrides
+            .iter()
+            .filter_map(|o| apply_override(&mut doc, o).err())
+            .collect();
+        let loc = KeyLocator::new(text, overrides);
+        errors.extend(unknown_keys(&doc).iter().map(|k| ConfigError::Parse {
+            path: path.to_path_buf(),
+            message: format!(
+                "{}: unknown key `{k}` (docs/scenario.md lists every key; `tophammer defaults` \
+                 prints them)",
+                loc.place(k)
+            ),
+        }));
+        if !errors.is_empty() {
+            return Err(many(errors));
+        }
+        // Pass 2: types, every wrong one; with overrides, of the document they make.
+        let merged;
+        let text = if overrides.is_empty() {
+            text
+        } else {
+            merged = toml::to_string(&doc).map_err(|e| ConfigError::BadOverride {
+                text: overrides.join(" "),
+                reason: e.to_string(),
+            })?;
+            &merged
         };
-        // Pass 0: every unknown key of the file at once (serde stops at the first).
-        let doc: toml::Table = toml::from_str(text).map_err(parse_err)?;
-        let unknown = unknown_keys(&doc);
-        if !unknown.is_empty() {
-            let loc = KeyLocator::new(text, &[]);
-            let mut errors: Vec<ConfigError> = unknown
-                .iter()
-                .map(|k| ConfigError::Parse {
-                    path: path.to_path_buf(),
-                    message: format!(
-                        "{}: unknown key `{k}` (docs/scenario.md lists every key; `tophammer defaults` prints them)",
-                        loc.place(k)
-                    ),
-                })
-                .collect();
-            return Err(if errors.len() == 1 {
-                errors.pop().expect("one error")
-            } else {
-                ConfigError::Many(errors)
-            });
-        }
-        // Pass 1: structure, with line numbers.
-        let mut sc: Scenario = toml::from_str(text).map_err(parse_err)?;
-        // Pass 2: overrides on the document.
-        if !overrides.is_empty() {
-            let mut doc: toml::Table = toml::from_str(text).map_err(parse_err)?;
-            for o in overrides {
-                apply_override(&mut doc, o)?;
-            }
-            sc = toml::Value::Table(doc)
-                .try_into()
-                .map_err(|e: toml::de::Error| ConfigError::BadOverride {
-                    text: overrides.join(" "),
-                    reason: e.message().to_string(),
-                })?;
-        }
+        let mut sc: Scenario = deserialize_all(text, path, &loc)?;
         // Pass 3: files, then ranges.
         let base = path.parent().unwrap_or(Path::new("."));
         sc.resolve_files(base)?;
-        sc.validate_located(path, &KeyLocator::new(text, overrides))?;
+        sc.validate_located(path, &loc)?;
         Ok(sc)
     }
 
@@ -630,6 +802,33 @@ mod tests {
         let ok = "[drill_string.rod]\narea_moment_m4 = 6e-7\n[drilling.commands]\nfeed_valve = { steps = [[0.0, 0.0], [0.1, 1.0]] }\n[impact]\npulse = { shape = \"table\", points = [[0.0, 0.0], [1e-4, 1e5], [2e-4, 0.0]] }\n";
         let doc: toml::Table = toml::from_str(ok).unwrap();
         assert!(unknown_keys(&doc).is_empty(), "{:?}", unknown_keys(&doc));
+    }
+
+    #[test]
+    fn a_required_key_removed_for_its_type_is_not_also_missing() {
+        #[derive(Debug, Deserialize)]
+        #[allow(dead_code)]
+        struct Inner {
+            x: f64,
+            y: f64,
+        }
+        #[derive(Debug, Deserialize)]
+        #[allow(dead_code)]
+        struct Doc {
+            a: Inner,
+            b: Inner,
+        }
+        let text = "[a]\nx = \"s\"\ny = 1.0\n[b]\nx = 1.0\ny = [2.0]\n";
+        let loc = KeyLocator::new(text, &[]);
+        let e = deserialize_all::<Doc>(text, Path::new("r.toml"), &loc).unwrap_err();
+        let ConfigError::Many(list) = &e else {
+            panic!("expected two errors, got {e}");
+        };
+        assert_eq!(list.len(), 2, "{e}");
+        let msg = e.to_string();
+        assert!(msg.contains("line 2: key `a.x` = \"s\""), "{msg}");
+        assert!(msg.contains("line 6: key `b.y` = [2.0]"), "{msg}");
+        assert!(!msg.contains("missing field"), "{msg}");
     }
 
     #[test]

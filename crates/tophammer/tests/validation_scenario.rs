@@ -22,6 +22,19 @@ fn message(text: &str, sets: &[&str]) -> String {
     }
 }
 
+/// The message of a refused load that reports `n` errors together.
+fn messages(text: &str, sets: &[&str], n: usize) -> String {
+    let e = match load(text, sets) {
+        Ok(_) => panic!("scenario should be refused:\n{text}"),
+        Err(e) => e,
+    };
+    let ConfigError::Many(list) = &e else {
+        panic!("expected {n} errors (ConfigError::Many), got {e}");
+    };
+    assert_eq!(list.len(), n, "number of errors reported:\n{e}");
+    e.to_string()
+}
+
 fn assert_has(msg: &str, parts: &[&str]) {
     for p in parts {
         assert!(msg.contains(p), "message lacks `{p}`:\n{msg}");
@@ -150,12 +163,7 @@ fn time_steps_and_output_rates_the_model_cannot_honour() {
 fn all_errors_of_a_file_are_reported_together() {
     let text = "[drill_string.rod]\nlength_m = -1.0\n\n[circuits.params.feed.pump]\n\
                 bulk_modulus_pa = -5\n\n[rock]\nm1_kg = 0.0\n\n[drilling]\nduration_s = -2\n";
-    let e = load(text, &[]).unwrap_err();
-    let ConfigError::Many(list) = &e else {
-        panic!("expected ConfigError::Many, got {e}");
-    };
-    assert_eq!(list.len(), 4, "number of errors reported:\n{e}");
-    let msg = e.to_string();
+    let msg = messages(text, &[], 4);
     assert_has(
         &msg,
         &[
@@ -306,13 +314,9 @@ fn every_range_error_within_one_section_is_reported() {
                 speed_rad_per_s = -1.0\nbulk_modulus_pa = 0.0\n\n\
                 [circuits.params.feed.cylinder.friction]\ncoulomb_force_n = -5.0\n\n\
                 [rock]\nc1 = -1.0\nm1_kg = 0.0\n";
-    let e = load(text, &[]).unwrap_err();
-    let ConfigError::Many(list) = &e else {
-        panic!("expected ConfigError::Many, got {e}");
-    };
-    assert_eq!(list.len(), 8, "number of errors reported:\n{e}");
+    let msg = messages(text, &[], 8);
     assert_has(
-        &e.to_string(),
+        &msg,
         &[
             "bad.toml: line 2: key `percussion.rod_area_m2` = -1: must be > 0",
             "bad.toml: line 3: key `percussion.nominal_pressure_pa` = 0: must be > 0",
@@ -324,5 +328,98 @@ fn every_range_error_within_one_section_is_reported() {
             "bad.toml: line 14: key `rock.c1` = -1: must be > 0",
             "bad.toml: line 15: key `rock.m1_kg` = 0: must be > 0",
         ],
+    );
+}
+
+#[test]
+fn every_type_error_of_a_file_is_reported_together() {
+    let text = "[drill_string.rod]\nlength_m = \"abc\"\nn_elements = -3.5\n\n[drilling]\n\
+                duration_s = true\n\n[drill_string.modes]\nselection = \"highest\"\n\n\
+                [[rock_profile.layers]]\nfrom_m = \"zero\"\nto_m = 1.0\n\n\
+                [drilling.commands]\nfeed_valve = { const = 0.5 }\n";
+    let msg = messages(text, &[], 6);
+    assert_has(
+        &msg,
+        &[
+            "bad.toml: line 2: key `drill_string.rod.length_m` = \"abc\": invalid type: string \
+             \"abc\", expected f64",
+            "bad.toml: line 3: key `drill_string.rod.n_elements` = -3.5: invalid type: \
+             floating point `-3.5`, expected usize",
+            "bad.toml: line 6: key `drilling.duration_s` = true: invalid type: boolean `true`, \
+             expected f64",
+            "bad.toml: line 9: key `drill_string.modes.selection` = \"highest\": unknown variant \
+             `highest`, expected",
+            "bad.toml: line 12: key `rock_profile.layers[0].from_m` = \"zero\": invalid type: \
+             string \"zero\", expected f64",
+            "line 16",
+            "drilling.commands.feed_valve",
+            "unknown field `const`",
+        ],
+    );
+}
+
+#[test]
+fn type_errors_of_overrides_and_of_the_file_come_together() {
+    let e = load(
+        "[drilling]\nduration_s = \"long\"\n",
+        &["drill_string.time_step_s=fast", "no_equals_sign"],
+    )
+    .unwrap_err();
+    let msg = e.to_string();
+    // A malformed override is reported first, alone; with it fixed, both type errors come.
+    assert_has(&msg, &["--set no_equals_sign: expected key=value"]);
+    let e = load(
+        "[drilling]\nduration_s = \"long\"\n",
+        &["drill_string.time_step_s=fast"],
+    )
+    .unwrap_err();
+    assert_has(
+        &e.to_string(),
+        &[
+            "bad.toml: line 2: key `drilling.duration_s` = \"long\": invalid type: string",
+            "bad.toml: --set: key `drill_string.time_step_s` = \"fast\": invalid type: string \
+             \"fast\", expected f64",
+        ],
+    );
+}
+
+#[test]
+fn every_syntax_error_of_a_file_is_reported_together() {
+    let msg = message(
+        "[drilling]\nduration_s =\ninitial_depth_m = 0.0\nstrain_period_s =\n",
+        &[],
+    );
+    assert_has(&msg, &["bad.toml", "line 2", "line 4"]);
+}
+
+#[test]
+fn missing_required_value_names_the_table_and_the_field() {
+    let msg = messages(
+        "[impact]\npulse = { shape = \"trapezoid\", amplitude_n = 1e5 }\n\n[drilling]\n\
+         duration_s = \"long\"\n",
+        &[],
+        2,
+    );
+    assert_has(
+        &msg,
+        &[
+            "bad.toml: line 2: key `impact.pulse` = { shape = \"trapezoid\", amplitude_n = 1e5 }: \
+             missing field `rise_time_s`",
+            "bad.toml: line 5: key `drilling.duration_s` = \"long\"",
+        ],
+    );
+    // A wrong value in an array of tables is one error, named with the element index.
+    let e = load(
+        "[[rock_profile.layers]]\nfrom_m = \"top\"\nto_m = 1.0\n",
+        &[],
+    )
+    .unwrap_err();
+    assert!(
+        !matches!(e, ConfigError::Many(_)),
+        "one error expected:\n{e}"
+    );
+    assert_has(
+        &e.to_string(),
+        &["line 2", "rock_profile.layers[0].from_m", "\"top\""],
     );
 }
