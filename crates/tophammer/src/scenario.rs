@@ -1,17 +1,21 @@
 //! Scenario files: one TOML document that names every parameter of a run, with `--set`
 //! overrides from the command line. Every key and its unit are listed in `docs/scenario.md`.
 //!
-//! Loading goes in three passes, so that errors point at the place to fix:
-//! 1. the file is parsed and checked against the scenario's structure (unknown keys, wrong types:
-//!    the message carries the line and column);
+//! Loading goes in passes, so that errors point at the place to fix; each pass reports all its
+//! errors together ([`ConfigError::Many`]) and the load stops after the first pass with any:
+//! 1. every TOML syntax error of the file, with line and column;
 //! 2. `--set key=value` overrides are applied to the parsed document (the value is read as a
 //!    TOML value, e.g. `1e-6`, `"lowest"`, `[1.0, 2.0]`; a bare word is taken as a string);
-//! 3. time-series files are read and every section's ranges are checked (string, impact,
-//!    circuits, percussion, rock, rock profile, drilling), including the mode counts against
-//!    the degrees of freedom of the mesh (computed without building it). Each error names the
-//!    file, where the key is (`line N` of the file, `--set` for an override, or that the value
-//!    is a default), the dotted key, the value and what is allowed; all errors of a file are
-//!    reported together ([`ConfigError::Many`]).
+//!    every malformed override and every unknown key of the result;
+//! 3. every wrong type of the result: after each serde error the key is taken out and the rest
+//!    deserialized again ([`ConfigError::WrongType`]: key, line or `--set`, value as written,
+//!    what is expected);
+//! 4. time-series files are read and every range of every section is checked (string, impact,
+//!    circuits, percussion, rock, rock profile, drilling, controller; within a section too,
+//!    through [`crate::error::Problems`]), including the mode counts against the degrees of
+//!    freedom of the mesh (computed without building it). Each error names the file, where the
+//!    key is (`line N` of the file, `--set` for an override, or that the value is a default),
+//!    the dotted key, the value and what is allowed.
 //!
 //! Malformed input never panics: every problem is a [`ConfigError`].
 
@@ -475,7 +479,7 @@ impl Scenario {
         path: &Path,
         overrides: &[String],
     ) -> Result<Self, ConfigError> {
-        // Pass 0: every syntax error of the file (a key without a value, a missing quote).
+        // Pass 1: every syntax error of the file (a key without a value, a missing quote).
         let (_, syntax) = DeTable::parse_recoverable(text);
         if !syntax.is_empty() {
             return Err(many(
@@ -495,7 +499,7 @@ impl Scenario {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
-        // Pass 1: overrides on the document, then every unknown key (serde stops at the first).
+        // Pass 2: overrides on the document, then every unknown key (serde stops at the first).
         let mut errors: Vec<ConfigError> = overrides
             .iter()
             .filter_map(|o| apply_override(&mut doc, o).err())
@@ -512,7 +516,7 @@ impl Scenario {
         if !errors.is_empty() {
             return Err(many(errors));
         }
-        // Pass 2: types, every wrong one; with overrides, of the document they make.
+        // Pass 3: types, every wrong one; with overrides, of the document they make.
         let merged;
         let text = if overrides.is_empty() {
             text
@@ -524,7 +528,7 @@ impl Scenario {
             &merged
         };
         let mut sc: Scenario = deserialize_all(text, path, &loc)?;
-        // Pass 3: files, then ranges.
+        // Pass 4: files, then ranges.
         let base = path.parent().unwrap_or(Path::new("."));
         sc.resolve_files(base)?;
         sc.validate_located(path, &loc)?;

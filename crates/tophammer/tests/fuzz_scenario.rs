@@ -3,7 +3,8 @@
 //! `--set` overrides go into `Scenario::from_toml_str`; when a scenario loads, its drill string
 //! is built. Nothing may panic, and a refused input must come with a non-empty message.
 //! Deterministic (fixed seed) and bounded (400 cases; meshes of at most 6 elements per segment
-//! are built, so that every build is fast).
+//! are built, so that every build is fast). A second property: any set of number keys given
+//! values of the wrong type gives one error per key, each with its line and key.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
@@ -197,4 +198,54 @@ fn small_valid_meshes_build_from_the_loader() {
                 [drill_string.modes]\naxial = 7\nlateral = 6\nroll = 6\n";
     let sc = Scenario::from_toml_str(text, Path::new("small.toml"), &[]).expect("loads");
     DrillStringModel::new(&sc.drill_string).expect("builds with every DOF kept");
+}
+
+/// Number keys of different sections, each written as a dotted key at the top of a document.
+const NUMBER_KEYS: &[&str] = &[
+    "drill_string.time_step_s",
+    "drill_string.rod.length_m",
+    "drill_string.boundary.k_axial_n_per_m",
+    "drilling.duration_s",
+    "circuits.t_end_s",
+    "circuits.params.feed.pump.bulk_modulus_pa",
+    "percussion.rod_area_m2",
+    "rock.m1_kg",
+    "impact.duration_s",
+];
+
+#[test]
+fn every_wrong_type_of_a_random_set_is_reported() {
+    // Any subset of the keys with values of the wrong type: one error per key, each naming it.
+    let config = Config {
+        cases: 64,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[9; 32]);
+    let mut runner = TestRunner::new_with_rng(config, rng);
+    let bad = prop::sample::select(vec!["\"x\"", "true", "[1.0]", "{ a = 1 }", "1979-05-27"]);
+    let case =
+        prop::sample::subsequence(NUMBER_KEYS, 1..=NUMBER_KEYS.len()).prop_flat_map(move |keys| {
+            let n = keys.len();
+            (Just(keys), prop::collection::vec(bad.clone(), n))
+        });
+    let result = runner.run(&case, |(keys, values)| {
+        let text: String = keys
+            .iter()
+            .zip(&values)
+            .map(|(k, v)| format!("{k} = {v}\n"))
+            .collect();
+        let e = Scenario::from_toml_str(&text, Path::new("types.toml"), &[])
+            .expect_err("every value has the wrong type");
+        let msg = e.to_string();
+        prop_assert_eq!(msg.lines().count(), keys.len(), "{}", msg);
+        for (i, k) in keys.iter().enumerate() {
+            let want = format!("types.toml: line {}: key `{k}` = ", i + 1);
+            prop_assert!(msg.contains(&want), "lacks `{}`:\n{}", want, msg);
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
 }
