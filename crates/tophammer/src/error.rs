@@ -18,8 +18,8 @@ pub enum ConfigError {
         /// The underlying error.
         source: std::io::Error,
     },
-    /// The TOML text could not be parsed or does not match the scenario structure
-    /// (unknown key, wrong type, missing value). The message carries the line and column.
+    /// The TOML text could not be parsed (e.g. a key without a value) or has a key the
+    /// scenario does not know. The message carries the line.
     #[error("{path}: {message}")]
     Parse {
         /// The file.
@@ -41,6 +41,22 @@ pub enum ConfigError {
         value: String,
         /// What is allowed, e.g. `must be > 0`.
         allowed: String,
+    },
+    /// A value of the wrong type or form for its key (a string for a number, a negative or
+    /// fractional count, an unknown name); `message` says what was found and what is expected.
+    #[error("{path}: {}key `{key}` = {value}: {message}", place_prefix(.place))]
+    WrongType {
+        /// The file.
+        path: PathBuf,
+        /// Where the key is, as for [`ConfigError::OutOfRange`].
+        place: String,
+        /// The dotted key.
+        key: String,
+        /// The value as written (its first line, shortened).
+        value: String,
+        /// What was found and what is expected, e.g. `invalid type: string "abc", expected f64`
+        /// (boxed to keep the error as small as [`ConfigError::OutOfRange`]).
+        message: Box<str>,
     },
     /// A `--set key=value` override is malformed or names no key of the scenario.
     #[error("--set {text}: {reason}")]
@@ -84,6 +100,9 @@ pub enum ModelError {
         /// What went wrong, with the measured figure.
         detail: String,
     },
+    /// Several problems of one parameter set, all reported together (see [`Problems`]).
+    #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
+    Many(Vec<ModelError>),
 }
 
 impl ModelError {
@@ -105,8 +124,87 @@ impl ModelError {
                 what: format!("{section}: {what}"),
                 detail,
             },
+            ModelError::Many(list) => {
+                ModelError::Many(list.into_iter().map(|e| e.within(section)).collect())
+            }
         }
     }
+
+    /// The single problems: the list of a [`ModelError::Many`], or this one alone.
+    pub fn into_list(self) -> Vec<ModelError> {
+        match self {
+            ModelError::Many(list) => list.into_iter().flat_map(ModelError::into_list).collect(),
+            e => vec![e],
+        }
+    }
+}
+
+/// Collects every problem of a parameter set instead of stopping at the first (`?`), so that
+/// validation reports them all together. `finish` gives `Ok`, the single error, or
+/// [`ModelError::Many`].
+#[derive(Debug, Default)]
+pub struct Problems(Vec<ModelError>);
+
+impl Problems {
+    /// No problem yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Records the error of a check, if any.
+    pub fn check(&mut self, r: Result<(), ModelError>) -> &mut Self {
+        self.part(r);
+        self
+    }
+
+    /// Records the error of a part's constructor, if any; the part when it was built.
+    pub fn part<T>(&mut self, r: Result<T, ModelError>) -> Option<T> {
+        match r {
+            Ok(v) => Some(v),
+            Err(e) => {
+                self.0.extend(e.into_list());
+                None
+            }
+        }
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The recorded problems, one by one.
+    pub fn into_vec(self) -> Vec<ModelError> {
+        self.0
+    }
+
+    /// `Ok` when nothing was recorded, else the single error or [`ModelError::Many`].
+    pub fn finish(mut self) -> Result<(), ModelError> {
+        match self.0.len() {
+            0 => Ok(()),
+            1 => Err(self.0.remove(0)),
+            _ => Err(ModelError::Many(self.0)),
+        }
+    }
+
+    /// [`Problems::finish`], then `make()` (which unwraps the parts kept by [`Problems::part`];
+    /// they are all there when nothing was recorded).
+    pub fn build<T>(self, make: impl FnOnce() -> Option<T>) -> Result<T, ModelError> {
+        self.finish()?;
+        make().ok_or_else(|| ModelError::Numerical {
+            what: "parameter check".into(),
+            detail: "a part was not built although no problem was recorded".into(),
+        })
+    }
+}
+
+/// Every error of `checks` together ([`Problems::finish`]).
+pub fn all_of(checks: impl IntoIterator<Item = Result<(), ModelError>>) -> Result<(), ModelError> {
+    let mut p = Problems::new();
+    for c in checks {
+        p.check(c);
+    }
+    p.finish()
 }
 
 /// A failure during a run. The run stops; what was recorded up to then is kept, marked failed.
