@@ -179,31 +179,57 @@ fn formats_can_be_switched_off() {
         csv: false,
         npz: false,
         mat: false,
-        ..OutputFormats::default()
     };
     let err = ResultsDir::create_with(fresh_dir("none"), false, none).unwrap_err();
     assert!(err.to_string().contains("no output format"), "error: {err}");
 }
 
 #[test]
-fn a_group_too_large_for_mat_is_skipped_and_says_why() {
-    let path = fresh_dir("mat_limit");
-    let formats = OutputFormats {
-        mat_max_values: 100,
-        ..OutputFormats::default()
-    };
-    let mut dir = ResultsDir::create_with(&path, false, formats).unwrap();
-    expected_and_run(&mut dir, 400); // strain: 120 rows × 4 columns > 100; slow: 12 × 2 <= 100
-    let status = dir.finish(RunStatus::Complete).unwrap();
-    let strain = &status.manifest.groups[0];
-    assert_eq!(strain.mat, None, "strain.mat skipped");
-    let reason = strain.mat_skipped.as_deref().unwrap();
-    assert!(reason.contains("mat_max_values"), "reason: {reason}");
-    assert!(!path.join("strain.mat").exists());
-    assert!(
-        path.join("slow.mat").is_file(),
-        "the small group still gets its .mat"
-    );
+fn mat_reads_back_with_many_channels_and_every_name_length() {
+    // Names of 1 to 63 characters cover every padding of the name element (short names fit a
+    // tag's 4 bytes in some writers; this writer always uses the long form, which readers take).
+    let path = fresh_dir("mat_many");
+    let mut dir = ResultsDir::create_with(
+        &path,
+        false,
+        OutputFormats {
+            csv: false,
+            npz: false,
+            ..OutputFormats::default()
+        },
+    )
+    .unwrap();
+    let rec = dir.recorder();
+    let g = rec.add_group("wide", 1e-3).unwrap();
+    // `c`, `cx`, `cxx`, ... up to 63 characters, and one name with a `.` (MATLAB name `b_c`).
+    let names: Vec<String> = (0..63)
+        .map(|len| format!("c{}", "x".repeat(len)))
+        .chain(["b.c".to_string()])
+        .collect();
+    for n in &names {
+        rec.add_channel(g, n, "-").unwrap();
+    }
+    let n_rows = 37;
+    let value = |row: usize, col: usize| AWKWARD[(row + col) % AWKWARD.len()] + col as f64;
+    for row in 0..n_rows {
+        let values: Vec<f64> = (0..names.len()).map(|c| value(row, c)).collect();
+        rec.record(g, row as f64 * 1e-3, &values).unwrap();
+    }
+    dir.finish(RunStatus::Complete).unwrap();
+    let mat = matrw::load_matfile(path.join("wide.mat").to_str().unwrap()).unwrap();
+    let t: Vec<f64> = (0..n_rows).map(|r| r as f64 * 1e-3).collect();
+    assert_bitwise("mat t", &mat["t"].to_vec_f64().unwrap(), &t);
+    for (c, name) in names.iter().enumerate() {
+        let mat_name = name.replace('.', "_");
+        let var = &mat[mat_name.as_str()];
+        assert_eq!(var.dim(), vec![n_rows, 1], "mat {mat_name} dims");
+        let want: Vec<f64> = (0..n_rows).map(|r| value(r, c)).collect();
+        assert_bitwise(
+            &format!("mat {mat_name}"),
+            &var.to_vec_f64().unwrap(),
+            &want,
+        );
+    }
 }
 
 #[test]
@@ -220,7 +246,8 @@ fn an_empty_group_gives_empty_readable_files() {
     let v: Vec<f64> = npz.by_name("x").unwrap().unwrap().into_vec().unwrap();
     assert!(v.is_empty());
     let mat = matrw::load_matfile(path.join("quiet.mat").to_str().unwrap()).unwrap();
-    assert_eq!(mat["x"].dim()[0], 0, "mat x has no rows");
+    assert_eq!(mat["x"].dim(), vec![0, 1], "mat x has no rows");
+    assert_eq!(mat["t"].dim(), vec![0, 1], "mat t has no rows");
 }
 
 #[test]

@@ -28,12 +28,6 @@ pub struct OutputFormats {
     /// One `<group>.mat` per group (MATLAB level 5), assembled at finish.
     // Default on: one-line load in MATLAB.
     pub mat: bool,
-    /// Largest group, in values (samples × (channels + 1)), written to `.mat`; a larger group's
-    /// `.mat` is skipped and the manifest says why, because the `.mat` writer holds the whole
-    /// group in memory (8 bytes per value).
-    // Default 5e7 values = 400 MB: a 10 s run at 100 kHz with 49 channels, or 500 s (8.3 min)
-    // at 100 kHz with the time column alone; far inside the 24 GB of the project's machines.
-    pub mat_max_values: u64,
 }
 
 impl Default for OutputFormats {
@@ -42,7 +36,6 @@ impl Default for OutputFormats {
             csv: true,
             npz: true,
             mat: true,
-            mat_max_values: 50_000_000,
         }
     }
 }
@@ -212,22 +205,12 @@ fn manifest(rec: &Recorder, finished: bool, summary: bool) -> Manifest {
     }
     let mut groups = Vec::new();
     for g in &rec.groups {
-        let values = g.n_samples * (g.channels.len() as u64 + 1);
-        let mat_skipped = if !formats.mat {
-            None
-        } else if values > formats.mat_max_values {
-            Some(format!(
-                "{values} values exceed mat_max_values = {} (the .mat writer holds a group in memory); load {}.npz or {}.csv instead, or raise mat_max_values",
-                formats.mat_max_values, g.name, g.name
-            ))
-        } else if 8 * g.n_samples + 4096 > u64::from(u32::MAX) {
-            Some(format!(
-                "{} samples exceed what a level-5 .mat variable holds (4 GiB); load {}.npz instead",
+        let mat_skipped = (formats.mat && !stream::mat_fits(g.n_samples)).then(|| {
+            format!(
+                "{} samples exceed what a level-5 .mat variable holds (MATLAB reads variables below 2 GiB, 268 million doubles); load {}.npz instead",
                 g.n_samples, g.name
-            ))
-        } else {
-            None
-        };
+            )
+        });
         let file = |on: bool, ext: &str| on.then(|| format!("{}.{ext}", g.name));
         let gm = GroupManifest {
             name: g.name.clone(),

@@ -1,9 +1,10 @@
 //! Streaming writers of one group and the assembly of its binary files at finish.
 //!
 //! While running, a group `g` writes `g.csv` (if enabled) and one raw little-endian `f64` file
-//! per column under `.raw/g/` (`0.f64` is time, `k.f64` is channel k). At finish the raw columns
+//! per column under `.raw/g/` (`0.f64` is time, `k.f64` is channel k), whatever the formats. At finish the raw columns
 //! are copied into `g.npz` (stored, not compressed, zip64 when large) and `g.mat` (MATLAB level 5,
-//! through `matrw`, which holds the whole group in memory), then `.raw/` is removed.
+//! written here element by element), then `.raw/` is removed. Memory stays flat at finish too:
+//! every column is streamed through a fixed buffer.
 
 use super::{Group, OutputFormats};
 use crate::error::SimError;
@@ -58,14 +59,13 @@ impl GroupStream {
         } else {
             None
         };
-        let mut raw = Vec::new();
-        if formats.npz || formats.mat {
-            let raw_dir = dir.join(RAW_DIR).join(&g.name);
-            std::fs::create_dir_all(&raw_dir).map_err(|e| io_err(&raw_dir, e))?;
-            for k in 0..=g.channels.len() {
-                raw.push(create(raw_path(dir, &g.name, k))?);
-            }
-        }
+        // The raw columns are written whatever the formats: `.npz` and `.mat` are assembled from
+        // them, and `ResultsDir::finish_with` reads them (plots) before they are removed.
+        let raw_dir = dir.join(RAW_DIR).join(&g.name);
+        std::fs::create_dir_all(&raw_dir).map_err(|e| io_err(&raw_dir, e))?;
+        let raw = (0..=g.channels.len())
+            .map(|k| create(raw_path(dir, &g.name, k)))
+            .collect::<Result<_, _>>()?;
         Ok(Self { csv, raw })
     }
 
@@ -84,12 +84,10 @@ impl GroupStream {
             })();
             r.map_err(|e| io_err(path, e))?;
         }
-        if !self.raw.is_empty() {
-            let (path, w) = &mut self.raw[0];
-            w.write_all(&t.to_le_bytes()).map_err(|e| io_err(path, e))?;
-            for ((path, w), v) in self.raw[1..].iter_mut().zip(values) {
-                w.write_all(&v.to_le_bytes()).map_err(|e| io_err(path, e))?;
-            }
+        let (path, w) = &mut self.raw[0];
+        w.write_all(&t.to_le_bytes()).map_err(|e| io_err(path, e))?;
+        for ((path, w), v) in self.raw[1..].iter_mut().zip(values) {
+            w.write_all(&v.to_le_bytes()).map_err(|e| io_err(path, e))?;
         }
         Ok(())
     }
@@ -104,14 +102,8 @@ impl GroupStream {
     }
 }
 
-/// Streams raw column `column` of group `group` (n values) to `sink`, in chunks.
-fn read_raw(
-    dir: &Path,
-    group: &str,
-    column: usize,
-    n: u64,
-    mut sink: impl FnMut(f64) -> std::io::Result<()>,
-) -> Result<(), SimError> {
+/// Opens raw column `column` of group `group`, checking that it holds `n` values.
+fn open_raw(dir: &Path, group: &str, column: usize, n: u64) -> Result<(PathBuf, File), SimError> {
     let path = raw_path(dir, group, column);
     let file = File::open(&path).map_err(|e| io_err(&path, e))?;
     let len = file.metadata().map_err(|e| io_err(&path, e))?.len();
@@ -127,11 +119,56 @@ fn read_raw(
             ),
         ));
     }
-    let mut r = BufReader::with_capacity(BUFFER_BYTES, file);
+    Ok((path, file))
+}
+
+/// Copies the bytes of raw column `column` of group `group` (n values) to `out`, whose write
+/// errors are reported against `out_path`.
+fn copy_raw(
+    dir: &Path,
+    group: &str,
+    column: usize,
+    n: u64,
+    out: &mut impl Write,
+    out_path: &Path,
+) -> Result<(), SimError> {
+    let (path, mut file) = open_raw(dir, group, column, n)?;
+    let mut buf = vec![0u8; BUFFER_BYTES];
+    let mut left = 8 * n;
+    while left > 0 {
+        let chunk = buf.len().min(left as usize);
+        file.read_exact(&mut buf[..chunk])
+            .map_err(|e| io_err(&path, e))?;
+        out.write_all(&buf[..chunk])
+            .map_err(|e| io_err(out_path, e))?;
+        left -= chunk as u64;
+    }
+    Ok(())
+}
+
+/// Streams the rows of columns `columns` (0 = time, k = channel k) of group `group` (n rows) to
+/// `row`, reading the raw files in lockstep through fixed buffers; stops at the first error of
+/// `row`.
+pub(crate) fn read_raw_rows(
+    dir: &Path,
+    group: &str,
+    columns: &[usize],
+    n: u64,
+    mut row: impl FnMut(&[f64]) -> Result<(), SimError>,
+) -> Result<(), SimError> {
+    let mut readers = Vec::with_capacity(columns.len());
+    for &k in columns {
+        let (path, file) = open_raw(dir, group, k, n)?;
+        readers.push((path, BufReader::with_capacity(BUFFER_BYTES, file)));
+    }
+    let mut values = vec![0.0; columns.len()];
     let mut b = [0u8; 8];
     for _ in 0..n {
-        r.read_exact(&mut b).map_err(|e| io_err(&path, e))?;
-        sink(f64::from_le_bytes(b)).map_err(|e| io_err(&path, e))?;
+        for ((path, r), v) in readers.iter_mut().zip(&mut values) {
+            r.read_exact(&mut b).map_err(|e| io_err(path, e))?;
+            *v = f64::from_le_bytes(b);
+        }
+        row(&values)?;
     }
     Ok(())
 }
@@ -159,7 +196,7 @@ pub(crate) fn write_npz(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
             .shape(&[n])
             .begin_nd()
             .map_err(e)?;
-        read_raw(dir, &g.name, k, n, |v| w.push(&v))?;
+        read_raw_rows(dir, &g.name, &[k], n, |v| w.push(&v[0]).map_err(e))?;
         w.finish().map_err(e)?;
     }
     let w = npz.zip_writer().finish().map_err(|z| e(z.into()))?;
@@ -168,65 +205,111 @@ pub(crate) fn write_npz(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
     Ok(path)
 }
 
+/// Largest data element of one `.mat` variable [bytes]: MATLAB reads level-5 (`-v6`/`-v7`)
+/// variables below 2 GiB only (the format's element size is a u32, MATLAB's limit is 2^31 bytes).
+const MAT_MAX_ELEMENT_BYTES: u64 = i32::MAX as u64;
+
+/// Bytes of the miMATRIX element of a double column of `n` values named `name` (its tag
+/// excluded): array flags (16), dimensions (16), name (8 + padded to 8), real part (8 + 8n).
+fn mat_element_bytes(name: &str, n: u64) -> u64 {
+    16 + 16 + 8 + (name.len() as u64).div_ceil(8) * 8 + 8 + 8 * n
+}
+
+/// True when a group of `n` samples fits in a `.mat` file: every variable (channel names are at
+/// most 63 characters) below MATLAB's 2 GiB level-5 limit.
+pub(crate) fn mat_fits(n: u64) -> bool {
+    mat_element_bytes(&"x".repeat(63), n) <= MAT_MAX_ELEMENT_BYTES
+}
+
 /// Writes `<group>.mat` (MATLAB level 5, uncompressed) from the raw columns: `t` and one n×1
-/// double column per channel, named by its MATLAB name. `matrw` needs the whole group in memory.
+/// double column per channel, named by its MATLAB name, in column order. The sizes are known at
+/// finish, so each element is written straight from its raw file (the group is never in memory).
+/// The caller checks [`mat_fits`].
 pub(crate) fn write_mat(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
-    use matrw::{MatFile, MatVariable, MatlabType, NumericArray};
     let path = dir.join(format!("{}.mat", g.name));
     let n = g.n_samples;
-    let invalid = |msg: String| {
-        io_err(
-            &path,
-            std::io::Error::new(std::io::ErrorKind::InvalidData, msg),
-        )
-    };
-    let Some(path_str) = path.to_str() else {
-        return Err(invalid(
-            "the results path is not valid UTF-8, which the .mat writer needs".to_string(),
-        ));
-    };
-    let mut mat = MatFile::new();
+    let e = |err: std::io::Error| io_err(&path, err);
+    let file = File::create(&path).map_err(e)?;
+    let mut w = BufWriter::with_capacity(BUFFER_BYTES, file);
+    // Header: 116 bytes of text (fixed, so the same run gives the same bytes), 8 bytes of
+    // subsystem offset (none), version 0x0100 and the endian indicator `IM` (little endian).
+    let text = b"MATLAB 5.0 MAT-file, Platform: GLNXA64, written by tophammer";
+    let mut header = [b' '; 128];
+    header[..text.len()].copy_from_slice(text);
+    header[116..124].fill(0);
+    header[124..126].copy_from_slice(&0x0100u16.to_le_bytes());
+    header[126..128].copy_from_slice(b"IM");
+    w.write_all(&header).map_err(e)?;
     let names = std::iter::once("t").chain(g.channels.iter().map(|c| c.mat_name.as_str()));
     for (k, name) in names.enumerate() {
-        let mut column = Vec::with_capacity(n as usize);
-        read_raw(dir, &g.name, k, n, |v| {
-            column.push(v);
-            Ok(())
-        })?;
-        let array = NumericArray::new(vec![n as usize, 1], MatlabType::F64(column), None)
-            .map_err(|err| invalid(format!("matrw refused column `{name}`: {err:?}")))?;
-        // Names were checked in add_channel against matrw's rule (it panics on invalid ones).
-        mat.insert(name, MatVariable::NumericArray(array));
-    }
-    matrw::save_matfile_v7(path_str, mat, false)
-        .map_err(|err| invalid(format!("matrw could not write the file: {err:?}")))?;
-    // matrw writes the creation date into the 116-byte header text: replace it by a fixed text
-    // so that the same run gives the same file, byte for byte.
-    fix_mat_header(&path).map_err(|err| io_err(&path, err))?;
-    // matrw 0.1 ignores write errors, and it may store a lossless column in a smaller type, so
-    // the file size says little: read the file back and check every variable and its shape.
-    let back = matrw::load_matfile(path_str)
-        .map_err(|err| invalid(format!("the written .mat file does not read back: {err:?}")))?;
-    let names = std::iter::once("t").chain(g.channels.iter().map(|c| c.mat_name.as_str()));
-    for name in names {
-        if !back.contains(name) || back[name].dim() != vec![n as usize, 1] {
-            return Err(invalid(format!(
-                "the written .mat file lacks `{name}` as a {n}x1 column (disk full?)"
+        let bytes = mat_element_bytes(name, n);
+        if bytes > MAT_MAX_ELEMENT_BYTES {
+            return Err(e(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!(
+                    "variable `{name}` of {n} samples exceeds the 2 GiB of a level-5 .mat variable"
+                ),
             )));
         }
+        let dims_rows = i32::try_from(n).map_err(|_| {
+            e(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!("{n} rows do not fit a .mat dimension"),
+            ))
+        })?;
+        let padded_name = (name.len()).div_ceil(8) * 8;
+        let mut head = Vec::with_capacity(64 + padded_name);
+        let mut u32le = |v: u32| head.extend_from_slice(&v.to_le_bytes());
+        // miMATRIX tag; the element's size is known before its data.
+        u32le(MI_MATRIX);
+        u32le(bytes as u32);
+        // Array flags: class double, no complex/global/logical flag.
+        u32le(MI_UINT32);
+        u32le(8);
+        u32le(MX_DOUBLE_CLASS);
+        u32le(0);
+        // Dimensions n × 1.
+        u32le(MI_INT32);
+        u32le(8);
+        u32le(dims_rows as u32);
+        u32le(1);
+        // Name, padded with zeros to 8 bytes.
+        u32le(MI_INT8);
+        u32le(name.len() as u32);
+        head.extend_from_slice(name.as_bytes());
+        head.resize(head.len() + padded_name - name.len(), 0);
+        // Real part: n little-endian doubles.
+        head.extend_from_slice(&MI_DOUBLE.to_le_bytes());
+        head.extend_from_slice(&((8 * n) as u32).to_le_bytes());
+        w.write_all(&head).map_err(e)?;
+        copy_raw(dir, &g.name, k, n, &mut w, &path)?;
     }
+    let file = w.into_inner().map_err(|err| e(err.into_error()))?;
+    file.sync_all().map_err(e)?;
     Ok(path)
 }
 
-/// Overwrites the descriptive text of a level-5 MAT header (its first 116 bytes) with a fixed
-/// text padded with spaces.
-fn fix_mat_header(path: &Path) -> std::io::Result<()> {
-    use std::io::{Seek, SeekFrom, Write};
-    let text = b"MATLAB 5.0 MAT-file, Platform: GLNXA64, written by tophammer";
-    let mut header = [b' '; 116];
-    header[..text.len()].copy_from_slice(text);
-    let mut f = std::fs::OpenOptions::new().write(true).open(path)?;
-    f.seek(SeekFrom::Start(0))?;
-    f.write_all(&header)?;
-    f.sync_all()
+/// Level-5 data types and array class used by [`write_mat`].
+const MI_INT8: u32 = 1;
+const MI_INT32: u32 = 5;
+const MI_UINT32: u32 = 6;
+const MI_DOUBLE: u32 = 9;
+const MI_MATRIX: u32 = 14;
+const MX_DOUBLE_CLASS: u32 = 6;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mat_size_limit_is_matlab_s_2_gib_per_variable() {
+        // 63-character names: 16 + 16 + 8 + 64 + 8 = 112 bytes besides the data.
+        let max_n = (MAT_MAX_ELEMENT_BYTES - 112) / 8;
+        assert!(mat_fits(0));
+        assert!(mat_fits(max_n));
+        assert!(!mat_fits(max_n + 1));
+        assert_eq!(mat_element_bytes("t", 0), 56);
+        assert_eq!(mat_element_bytes("abcdefgh", 2), 72);
+        assert_eq!(mat_element_bytes("abcdefghi", 2), 80);
+    }
 }
