@@ -9,10 +9,13 @@ use clap::{Args, Parser, Subcommand};
 use tophammer::drill_string::DrillStringModel;
 use tophammer::hydraulics::runner::run_circuits;
 use tophammer::impact::{run_impact, IMPACT_GROUP};
-use tophammer::plot::{line_plot, Figure, Panel, Series};
-use tophammer::record::{ResultsDir, RunStatus, StopFlag};
+use tophammer::plot::{
+    line_plot, line_plot_streamed, Figure, Panel, Series, StreamedPanel, StreamedSeries,
+};
+use tophammer::record::{Columns, ResultsDir, RunStatus, StopFlag};
 use tophammer::scenario::Scenario;
 use tophammer::simulator::{Drill, DRILL_GROUP, STRAIN_GROUP};
+use tophammer::SimError;
 
 #[derive(Parser)]
 #[command(
@@ -222,12 +225,14 @@ fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
     Ok(())
 }
 
-/// Ends a run's results folder: `failed` with the error, or the summary then `partial` (when
+/// Ends a run's results folder: `failed` with the error, or the summary, the plots (drawn by
+/// `plot` from the recorded columns, before `status.json` is written) then `partial` (when
 /// `stopped` says the run was interrupted, with the time reached) or `complete`.
 fn finish_run<S: serde::Serialize>(
     mut dir: ResultsDir,
-    result: Result<S, tophammer::SimError>,
+    result: Result<S, SimError>,
     stopped: impl Fn(&S) -> (bool, f64),
+    plot: impl FnOnce(&Columns) -> Result<(), SimError>,
 ) -> Result<S> {
     let summary = match result {
         Ok(s) => s,
@@ -240,24 +245,16 @@ fn finish_run<S: serde::Serialize>(
     };
     dir.write_summary(&summary)?;
     let (interrupted, t) = stopped(&summary);
-    dir.finish(if interrupted {
+    let status = if interrupted {
         RunStatus::Partial {
             reason: format!("interrupted at t = {t} s"),
         }
     } else {
         RunStatus::Complete
-    })?;
+    };
+    dir.finish_with(status, plot)
+        .context("finishing the results (plots)")?;
     Ok(summary)
-}
-
-/// Draws a run's plots, which read its CSV files; says so when CSV output is off.
-fn plot_from_csv(csv_on: bool, plot: impl FnOnce() -> Result<()>) -> Result<()> {
-    if csv_on {
-        plot().context("plotting")
-    } else {
-        println!("plots skipped: they are drawn from the CSV files (output.csv = false)");
-        Ok(())
-    }
 }
 
 /// A stop flag raised by Ctrl-C.
@@ -277,9 +274,13 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
     let stop = ctrl_c_flag();
     let result = run_impact(&model, &sc.impact, dir.recorder(), Some(&stop));
-    let summary = finish_run(dir, result, |s| (s.interrupted, s.simulated_s))?;
     let out = o.out.clone();
-    plot_from_csv(sc.output.csv, || plot_impact(&out, &name))?;
+    let summary = finish_run(
+        dir,
+        result,
+        |s| (s.interrupted, s.simulated_s),
+        |c| plot_impact(c, &out, &name),
+    )?;
     println!(
         "{name}: {} steps, blow energy {:.1} J, {:.1} % reached the rock, peak gauge stress {:.1} MPa",
         summary.steps,
@@ -291,77 +292,61 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     Ok(())
 }
 
-/// Reads the columns of a results CSV (header `t [s],name [unit],...`).
-fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
-    let mut r =
-        csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
-    let header: Vec<String> = r.headers()?.iter().map(str::to_string).collect();
-    let mut cols = vec![Vec::new(); header.len()];
-    for rec in r.records() {
-        let rec = rec?;
-        for (c, v) in cols.iter_mut().zip(rec.iter()) {
-            c.push(v.parse::<f64>()?);
-        }
+/// Channel `y` of `group` (scaled by `sy`) against its time (scaled by `sx`), streamed from the
+/// recorded columns; only the rows `rows` (indices) when given, with x measured from `x0` [s].
+fn streamed<'a>(
+    cols: &'a Columns,
+    group: &'a str,
+    label: &str,
+    y: &'a str,
+    (sx, sy): (f64, f64),
+    window: Option<(std::ops::Range<u64>, f64)>,
+) -> StreamedSeries<'a> {
+    StreamedSeries {
+        label: label.to_string(),
+        points: Box::new(move |f| {
+            let mut i = 0u64;
+            cols.for_each_row(group, &["t", y], |r| {
+                match &window {
+                    None => f(r[0] * sx, r[1] * sy),
+                    Some((rows, x0)) if rows.contains(&i) => f((r[0] - x0) * sx, r[1] * sy),
+                    Some(_) => {}
+                }
+                i += 1;
+                Ok(())
+            })
+        }),
     }
-    Ok((header, cols))
 }
 
-fn column<'a>(header: &[String], cols: &'a [Vec<f64>], name: &str) -> Option<&'a [f64]> {
-    header
-        .iter()
-        .position(|h| h.split(" [").next() == Some(name))
-        .map(|i| cols[i].as_slice())
-}
-
-fn plot_impact(out: &Path, name: &str) -> Result<()> {
-    let (h, cols) = read_csv(&out.join(format!("{IMPACT_GROUP}.csv")))?;
-    let t_ms: Vec<f64> = cols[0].iter().map(|t| t * 1e3).collect();
-    let scaled = |n: &str, s: f64| {
-        column(&h, &cols, n).map(|c| c.iter().map(|v| v * s).collect::<Vec<f64>>())
-    };
-    let mut stresses = Vec::new();
-    for i in 0.. {
-        match scaled(&format!("string.gauge_{i}.stress"), 1e-6) {
-            Some(c) => stresses.push((format!("gauge {i}"), c)),
-            None => break,
-        }
-    }
-    let force = scaled("string.drill_end.force", 1e-3).unwrap_or_default();
-    let fb = scaled("string.bit.boundary_force", 1e-3).unwrap_or_default();
-    let fig = Figure::new(
+fn plot_impact(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
+    let g = IMPACT_GROUP;
+    let stresses: Vec<(String, String)> = (0..)
+        .map(|i| (format!("gauge {i}"), format!("string.gauge_{i}.stress")))
+        .take_while(|(_, c)| cols.has(g, c))
+        .collect();
+    let ms = |label: &str, y: &'static str, s: f64| streamed(cols, g, label, y, (1e3, s), None);
+    line_plot_streamed(
+        out.join("stress_wave.png"),
         &format!("{name}: stress wave of one blow"),
         "t [ms]",
         vec![
-            Panel {
+            StreamedPanel {
                 y_label: "gauge stress [MPa]".into(),
                 series: stresses
                     .iter()
-                    .map(|(l, y)| Series {
-                        label: l,
-                        x: &t_ms,
-                        y,
-                    })
+                    .map(|(l, c)| streamed(cols, g, l, c, (1e3, 1e-6), None))
                     .collect(),
             },
-            Panel {
+            StreamedPanel {
                 y_label: "force [kN]".into(),
                 series: vec![
-                    Series {
-                        label: "impact force (drill end)",
-                        x: &t_ms,
-                        y: &force,
-                    },
-                    Series {
-                        label: "bit-rock boundary force",
-                        x: &t_ms,
-                        y: &fb,
-                    },
+                    ms("impact force (drill end)", "string.drill_end.force", 1e-3),
+                    ms("bit-rock boundary force", "string.bit.boundary_force", 1e-3),
                 ],
             },
         ],
-    );
-    line_plot(out.join("stress_wave.png"), &fig)?;
-    Ok(())
+    )
 }
 
 fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
@@ -530,9 +515,13 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
         }
     });
     bar.finish_and_clear();
-    let summary = finish_run(dir, result, |s| (s.interrupted, s.simulated_s))?;
     let out = o.out.clone();
-    plot_from_csv(sc.output.csv, || plot_drill(&out, &name))?;
+    let summary = finish_run(
+        dir,
+        result,
+        |s| (s.interrupted, s.simulated_s),
+        |c| plot_drill(c, &out, &name),
+    )?;
     println!(
         "{name}: {:.3} s drilled to {:.4} m, {:.2} m/min, {:.0} rpm, {} blows of {:.0} J, {:.1} % of the wave energy not delivered to the rock{}",
         summary.simulated_s,
@@ -548,118 +537,76 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
     Ok(())
 }
 
-fn plot_drill(out: &Path, name: &str) -> Result<()> {
-    let (h, cols) = read_csv(&out.join(format!("{DRILL_GROUP}.csv")))?;
-    let t = &cols[0];
-    let get = |n: &str, s: f64| -> Vec<f64> {
-        column(&h, &cols, n)
-            .map(|c| c.iter().map(|v| v * s).collect())
-            .unwrap_or_default()
-    };
+fn plot_drill(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
     let rpm = 60.0 / (2.0 * std::f64::consts::PI);
-    let (x, v, w, d, k) = (
-        get("feed.x", 1.0),
-        get("feed.v", 60.0),
-        get("rotation.speed", rpm),
-        get("rock.d_axial", 1e-6),
-        get("rock.k_axial", 1e-6),
-    );
-    let fig10 = Figure::new(
+    // A panel of one drill-group channel (scaled by `s`) against time.
+    let drill = |y_label: &str, label: &str, y: &'static str, s: f64| StreamedPanel {
+        y_label: y_label.to_string(),
+        series: vec![streamed(cols, DRILL_GROUP, label, y, (1.0, s), None)],
+    };
+    line_plot_streamed(
+        out.join("drilling.png"),
         &format!("{name}: plunger position and velocity, rotation speed (Fig. 10)"),
         "t [s]",
         vec![
-            Panel {
-                y_label: "position [m]".into(),
-                series: vec![Series {
-                    label: "feed cylinder x",
-                    x: t,
-                    y: &x,
-                }],
-            },
-            Panel {
-                y_label: "velocity [m/min]".into(),
-                series: vec![Series {
-                    label: "feed cylinder v",
-                    x: t,
-                    y: &v,
-                }],
-            },
-            Panel {
-                y_label: "rotation [rpm]".into(),
-                series: vec![Series {
-                    label: "motor speed",
-                    x: t,
-                    y: &w,
-                }],
-            },
-            Panel {
-                y_label: "boundary d [MN s/m]".into(),
-                series: vec![Series {
-                    label: "d_x",
-                    x: t,
-                    y: &d,
-                }],
-            },
+            drill("position [m]", "feed cylinder x", "feed.x", 1.0),
+            drill("velocity [m/min]", "feed cylinder v", "feed.v", 60.0),
+            drill("rotation [rpm]", "motor speed", "rotation.speed", rpm),
+            drill("boundary d [MN s/m]", "d_x", "rock.d_axial", 1e-6),
         ],
-    );
-    line_plot(out.join("drilling.png"), &fig10)?;
-    let (hs, cs) = read_csv(&out.join(format!("{STRAIN_GROUP}.csv")))?;
-    let ts = &cs[0];
-    let stress: Vec<f64> = column(&hs, &cs, "string.gauge_0.stress")
-        .map(|c| c.iter().map(|v| v * 1e-6).collect())
-        .unwrap_or_default();
-    let fig8 = Figure::new(
+    )?;
+    let gauge = "string.gauge_0.stress";
+    line_plot_streamed(
+        out.join("stress_wave_run.png"),
         &format!("{name}: stress wave during drilling and the boundary values (Fig. 8)"),
         "t [s]",
         vec![
-            Panel {
+            StreamedPanel {
                 y_label: "gauge stress [MPa]".into(),
-                series: vec![Series {
-                    label: "gauge 0",
-                    x: ts,
-                    y: &stress,
-                }],
+                series: vec![streamed(
+                    cols,
+                    STRAIN_GROUP,
+                    "gauge 0",
+                    gauge,
+                    (1.0, 1e-6),
+                    None,
+                )],
             },
-            Panel {
-                y_label: "boundary k [MN/m]".into(),
-                series: vec![Series {
-                    label: "k_x",
-                    x: t,
-                    y: &k,
-                }],
-            },
-            Panel {
-                y_label: "boundary d [MN s/m]".into(),
-                series: vec![Series {
-                    label: "d_x",
-                    x: t,
-                    y: &d,
-                }],
-            },
+            drill("boundary k [MN/m]", "k_x", "rock.k_axial", 1e-6),
+            drill("boundary d [MN s/m]", "d_x", "rock.d_axial", 1e-6),
         ],
-    );
-    line_plot(out.join("stress_wave_run.png"), &fig8)?;
-    // Fig. 9: one impact cycle, from the last blow that fits in the record.
-    let force = column(&hs, &cs, "percussion.force").unwrap_or_default();
-    let starts: Vec<usize> = (1..force.len())
-        .filter(|&i| force[i] > 0.0 && force[i - 1] <= 0.0)
-        .collect();
-    if starts.len() >= 3 {
-        let (i0, i1) = (starts[starts.len() - 3], starts[starts.len() - 2]);
-        let tz: Vec<f64> = ts[i0..i1].iter().map(|v| (v - ts[i0]) * 1e3).collect();
-        let fig9 = Figure::new(
+    )?;
+    // Fig. 9: one impact cycle, from the third-last to the second-last blow start (the last
+    // three starts, row index and time, are kept while streaming the force).
+    let mut starts: Vec<(u64, f64)> = Vec::new();
+    let (mut i, mut before) = (0u64, None::<f64>);
+    cols.for_each_row(STRAIN_GROUP, &["t", "percussion.force"], |r| {
+        if before.is_some_and(|b| b <= 0.0) && r[1] > 0.0 {
+            if starts.len() == 3 {
+                starts.remove(0);
+            }
+            starts.push((i, r[0]));
+        }
+        (i, before) = (i + 1, Some(r[1]));
+        Ok(())
+    })?;
+    if let [(i0, t0), (i1, _), _] = starts[..] {
+        line_plot_streamed(
+            out.join("impact_cycle.png"),
             &format!("{name}: one impact cycle (Fig. 9)"),
             "time since the blow [ms]",
-            vec![Panel {
+            vec![StreamedPanel {
                 y_label: "gauge stress [MPa]".into(),
-                series: vec![Series {
-                    label: "gauge 0",
-                    x: &tz,
-                    y: &stress[i0..i1],
-                }],
+                series: vec![streamed(
+                    cols,
+                    STRAIN_GROUP,
+                    "gauge 0",
+                    gauge,
+                    (1e3, 1e-6),
+                    Some((i0..i1, t0)),
+                )],
             }],
-        );
-        line_plot(out.join("impact_cycle.png"), &fig9)?;
+        )?;
     }
     Ok(())
 }
@@ -739,7 +686,8 @@ fn sweep(
                 let dir_path = out.join(format!("run_{:04}", i + 1));
                 let mut dir = ResultsDir::create_with(&dir_path, false, sc.output.clone())?;
                 let result = drill.run(&mut state, dir.recorder(), Some(&stop), |_| {});
-                let summary = finish_run(dir, result, |s| (s.interrupted, s.simulated_s))?;
+                let summary =
+                    finish_run(dir, result, |s| (s.interrupted, s.simulated_s), |_| Ok(()))?;
                 Ok(serde_json::to_value(&summary)?)
             })
             .collect()

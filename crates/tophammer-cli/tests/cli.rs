@@ -104,6 +104,49 @@ fn impact_writes_a_complete_results_folder() {
 }
 
 #[test]
+fn plots_are_drawn_from_the_recorded_columns_without_csv() {
+    // The same impact with CSV on and off gives the same plot, byte for byte; a run with CSV off
+    // gets every plot and no CSV.
+    let mut pngs = Vec::new();
+    for csv in ["true", "false"] {
+        let out = tmp(&format!("impact-csv-{csv}"));
+        run_ok(
+            bin()
+                .arg("impact")
+                .arg(repo().join("scenarios/paper.toml"))
+                .args(["--set", "impact.duration_s=1e-3"])
+                .args(["--set", &format!("output.csv={csv}"), "--out"])
+                .arg(&out),
+        );
+        assert_eq!(out.join("string.csv").exists(), csv == "true");
+        pngs.push(std::fs::read(out.join("stress_wave.png")).expect("stress_wave.png"));
+        std::fs::remove_dir_all(&out).ok();
+    }
+    assert!(pngs[0] == pngs[1], "stress_wave.png differs with CSV off");
+    let out = tmp("run-csv-off");
+    run_ok(
+        bin()
+            .arg("run")
+            .arg(repo().join("scenarios/paper.toml"))
+            .args(["--quiet", "--set", "drilling.duration_s=0.1"])
+            .args(["--set", "output.csv=false", "--out"])
+            .arg(&out),
+    );
+    for f in [
+        "drilling.png",
+        "stress_wave_run.png",
+        "impact_cycle.png",
+        "strain.npz",
+    ] {
+        assert!(out.join(f).exists(), "missing {f}");
+    }
+    assert!(!out.join("strain.csv").exists() && !out.join(".raw").exists());
+    let status = std::fs::read_to_string(out.join("status.json")).unwrap();
+    assert!(status.contains("\"complete\""), "{status}");
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
 fn circuits_run_writes_csv_and_plot() {
     let out = tmp("circuits");
     run_ok(

@@ -14,6 +14,11 @@
 //! needed. Long series are reduced by [`decimate_min_max`] to at most two points per pixel
 //! column (the smallest and largest value of each column), which keeps every peak visible.
 //! Constant series get a range padded around their value; non-finite points are skipped.
+//!
+//! Data too long to hold (a long run's strain group) is drawn with [`line_plot_streamed`]: each
+//! series is a source of points read twice, once for the x extent and once through a
+//! [`MinMaxDecimator`] with the plot's own pixel columns, so memory stays bounded by the image
+//! width and the picture is the one [`line_plot`] draws from the whole data, pixel for pixel.
 
 use crate::error::SimError;
 use plotters::coord::Shift;
@@ -57,6 +62,9 @@ pub struct Figure<'a> {
     pub width_px: u32,
     /// Image height [px].
     pub height_px: u32,
+    /// Smallest and largest finite x of the data, when the series are a reduction of it (as
+    /// [`line_plot_streamed`] gives); `None`: taken from the series.
+    pub x_extent: Option<(f64, f64)>,
 }
 
 impl<'a> Figure<'a> {
@@ -69,6 +77,7 @@ impl<'a> Figure<'a> {
             panels,
             width_px: 1200,
             height_px,
+            x_extent: None,
         }
     }
 }
@@ -141,13 +150,18 @@ pub fn line_plot(path: impl AsRef<Path>, fig: &Figure) -> Result<(), SimError> {
     }
 }
 
-/// Finite range of `values` over all `series` (`x` or `y`), padded when flat.
-fn range<'a>(values: impl Iterator<Item = &'a f64>, pad_fraction: f64) -> (f64, f64) {
-    let (lo, hi) = values
+/// Smallest and largest finite value (`(inf, -inf)` when there is none).
+fn extent<'a>(values: impl Iterator<Item = &'a f64>) -> (f64, f64) {
+    values
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
             (lo.min(v), hi.max(v))
-        });
+        })
+}
+
+/// Axis range of the data extent `(lo, hi)`: widened by `pad_fraction` of the span, or padded
+/// around a flat (constant) extent; `(0, 1)` without data.
+fn padded((lo, hi): (f64, f64), pad_fraction: f64) -> (f64, f64) {
     if lo > hi {
         return (0.0, 1.0);
     }
@@ -160,25 +174,41 @@ fn range<'a>(values: impl Iterator<Item = &'a f64>, pad_fraction: f64) -> (f64, 
     (lo - pad_fraction * span, hi + pad_fraction * span)
 }
 
+/// Margin around each panel and width of the y label area [px] (see [`plot_columns`]).
+const MARGIN_PX: u32 = 12;
+const Y_LABEL_AREA_PX: u32 = 90;
+
+/// Pixel columns of the plotting area of every panel of `fig` (its width less the margins and
+/// the y label area): the columns the curves are decimated to.
+pub fn plot_columns(fig: &Figure) -> usize {
+    fig.width_px
+        .saturating_sub(2 * MARGIN_PX + Y_LABEL_AREA_PX)
+        .max(1) as usize
+}
+
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Result<(), String> {
     let e = |err: DrawingAreaErrorKind<DB::ErrorType>| err.to_string();
     root.fill(&WHITE).map_err(e)?;
     let root = root.titled(&fig.title, ("sans-serif", 24)).map_err(e)?;
-    let (x0, x1) = range(
-        fig.panels
-            .iter()
-            .flat_map(|p| p.series.iter().flat_map(|s| s.x.iter())),
+    let (x0, x1) = padded(
+        fig.x_extent.unwrap_or_else(|| {
+            extent(
+                fig.panels
+                    .iter()
+                    .flat_map(|p| p.series.iter().flat_map(|s| s.x.iter())),
+            )
+        }),
         0.0,
     );
     let areas = root.split_evenly((fig.panels.len(), 1));
     let n_panels = fig.panels.len();
     for (i, (area, panel)) in areas.iter().zip(&fig.panels).enumerate() {
         let last = i + 1 == n_panels;
-        let (y0, y1) = range(panel.series.iter().flat_map(|s| s.y.iter()), 0.05);
+        let (y0, y1) = padded(extent(panel.series.iter().flat_map(|s| s.y.iter())), 0.05);
         let mut chart = ChartBuilder::on(area)
-            .margin(12)
+            .margin(MARGIN_PX)
             .x_label_area_size(if last { 45 } else { 25 })
-            .y_label_area_size(90)
+            .y_label_area_size(Y_LABEL_AREA_PX)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(e)?;
         chart
@@ -192,7 +222,12 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
             .draw()
             .map_err(e)?;
         // Two points per pixel column of the plotting area keep every peak.
-        let columns = chart.plotting_area().dim_in_pixel().0.max(1) as usize;
+        let columns = plot_columns(fig);
+        debug_assert_eq!(
+            columns,
+            chart.plotting_area().dim_in_pixel().0 as usize,
+            "plot_columns agrees with the layout"
+        );
         for (k, s) in panel.series.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
             let points = decimate_min_max(s.x, s.y, x0, x1, columns);
@@ -255,21 +290,68 @@ pub fn decimate_min_max(
     x_max: f64,
     columns: usize,
 ) -> Vec<(f64, f64)> {
-    let finite = x
-        .iter()
-        .zip(y)
-        .filter(|(a, b)| a.is_finite() && b.is_finite())
-        .map(|(&a, &b)| (a, b));
-    let columns = columns.max(1);
-    if x.len() <= 2 * columns || x_max.is_nan() || x_min.is_nan() || x_max <= x_min {
-        return finite.collect();
+    let mut d = MinMaxDecimator::new(x_min, x_max, columns);
+    for (&a, &b) in x.iter().zip(y) {
+        d.push(a, b);
     }
-    let scale = columns as f64 / (x_max - x_min);
-    let mut out = Vec::with_capacity(2 * columns + 2);
-    let mut current: Option<Column> = None;
-    for (i, p) in finite.enumerate() {
-        let col = (((p.0 - x_min) * scale).floor().max(0.0) as usize).min(columns - 1);
-        match &mut current {
+    d.finish()
+}
+
+/// [`decimate_min_max`] fed one point at a time, for a curve too long to hold: the same points
+/// come out, and it holds at most about `4·columns` points whatever the length of the curve.
+#[derive(Debug)]
+pub struct MinMaxDecimator {
+    x_min: f64,
+    scale: f64,
+    columns: usize,
+    /// False for an empty or non-finite `[x_min, x_max]`: every finite point is kept.
+    binned: bool,
+    /// Points pushed, finite or not.
+    seen: usize,
+    /// The finite points while at most `2·columns` were pushed (returned whole then).
+    whole: Vec<(f64, f64)>,
+    /// Finite points binned so far.
+    finite: usize,
+    out: Vec<(f64, f64)>,
+    current: Option<Column>,
+}
+
+impl MinMaxDecimator {
+    /// A decimator to `columns` equal columns over `[x_min, x_max]`.
+    pub fn new(x_min: f64, x_max: f64, columns: usize) -> Self {
+        let columns = columns.max(1);
+        Self {
+            x_min,
+            scale: columns as f64 / (x_max - x_min),
+            columns,
+            binned: !(x_max.is_nan() || x_min.is_nan() || x_max <= x_min),
+            seen: 0,
+            whole: Vec::new(),
+            finite: 0,
+            out: Vec::new(),
+            current: None,
+        }
+    }
+
+    /// Adds the next point of the curve (x non-decreasing).
+    pub fn push(&mut self, x: f64, y: f64) {
+        self.seen += 1;
+        if !(x.is_finite() && y.is_finite()) {
+            return;
+        }
+        let p = (x, y);
+        if !self.binned || self.seen <= 2 * self.columns {
+            self.whole.push(p);
+        } else if !self.whole.is_empty() {
+            self.whole = Vec::new();
+        }
+        if !self.binned {
+            return;
+        }
+        let i = self.finite;
+        self.finite += 1;
+        let col = (((x - self.x_min) * self.scale).floor().max(0.0) as usize).min(self.columns - 1);
+        match &mut self.current {
             Some(c) if c.col == col => {
                 if p.1 < c.lo.1 {
                     (c.i_lo, c.lo) = (i, p);
@@ -279,10 +361,10 @@ pub fn decimate_min_max(
                 }
             }
             _ => {
-                if let Some(c) = current.take() {
-                    c.flush(&mut out);
+                if let Some(c) = self.current.take() {
+                    c.flush(&mut self.out);
                 }
-                current = Some(Column {
+                self.current = Some(Column {
                     col,
                     i_lo: i,
                     lo: p,
@@ -292,13 +374,101 @@ pub fn decimate_min_max(
             }
         }
     }
-    if let Some(c) = current {
-        c.flush(&mut out);
+
+    /// The decimated curve.
+    pub fn finish(mut self) -> Vec<(f64, f64)> {
+        if !self.binned || self.seen <= 2 * self.columns {
+            return self.whole;
+        }
+        if let Some(c) = self.current.take() {
+            c.flush(&mut self.out);
+        }
+        self.out
     }
-    out
+}
+
+/// Calls its argument with every point `(x, y)` of a curve, in order.
+pub type PointSource<'a> = Box<dyn FnMut(&mut dyn FnMut(f64, f64)) -> Result<(), SimError> + 'a>;
+
+/// A curve read from a source too long to hold: `points` calls its argument with every point
+/// `(x, y)` in order (x non-decreasing). It is called twice by [`line_plot_streamed`].
+pub struct StreamedSeries<'a> {
+    /// Legend text.
+    pub label: String,
+    /// The source of the points.
+    pub points: PointSource<'a>,
+}
+
+impl std::fmt::Debug for StreamedSeries<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StreamedSeries")
+            .field("label", &self.label)
+            .finish_non_exhaustive()
+    }
+}
+
+/// One panel of streamed curves.
+#[derive(Debug)]
+pub struct StreamedPanel<'a> {
+    /// Y axis label with its unit.
+    pub y_label: String,
+    /// The curves.
+    pub series: Vec<StreamedSeries<'a>>,
+}
+
+/// Writes the figure of [`Figure::new`]`(title, x_label, panels)` to `path` from streamed
+/// curves: a first pass finds the x extent, a second decimates each curve to the plot's pixel
+/// columns ([`plot_columns`]) with a [`MinMaxDecimator`]. The image is the one [`line_plot`]
+/// draws from the whole curves; memory is bounded by the image width.
+pub fn line_plot_streamed(
+    path: impl AsRef<Path>,
+    title: &str,
+    x_label: &str,
+    mut panels: Vec<StreamedPanel>,
+) -> Result<(), SimError> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in panels.iter_mut().flat_map(|p| p.series.iter_mut()) {
+        (s.points)(&mut |x, _| {
+            if x.is_finite() {
+                (lo, hi) = (lo.min(x), hi.max(x));
+            }
+        })?;
+    }
+    let empty = panels
+        .iter()
+        .map(|p| Panel {
+            y_label: p.y_label.clone(),
+            series: Vec::new(),
+        })
+        .collect();
+    let mut fig = Figure::new(title, x_label, empty);
+    fig.x_extent = Some((lo, hi));
+    let (x0, x1) = padded((lo, hi), 0.0);
+    let columns = plot_columns(&fig);
+    // Per panel, each curve's label, x and y after decimation.
+    type Curve = (String, Vec<f64>, Vec<f64>);
+    let mut curves: Vec<Vec<Curve>> = Vec::new();
+    for p in &mut panels {
+        let mut panel = Vec::new();
+        for s in &mut p.series {
+            let mut d = MinMaxDecimator::new(x0, x1, columns);
+            (s.points)(&mut |x, y| d.push(x, y))?;
+            let (x, y) = d.finish().into_iter().unzip();
+            panel.push((s.label.clone(), x, y));
+        }
+        curves.push(panel);
+    }
+    for (panel, curves) in fig.panels.iter_mut().zip(&curves) {
+        panel.series = curves
+            .iter()
+            .map(|(label, x, y)| Series { label, x, y })
+            .collect();
+    }
+    line_plot(path, &fig)
 }
 
 /// The extremes of one pixel column met so far.
+#[derive(Debug)]
 struct Column {
     col: usize,
     i_lo: usize,

@@ -273,3 +273,140 @@ fn a_zigzag_curve_stays_inside_its_panel() {
         "curve pixels inside: measured {inside}, expected > 1000"
     );
 }
+
+/// A long noisy curve with sparse spikes (far more points than pixel columns), a short one and
+/// a second long one on another time base, as a run's strain and drill groups give.
+fn long_curves() -> [(Vec<f64>, Vec<f64>); 3] {
+    let t: Vec<f64> = (0..300_000).map(|k| k as f64 * 1e-6).collect();
+    let y: Vec<f64> = t
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            let spike = if k % 7919 == 0 { -3.0 } else { 0.0 };
+            (2e3 * t).sin() + 0.1 * ((k * 7 % 13) as f64 - 6.0) / 6.0 + spike
+        })
+        .collect();
+    let ts: Vec<f64> = (0..50).map(|k| k as f64 * 6e-3).collect();
+    let ys: Vec<f64> = ts.iter().map(|&t| t * t).collect();
+    let td: Vec<f64> = (0..30_001).map(|k| 1e-5 * k as f64).collect();
+    let yd: Vec<f64> = td.iter().map(|&t| (50.0 * t).cos()).collect();
+    [(t, y), (ts, ys), (td, yd)]
+}
+
+#[test]
+fn a_streamed_plot_is_the_plot_of_the_whole_data_pixel_for_pixel() {
+    use tophammer::plot::{line_plot_streamed, StreamedPanel, StreamedSeries};
+    let curves = long_curves();
+    let labels = ["strain", "short", "drill"];
+    let whole = out("streamed_whole.png");
+    let series = |k: usize| Series {
+        label: labels[k],
+        x: &curves[k].0,
+        y: &curves[k].1,
+    };
+    let panels = vec![
+        Panel {
+            y_label: "y [-]".into(),
+            series: vec![series(0), series(1)],
+        },
+        Panel {
+            y_label: "d [-]".into(),
+            series: vec![series(2)],
+        },
+    ];
+    line_plot(&whole, &Figure::new("streamed", "t [s]", panels)).unwrap();
+    let streamed_series = |k: usize| {
+        let (x, y) = (&curves[k].0, &curves[k].1);
+        StreamedSeries {
+            label: labels[k].to_string(),
+            points: Box::new(move |f| {
+                x.iter().zip(y).for_each(|(&a, &b)| f(a, b));
+                Ok(())
+            }),
+        }
+    };
+    let streamed = out("streamed_stream.png");
+    line_plot_streamed(
+        &streamed,
+        "streamed",
+        "t [s]",
+        vec![
+            StreamedPanel {
+                y_label: "y [-]".into(),
+                series: vec![streamed_series(0), streamed_series(1)],
+            },
+            StreamedPanel {
+                y_label: "d [-]".into(),
+                series: vec![streamed_series(2)],
+            },
+        ],
+    )
+    .unwrap();
+    let (a, b) = (
+        image::open(&whole).unwrap().to_rgb8(),
+        image::open(&streamed).unwrap().to_rgb8(),
+    );
+    assert_eq!(a.dimensions(), b.dimensions());
+    let differing = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert_eq!(
+        differing, 0,
+        "pixels differing between whole and streamed plot"
+    );
+}
+
+#[test]
+fn the_streaming_decimator_gives_the_min_max_of_every_pixel_column() {
+    use tophammer::plot::MinMaxDecimator;
+    let [(t, y), (ts, ys), _] = long_curves();
+    for (x, y, columns) in [
+        (&t, &y, 1086),
+        (&t, &y, 7),
+        (&ts, &ys, 1086), // short: returned whole
+        (&ts, &ys, 3),
+    ] {
+        let (lo, hi) = (x[0], x[x.len() - 1]);
+        let mut d = MinMaxDecimator::new(lo, hi, columns);
+        x.iter().zip(y.iter()).for_each(|(&a, &b)| d.push(a, b));
+        let got = d.finish();
+        let want = reference_decimation(x, y, lo, hi, columns);
+        assert_eq!(got.len(), want.len(), "{columns} columns: point count");
+        assert!(
+            got.iter()
+                .zip(&want)
+                .all(|(g, w)| g.0.to_bits() == w.0.to_bits() && g.1.to_bits() == w.1.to_bits()),
+            "{columns} columns: same points"
+        );
+    }
+}
+
+/// Per column of `[lo, hi]`, the first point of smallest and the first of largest y, in their
+/// order; the whole curve when it has at most two points per column.
+fn reference_decimation(x: &[f64], y: &[f64], lo: f64, hi: f64, columns: usize) -> Vec<(f64, f64)> {
+    if x.len() <= 2 * columns {
+        return x.iter().copied().zip(y.iter().copied()).collect();
+    }
+    let col = |v: f64| (((v - lo) * columns as f64 / (hi - lo)).floor() as usize).min(columns - 1);
+    let mut out = Vec::new();
+    let mut start = 0;
+    while start < x.len() {
+        let c = col(x[start]);
+        let end = (start..x.len())
+            .find(|&i| col(x[i]) != c)
+            .unwrap_or(x.len());
+        let (mut i_lo, mut i_hi) = (start, start);
+        for i in start..end {
+            if y[i] < y[i_lo] {
+                i_lo = i;
+            }
+            if y[i] > y[i_hi] {
+                i_hi = i;
+            }
+        }
+        let mut idx = vec![i_lo, i_hi];
+        idx.sort();
+        idx.dedup();
+        out.extend(idx.into_iter().map(|i| (x[i], y[i])));
+        start = end;
+    }
+    out
+}

@@ -276,3 +276,47 @@ fn the_same_run_gives_the_same_bytes() {
         );
     }
 }
+
+#[test]
+fn finish_with_reads_the_recorded_columns_before_the_raw_files_go() {
+    // With CSV off, as plots need: the columns come from the raw files, bit for bit.
+    let path = fresh_dir("finish_with");
+    let formats = OutputFormats {
+        csv: false,
+        mat: false,
+        ..OutputFormats::default()
+    };
+    let mut dir = ResultsDir::create_with(&path, false, formats).unwrap();
+    let expected = expected_and_run(&mut dir, 400);
+    let mut got = vec![Vec::new(); 2];
+    dir.finish_with(RunStatus::Complete, |c| {
+        assert_eq!(c.sample_count("strain"), Some(expected[0].len() as u64));
+        assert!(c.has("strain", "t") && c.has("strain", "feed.v") && !c.has("strain", "x"));
+        let err = c
+            .for_each_row("strain", &["t", "x"], |_| Ok(()))
+            .unwrap_err();
+        assert!(err.to_string().contains("`x`"), "{err}");
+        c.for_each_row("strain", &["feed.v", "t"], |r| {
+            got[0].push(r[1]);
+            got[1].push(r[0]);
+            Ok(())
+        })
+    })
+    .unwrap();
+    assert_bitwise("t", &got[0], &expected[0]);
+    assert_bitwise("feed.v", &got[1], &expected[3]);
+    assert!(!path.join(".raw").exists(), "raw columns removed after");
+
+    // An error of the hook fails the folder: it never says complete without its plots.
+    let path = fresh_dir("finish_with_error");
+    let mut dir = ResultsDir::create(&path, false).unwrap();
+    expected_and_run(&mut dir, 10);
+    let err = dir
+        .finish_with(RunStatus::Complete, |c| {
+            c.for_each_row("nope", &["t"], |_| Ok(()))
+        })
+        .unwrap_err();
+    let status = std::fs::read_to_string(path.join("status.json")).unwrap();
+    assert!(status.contains("\"failed\""), "{status}");
+    assert!(status.contains("nope"), "{err}: {status}");
+}

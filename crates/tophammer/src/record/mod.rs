@@ -29,8 +29,11 @@
 //! - [`Recorder::in_memory`]: columns kept as `Vec<f64>`, read back with [`Recorder::column`].
 //! - [`ResultsDir::recorder`]: streams every row to disk as it comes (one CSV per group and one raw
 //!   little-endian `f64` file per channel, through buffered writers, so memory stays flat on long
-//!   runs); [`ResultsDir::finish`] assembles the `.npz` and `.mat` files and writes
-//!   `status.json` last. The folder layout and formats are described in `docs/results.md`.
+//!   runs); [`ResultsDir::finish`] assembles the `.npz` and `.mat` files from the raw columns
+//!   (streamed, so memory stays flat at finish too) and writes `status.json` last;
+//!   [`ResultsDir::finish_with`] also hands the columns ([`Columns`]) to a callback first, e.g.
+//!   to draw plots without reading a CSV back. The folder layout and formats are described in
+//!   `docs/scenario.md` (`[output]`).
 //!
 //! The layout (groups and channels) is frozen at the first [`Recorder::record`]; adding a group or
 //! a channel afterwards is an error. Writing a row allocates nothing on the streaming backend.
@@ -40,8 +43,8 @@ mod stop;
 mod stream;
 
 pub use results_dir::{
-    ChannelManifest, GroupManifest, Manifest, OutputFormats, ResultsDir, RunStatus, StatusFile,
-    StatusState,
+    ChannelManifest, Columns, GroupManifest, Manifest, OutputFormats, ResultsDir, RunStatus,
+    StatusFile, StatusState,
 };
 pub use stop::StopFlag;
 

@@ -397,8 +397,21 @@ impl ResultsDir {
     ///
     /// If finishing itself fails (disk full, ...), `status.json` is written as `failed` with
     /// both the given status and the error, and the error is returned.
-    pub fn finish(mut self, status: RunStatus) -> Result<StatusFile, SimError> {
-        match self.finish_files() {
+    pub fn finish(self, status: RunStatus) -> Result<StatusFile, SimError> {
+        self.finish_with(status, |_| Ok(()))
+    }
+
+    /// [`ResultsDir::finish`], calling `before` with the recorded columns once the files are
+    /// closed and assembled but before the raw columns are removed and `status.json` is written:
+    /// the place to draw plots from the data without reading a CSV back (and with
+    /// `output.csv = false`). An error of `before` fails the finish like any other, so a folder
+    /// whose plots are missing never says `complete`.
+    pub fn finish_with(
+        mut self,
+        status: RunStatus,
+        before: impl FnOnce(&Columns) -> Result<(), SimError>,
+    ) -> Result<StatusFile, SimError> {
+        match self.finish_files(before) {
             Ok(()) => write_status(
                 &self.path,
                 status.into(),
@@ -425,7 +438,10 @@ impl ResultsDir {
         }
     }
 
-    fn finish_files(&mut self) -> Result<(), SimError> {
+    fn finish_files(
+        &mut self,
+        before: impl FnOnce(&Columns) -> Result<(), SimError>,
+    ) -> Result<(), SimError> {
         let rec = &mut self.recorder;
         rec.freeze()?;
         for g in &mut rec.groups {
@@ -442,10 +458,67 @@ impl ResultsDir {
                 stream::write_mat(&self.path, g)?;
             }
         }
+        before(&Columns {
+            dir: &self.path,
+            rec,
+        })?;
         let raw = self.path.join(RAW_DIR);
         if raw.exists() {
             std::fs::remove_dir_all(&raw).map_err(|e| io_err(&raw, e))?;
         }
         Ok(())
+    }
+}
+
+/// Read access to the recorded columns of a results folder being finished (see
+/// [`ResultsDir::finish_with`]). Columns are streamed row by row from the raw files, so reading
+/// a long group takes no memory beyond a few buffers.
+#[derive(Debug)]
+pub struct Columns<'a> {
+    dir: &'a Path,
+    rec: &'a Recorder,
+}
+
+impl Columns<'_> {
+    /// Rows of group `group` (`None` for an unknown group).
+    pub fn sample_count(&self, group: &str) -> Option<u64> {
+        let id = self.rec.group_id(group)?;
+        Some(self.rec.sample_count(id))
+    }
+
+    /// True when group `group` has channel `channel` (`t` is the time column of every group).
+    pub fn has(&self, group: &str, channel: &str) -> bool {
+        self.column_index(group, channel).is_some()
+    }
+
+    fn column_index(&self, group: &str, channel: &str) -> Option<usize> {
+        if channel == super::RESERVED_CHANNEL {
+            return self.rec.group_id(group).map(|_| 0);
+        }
+        self.rec.channel_id(group, channel).map(|c| c.index + 1)
+    }
+
+    /// Calls `row` with the values of `channels` (names; `t` for time) of every row of `group`,
+    /// in order; stops at the first error of `row`. An unknown group or channel is an error
+    /// naming it.
+    pub fn for_each_row(
+        &self,
+        group: &str,
+        channels: &[&str],
+        row: impl FnMut(&[f64]) -> Result<(), SimError>,
+    ) -> Result<(), SimError> {
+        let mut columns = Vec::with_capacity(channels.len());
+        for c in channels {
+            let Some(k) = self.column_index(group, c) else {
+                return Err(invalid(
+                    self.dir,
+                    std::io::ErrorKind::NotFound,
+                    format!("no channel `{c}` in group `{group}` of this results folder"),
+                ));
+            };
+            columns.push(k);
+        }
+        let n = self.sample_count(group).unwrap_or(0);
+        stream::read_raw_rows(self.dir, group, &columns, n, row)
     }
 }
