@@ -5,7 +5,8 @@
 //! Run: `cargo bench -p tophammer --bench record`. Each sample records `ROWS` rows into a fresh
 //! folder (removed after the sample, outside the timing), so the time divided by `ROWS` is the
 //! cost per row. Formats: `binary` (raw columns for `.npz` alone, `output.csv = false`), `csv`
-//! (CSV alone) and `csv_and_binary` (the default output). Finishing (the `.npz`/`.mat` assembly)
+//! (CSV without `.npz`/`.mat`; the raw columns are written anyway, plots read them) and
+//! `csv_and_binary` (the default output). Finishing (the `.npz`/`.mat` assembly)
 //! is not timed.
 
 use divan::{black_box, Bencher};
