@@ -28,12 +28,6 @@ pub struct OutputFormats {
     /// One `<group>.mat` per group (MATLAB level 5), assembled at finish.
     // Default on: one-line load in MATLAB.
     pub mat: bool,
-    /// Largest group, in values (samples × (channels + 1)), written to `.mat`; a larger group's
-    /// `.mat` is skipped and the manifest says why, because the `.mat` writer holds the whole
-    /// group in memory (8 bytes per value).
-    // Default 5e7 values = 400 MB: a 10 s run at 100 kHz with 49 channels, or 500 s (8.3 min)
-    // at 100 kHz with the time column alone; far inside the 24 GB of the project's machines.
-    pub mat_max_values: u64,
 }
 
 impl Default for OutputFormats {
@@ -42,7 +36,6 @@ impl Default for OutputFormats {
             csv: true,
             npz: true,
             mat: true,
-            mat_max_values: 50_000_000,
         }
     }
 }
@@ -212,22 +205,12 @@ fn manifest(rec: &Recorder, finished: bool, summary: bool) -> Manifest {
     }
     let mut groups = Vec::new();
     for g in &rec.groups {
-        let values = g.n_samples * (g.channels.len() as u64 + 1);
-        let mat_skipped = if !formats.mat {
-            None
-        } else if values > formats.mat_max_values {
-            Some(format!(
-                "{values} values exceed mat_max_values = {} (the .mat writer holds a group in memory); load {}.npz or {}.csv instead, or raise mat_max_values",
-                formats.mat_max_values, g.name, g.name
-            ))
-        } else if 8 * g.n_samples + 4096 > u64::from(u32::MAX) {
-            Some(format!(
-                "{} samples exceed what a level-5 .mat variable holds (4 GiB); load {}.npz instead",
+        let mat_skipped = (formats.mat && !stream::mat_fits(g.n_samples)).then(|| {
+            format!(
+                "{} samples exceed what a level-5 .mat variable holds (MATLAB reads variables below 2 GiB, 268 million doubles); load {}.npz instead",
                 g.n_samples, g.name
-            ))
-        } else {
-            None
-        };
+            )
+        });
         let file = |on: bool, ext: &str| on.then(|| format!("{}.{ext}", g.name));
         let gm = GroupManifest {
             name: g.name.clone(),
@@ -414,8 +397,21 @@ impl ResultsDir {
     ///
     /// If finishing itself fails (disk full, ...), `status.json` is written as `failed` with
     /// both the given status and the error, and the error is returned.
-    pub fn finish(mut self, status: RunStatus) -> Result<StatusFile, SimError> {
-        match self.finish_files() {
+    pub fn finish(self, status: RunStatus) -> Result<StatusFile, SimError> {
+        self.finish_with(status, |_| Ok(()))
+    }
+
+    /// [`ResultsDir::finish`], calling `before` with the recorded columns once the files are
+    /// closed and assembled but before the raw columns are removed and `status.json` is written:
+    /// the place to draw plots from the data without reading a CSV back (and with
+    /// `output.csv = false`). An error of `before` fails the finish like any other, so a folder
+    /// whose plots are missing never says `complete`.
+    pub fn finish_with(
+        mut self,
+        status: RunStatus,
+        before: impl FnOnce(&Columns) -> Result<(), SimError>,
+    ) -> Result<StatusFile, SimError> {
+        match self.finish_files(before) {
             Ok(()) => write_status(
                 &self.path,
                 status.into(),
@@ -442,7 +438,10 @@ impl ResultsDir {
         }
     }
 
-    fn finish_files(&mut self) -> Result<(), SimError> {
+    fn finish_files(
+        &mut self,
+        before: impl FnOnce(&Columns) -> Result<(), SimError>,
+    ) -> Result<(), SimError> {
         let rec = &mut self.recorder;
         rec.freeze()?;
         for g in &mut rec.groups {
@@ -459,10 +458,67 @@ impl ResultsDir {
                 stream::write_mat(&self.path, g)?;
             }
         }
+        before(&Columns {
+            dir: &self.path,
+            rec,
+        })?;
         let raw = self.path.join(RAW_DIR);
         if raw.exists() {
             std::fs::remove_dir_all(&raw).map_err(|e| io_err(&raw, e))?;
         }
         Ok(())
+    }
+}
+
+/// Read access to the recorded columns of a results folder being finished (see
+/// [`ResultsDir::finish_with`]). Columns are streamed row by row from the raw files, so reading
+/// a long group takes no memory beyond a few buffers.
+#[derive(Debug)]
+pub struct Columns<'a> {
+    dir: &'a Path,
+    rec: &'a Recorder,
+}
+
+impl Columns<'_> {
+    /// Rows of group `group` (`None` for an unknown group).
+    pub fn sample_count(&self, group: &str) -> Option<u64> {
+        let id = self.rec.group_id(group)?;
+        Some(self.rec.sample_count(id))
+    }
+
+    /// True when group `group` has channel `channel` (`t` is the time column of every group).
+    pub fn has(&self, group: &str, channel: &str) -> bool {
+        self.column_index(group, channel).is_some()
+    }
+
+    fn column_index(&self, group: &str, channel: &str) -> Option<usize> {
+        if channel == super::RESERVED_CHANNEL {
+            return self.rec.group_id(group).map(|_| 0);
+        }
+        self.rec.channel_id(group, channel).map(|c| c.index + 1)
+    }
+
+    /// Calls `row` with the values of `channels` (names; `t` for time) of every row of `group`,
+    /// in order; stops at the first error of `row`. An unknown group or channel is an error
+    /// naming it.
+    pub fn for_each_row(
+        &self,
+        group: &str,
+        channels: &[&str],
+        row: impl FnMut(&[f64]) -> Result<(), SimError>,
+    ) -> Result<(), SimError> {
+        let mut columns = Vec::with_capacity(channels.len());
+        for c in channels {
+            let Some(k) = self.column_index(group, c) else {
+                return Err(invalid(
+                    self.dir,
+                    std::io::ErrorKind::NotFound,
+                    format!("no channel `{c}` in group `{group}` of this results folder"),
+                ));
+            };
+            columns.push(k);
+        }
+        let n = self.sample_count(group).unwrap_or(0);
+        stream::read_raw_rows(self.dir, group, &columns, n, row)
     }
 }
