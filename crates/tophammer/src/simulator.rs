@@ -11,7 +11,8 @@
 //!    `drilling.boundary_update_rel`, the string model is re-projected for the new boundary
 //!    (`ReducedString::with_boundary`, cached) and its state carried over; the remaining small
 //!    difference `(dk, dd)` acts as a bit-end force `-(dk u_b + dd v_b)` from the previous string
-//!    step (explicit, one step of lag);
+//!    step (explicit, one step of lag); with `rock.bit_contact = "unilateral"` that force also
+//!    cancels the whole boundary while it would pull the bit (`rock/contact.rs`);
 //! 2. the operator commands and the percussion flow and pressure are read from their signals;
 //! 3. the rock's resisting force on the feed, `F_rock(v)` (eq. 29 solved for the force that
 //!    makes its steady penetration rate equal the feed speed `v`), and its load torque on the
@@ -61,7 +62,7 @@ use crate::hydraulics::circuits::{
 use crate::hydraulics::runner::CircuitsParams;
 use crate::percussion::{Percussion, PercussionParams, PercussionState};
 use crate::record::{GroupId, Recorder, StopFlag};
-use crate::rock::{RockInputs, RockModel, RockModelParams, RockProfile, RockProperties};
+use crate::rock::{BitEnd, RockInputs, RockModel, RockModelParams, RockProfile, RockProperties};
 use crate::signal::Signal;
 use crate::units::{BAR, LPM};
 
@@ -331,6 +332,7 @@ impl Drill {
     ) -> Result<Self, ModelError> {
         params.validate(string_model.params.time_step_s)?;
         profile.validate()?;
+        crate::rock::contact::check_modes(rock.bit_contact, &string_model)?;
         percussion.rod_area_m2 = string_model.params.rod.area_m2;
         let drill = Self {
             percussion: Percussion::new(percussion)?,
@@ -501,13 +503,6 @@ impl Drill {
         }
         rec.add_channel(g_fast, "string.bit.boundary_force", "N")?;
         rec.add_channel(g_fast, "percussion.force", "N")?;
-        let i_fb = string
-            .output_index("string.bit.boundary_force")
-            .expect("output");
-        let i_ub = string
-            .output_index("string.bit.displacement")
-            .expect("output");
-        let i_vb = string.output_index("string.bit.velocity").expect("output");
         let i_xd = string
             .output_index("string.drill_end.displacement")
             .expect("output");
@@ -554,8 +549,8 @@ impl Drill {
         let t0 = state.t;
         let t_end = p.duration_s;
         let mut sinputs = StringInputs::default();
-        let mut ub_prev = 0.0;
-        let mut vb_prev = 0.0;
+        // the bit end under the contact law (rock/contact.rs)
+        let mut bit = BitEnd::new(self.rock.params.bit_contact, &string);
         let mut k_ex = 0u64;
         // inputs of the last interval (the circuits' outputs depend on them)
         let mut fin_last = FeedInputs::default();
@@ -603,10 +598,9 @@ impl Drill {
                 };
                 state.string = next.transfer_state(&string, &state.string);
                 string = next;
+                bit.set_model(&string);
                 sum.boundary_updates += 1;
             }
-            let dk = k_now - string.boundary().k_axial_n_per_m;
-            let dd = d_now - string.boundary().d_axial_n_s_per_m;
 
             // 2. commands: the schedules, or a controller's held commands
             let c = &p.commands;
@@ -748,17 +742,16 @@ impl Drill {
                     .percussion
                     .force(&mut state.percussion, ts, dt, q_perc, p_perc);
                 sinputs.drill_axial_force_n = f_perc + f_rock;
-                sinputs.bit_axial_force_n = -(dk * ub_prev + dd * vb_prev);
+                sinputs.bit_axial_force_n = bit.input((k_now, d_now));
                 string.step(&mut state.string, &sinputs);
+                let cf = bit.after_step(&string, &mut state.string, &mut sinputs, (k_now, d_now));
                 let ts = string.time(&state.string);
                 let xd = string.output(&state.string, &sinputs, i_xd);
                 w_perc += f_perc * (xd - x_prev);
                 x_prev = xd;
-                let fb = string.output(&state.string, &sinputs, i_fb);
-                ub_prev = string.output(&state.string, &sinputs, i_ub);
-                vb_prev = string.output(&state.string, &sinputs, i_vb);
-                let p_rock = (fb + dk * ub_prev + dd * vb_prev) * vb_prev;
-                if fb + dk * ub_prev + dd * vb_prev < 0.0 {
+                let fb = cf.rock_force_n;
+                let p_rock = fb * bit.velocity();
+                if cf.tensile {
                     sum.poor_contact_time_s += dt;
                 }
                 w_rock += 0.5 * (p_rock + p_rock_prev) * dt;

@@ -4,21 +4,12 @@
 //! Units: forces in N, strain dimensionless (tension positive), time in s.
 
 use tophammer::drill_string::{
-    BoundaryParams, DrillStringModel, DrillStringParams, ModeSelection, ModesParams,
-    RayleighParams, SegmentParams, StringInputs,
+    BoundaryParams, DrillStringModel, DrillStringParams, SegmentParams, StringInputs,
 };
-use tophammer::impact::PulseSpec;
+#[path = "wave_support.rs"]
+mod support;
 
-/// A trapezoidal force pulse: linear rise over `rise`, flat `flat`, linear fall over `rise`.
-fn trapezoid(t: f64, amp: f64, rise: f64, flat: f64) -> f64 {
-    PulseSpec::Trapezoid {
-        amplitude_n: amp,
-        rise_time_s: rise,
-        flat_time_s: flat,
-        fall_time_s: rise,
-    }
-    .force(t)
-}
+use support::{all_axial, mean, no_damping, trapezoid, uniform_rod};
 
 /// Runs `n` steps with the drill-end force `force(t)` (sampled at the step midpoint, held over
 /// the step) and returns the time (at the end of each step) and the named output.
@@ -57,65 +48,6 @@ fn crossing(t: &[f64], y: &[f64], level: f64) -> f64 {
         }
     }
     panic!("level {level} never crossed");
-}
-
-fn mean(t: &[f64], y: &[f64], t0: f64, t1: f64) -> f64 {
-    let v: Vec<f64> = t
-        .iter()
-        .zip(y)
-        .filter(|(t, _)| (t0..t1).contains(*t))
-        .map(|(_, y)| *y)
-        .collect();
-    v.iter().sum::<f64>() / v.len() as f64
-}
-
-fn no_damping() -> RayleighParams {
-    RayleighParams {
-        alpha_per_s: 0.0,
-        beta_s: 0.0,
-    }
-}
-
-/// All axial modes (no truncation), one lateral and one roll mode (not used here).
-fn all_axial(n: usize) -> ModesParams {
-    ModesParams {
-        selection: ModeSelection::PerFamily,
-        count: 0,
-        axial: n,
-        lateral: 1,
-        roll: 1,
-        ..Default::default()
-    }
-}
-
-/// A uniform 3.25 m rod (bit = rod section) with the given axial boundary, no Rayleigh damping,
-/// 180 + 9 elements (h = 1.7 cm) and every axial mode: a sharp wave front, so that
-/// wave-theory timing and levels can be read off to about a percent.
-fn uniform_rod(k: f64, d: f64) -> DrillStringModel {
-    let rod = SegmentParams {
-        n_elements: 180,
-        ..SegmentParams::paper_rod()
-    };
-    let bit = SegmentParams {
-        length_m: 0.15,
-        n_elements: 9,
-        ..rod.clone()
-    };
-    let p = DrillStringParams {
-        rod,
-        bit,
-        boundary: BoundaryParams {
-            k_axial_n_per_m: k,
-            d_axial_n_s_per_m: d,
-            ..Default::default()
-        },
-        rayleigh: no_damping(),
-        static_axial_force_n: 0.0,
-        modes: all_axial(190),
-        gauge_positions_m: vec![1.55],
-        ..Default::default()
-    };
-    DrillStringModel::new(&p).unwrap()
 }
 
 #[test]

@@ -92,19 +92,25 @@ fn eq_29_terms_match_hand_calculation() {
     }
 }
 
-#[test]
-fn eq_30_terms_match_hand_calculation() {
-    let m = RockModel::new(all_terms()).unwrap();
+/// The rock and inputs of the eq. (30) hand calculations.
+fn eq_30_case() -> (RockProperties, RockInputs) {
     let rock = RockProperties {
         torque_factor: 1.1,
         ..Default::default()
     };
-    let mut inp = RockInputs {
+    let inp = RockInputs {
         q_perc_m3_per_s: 1e-3,
         p_perc_pa: 1.5e7,
         feed_dp_pa: 6e6,
         motor_torque_n_m: 400.0,
     };
+    (rock, inp)
+}
+
+#[test]
+fn eq_30_terms_match_hand_calculation() {
+    let m = RockModel::new(all_terms()).unwrap();
+    let (rock, mut inp) = eq_30_case();
     // a2 (a4 T + κ (a3 + 1/(a5 p) + a6 Δp))
     let r = -10_000.0 + 1.0 / (1e-9 * 1.5e7) + -2e-4 * 6e6;
     let mr = 0.02 * (40.0 * 400.0 + 1.1 * r);
@@ -475,5 +481,55 @@ fn invalid_parameters_are_refused_with_their_name_and_value() {
     assert!(
         toml::from_str::<RockModelParams>("b1_n_s_per_m = 1.0").is_err(),
         "unknown key"
+    );
+}
+
+#[test]
+fn thrust_friction_adds_mu_times_the_feed_force_to_the_tangential_force() {
+    // R gains −μ_t A_f max(0, Δp_feed) (docs/model/rock.md, "Torque and thrust"): hand
+    // calculation of M_r, and the load torque rises by a2 κ μ_t A_f Δp/(a2 a4) per Δp
+    // (round-off tolerance: the terms are a few thousand N).
+    let mu = 0.3;
+    let p = RockModelParams {
+        thrust_friction_coefficient: mu,
+        ..all_terms()
+    };
+    let a_f = p.feed_force_area_m2;
+    let m = RockModel::new(p).unwrap();
+    let (rock, mut inp) = eq_30_case();
+    let r = -10_000.0 + 1.0 / (1e-9 * 1.5e7) + -2e-4 * 6e6 - mu * a_f * 6e6;
+    let got = m.rotation_drive_n_m(&inp, &rock);
+    assert_close(
+        "M_r [N m]",
+        got,
+        0.02 * (40.0 * 400.0 + 1.1 * r),
+        0.0,
+        1e-13,
+    );
+    let t1 = m.rotation_load_torque_n_m(20.0, &inp, &rock);
+    inp.feed_dp_pa = 3e6;
+    let t2 = m.rotation_load_torque_n_m(20.0, &inp, &rock);
+    let slope = 1.1 * (2e-4 + mu * a_f) * 0.02 / (0.02 * 40.0) * (20.0f64 / 2.0).tanh();
+    assert_close("dT_load/dΔp [N m/Pa]", (t1 - t2) / 3e6, slope, 0.0, 1e-9);
+    // a retracting cylinder (Δp < 0) presses nothing: only a6 acts
+    inp.feed_dp_pa = -1e6;
+    let r_neg = -10_000.0 + 1.0 / (1e-9 * 1.5e7) + -2e-4 * -1e6;
+    assert_close(
+        "M_r retracting [N m]",
+        m.rotation_drive_n_m(&inp, &rock),
+        0.02 * (40.0 * 400.0 + 1.1 * r_neg),
+        0.0,
+        1e-13,
+    );
+    // out of range is refused with the key
+    let e = RockModel::new(RockModelParams {
+        thrust_friction_coefficient: -0.1,
+        ..Default::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("thrust_friction_coefficient") && e.contains("-0.1"),
+        "{e}"
     );
 }

@@ -14,7 +14,8 @@
 //! D_x = c1 η g_p1 P + g_f1 Δp_feed + g_t1 T_M + g_ft Δp_feed / T̂     drive force [N]
 //! ẍ_c = (c1/m1) (D_x − b1 ẋ_c),   b1 = β d_x(rock)                  eq. (29)
 //!
-//! M_r = a2 (a4 T_M + κ (a3 + 1/(a5 p̂_perc) + a6 Δp_feed)),   p̂ = max(p_perc, p_min)
+//! R   = a3 + 1/(a5 p̂_perc) + a6 Δp_feed − μ_t A_f max(0, Δp_feed),   p̂ = max(p_perc, p_min)
+//! M_r = a2 (a4 T_M + κ R)
 //! a1 ω̇ = M_r − (b2/2π) ω                                            eq. (30)
 //! ```
 //!
@@ -55,14 +56,16 @@
 //!
 //! ```text
 //! Δp*(v) = (b1 v − c1 η g_p1 P − g_t1 T_M) / (g_f1 + g_ft / T̂),   F_rock = A_f max(0, Δp*)
-//! T_load(ω) = ((b2/2π) ω − a2 κ R tanh(ω/ω_s)) / (a2 a4),   R = a3 + 1/(a5 p̂) + a6 Δp_feed
+//! T_load(ω) = ((b2/2π) ω − a2 κ R tanh(ω/ω_s)) / (a2 a4)
 //! ```
 //!
 //! (`tanh` regularises the rock's speed-independent torque at standstill, so that the load
 //! never drives the motor backwards.)
 
+pub mod contact;
 pub mod profile;
 
+pub use contact::{BitContact, BitEnd, ContactForces};
 pub use profile::{RockLayer, RockProfile, RockProperties};
 
 use serde::{Deserialize, Serialize};
@@ -112,6 +115,11 @@ pub struct RockModelParams {
     pub percussion_pressure_floor_pa: f64,
     /// ω_s: speed regularising the rock's torque at standstill in the load function [rad/s].
     pub rotation_stick_speed_rad_per_s: f64,
+    /// μ_t: friction coefficient of the bit's thrust, adding `−μ_t A_f max(0, Δp_feed)` to the
+    /// rock's tangential force of eq. (30) [-] (not in the paper; 0 keeps Table II's eq. 30).
+    pub thrust_friction_coefficient: f64,
+    /// The bit-rock contact law of the drill string's bit end (not in the paper).
+    pub bit_contact: BitContact,
 }
 
 impl Default for RockModelParams {
@@ -157,6 +165,11 @@ impl Default for RockModelParams {
             percussion_pressure_floor_pa: 1.0 * BAR,
             // 2 rad/s (19 rpm): tanh reaches 1 - 4e-9 at 200 rpm; slope a2|a3|/ω_s = 139 N m s
             rotation_stick_speed_rad_per_s: 2.0,
+            // 0: the paper's eq. (30) and its calibration unchanged; Table II's a6 is already a
+            // thrust term, μ = |a6|/A_f = 0.0026 (docs/model/rock.md, "Torque and thrust")
+            thrust_friction_coefficient: 0.0,
+            // the paper's linear boundary (docs/model/rock.md, "Bit-rock contact")
+            bit_contact: BitContact::Linear,
         }
     }
 }
@@ -274,6 +287,12 @@ impl RockModel {
             "rock_model.rotation_stick_speed_rad_per_s",
             p.rotation_stick_speed_rad_per_s,
         )?;
+        check_param(
+            "rock_model.thrust_friction_coefficient",
+            p.thrust_friction_coefficient,
+            (0.0..=2.0).contains(&p.thrust_friction_coefficient),
+            "must be in [0, 2] (a friction coefficient)",
+        )?;
         Ok(Self { params })
     }
 
@@ -304,11 +323,13 @@ impl RockModel {
         p.c1 / p.m1_kg * (self.penetration_drive_n(inp, rock) - self.b1_n_s_per_m(rock) * v)
     }
 
-    /// R = a3 + 1/(a5 p̂) + a6 Δp_feed: the rock's tangential force before κ [N], eq. (30).
+    /// R = a3 + 1/(a5 p̂) + a6 Δp_feed − μ_t A_f max(0, Δp_feed): the rock's tangential force
+    /// before κ [N], eq. (30) with the thrust friction.
     fn rock_tangential_force_n(&self, inp: &RockInputs) -> f64 {
         let p = &self.params;
         let p_hat = inp.p_perc_pa.max(p.percussion_pressure_floor_pa);
         p.a3_n + 1.0 / (p.a5_per_pa_n * p_hat) + p.a6_m2 * inp.feed_dp_pa
+            - p.thrust_friction_coefficient * p.feed_force_area_m2 * inp.feed_dp_pa.max(0.0)
     }
 
     /// M_r: the torque bracket of eq. (30) [N m].
