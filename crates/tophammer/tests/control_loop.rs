@@ -1,37 +1,20 @@
 //! Built-in controllers in closed loop on the layered hole of `scenarios/layered.toml`
 //! (issue 5, "Must show").
 
+#[path = "control_support.rs"]
+mod support;
+
+use support::run;
 use tophammer::control::ControllerKind;
-use tophammer::drill_string::DrillStringModel;
 use tophammer::record::Recorder;
 use tophammer::scenario::Scenario;
-use tophammer::simulator::{Drill, DrillSummary, DRILL_GROUP};
+use tophammer::simulator::DRILL_GROUP;
 use tophammer::units::BAR;
 
 fn layered() -> Scenario {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/layered.toml");
-    let mut sc = Scenario::load(&path, &[]).unwrap();
+    let mut sc = support::scenario("layered.toml", &[]);
     sc.drilling.strain_period_s = 1e-4;
     sc
-}
-
-fn run(sc: &Scenario) -> (DrillSummary, Recorder) {
-    let d = Drill::new(
-        DrillStringModel::new(&sc.drill_string).unwrap(),
-        sc.circuits.params.clone(),
-        sc.percussion.clone(),
-        sc.rock.clone(),
-        sc.rock_profile.clone(),
-        sc.drilling.clone(),
-    )
-    .unwrap()
-    .with_controller(sc.controller.clone())
-    .unwrap();
-    let mut st = d.initial_state().unwrap();
-    let mut rec = Recorder::in_memory();
-    let s = d.run(&mut st, &mut rec, None, |_| {}).unwrap();
-    (s, rec)
 }
 
 /// Mean of `|x - r|` of a `drill`-group channel over `t >= t0`.

@@ -2,14 +2,17 @@
 //! honoured (each test fails if its setting were ignored), and no controller means the
 //! open-loop run bit for bit.
 
+#[path = "control_support.rs"]
+mod support;
+
+use support::drill;
 use tophammer::control::{
     Commands, Controller, ControllerConfig, Measurements, OpenLoop, SensorParams,
 };
-use tophammer::drill_string::DrillStringModel;
 use tophammer::record::Recorder;
 use tophammer::scenario::Scenario;
 use tophammer::signal::Signal;
-use tophammer::simulator::{Drill, DrillSummary, DRILL_GROUP, STRAIN_GROUP};
+use tophammer::simulator::{DrillSummary, DRILL_GROUP, STRAIN_GROUP};
 
 fn paper(duration_s: f64) -> Scenario {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml");
@@ -17,18 +20,6 @@ fn paper(duration_s: f64) -> Scenario {
     sc.drilling.duration_s = duration_s;
     sc.drilling.strain_period_s = 1e-5;
     sc
-}
-
-fn drill(sc: &Scenario) -> Drill {
-    Drill::new(
-        DrillStringModel::new(&sc.drill_string).unwrap(),
-        sc.circuits.params.clone(),
-        sc.percussion.clone(),
-        sc.rock.clone(),
-        sc.rock_profile.clone(),
-        sc.drilling.clone(),
-    )
-    .unwrap()
 }
 
 fn run_with(

@@ -1,28 +1,20 @@
 //! The coupled drill against the findings of the paper's section V and the physics of layered
 //! rock (issue 4, "Must show").
 
+#[path = "control_support.rs"]
+mod support;
+
+use support::drill;
 use tophammer::drill_string::{DrillStringModel, DrillStringParams};
 use tophammer::impact::{run_impact, ImpactParams, IMPACT_GROUP};
 use tophammer::record::Recorder;
 use tophammer::rock::{RockLayer, RockProfile};
 use tophammer::scenario::Scenario;
-use tophammer::simulator::{Drill, DrillSummary, DRILL_GROUP, STRAIN_GROUP};
+use tophammer::simulator::{DrillSummary, DRILL_GROUP, STRAIN_GROUP};
 
 fn paper() -> Scenario {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml");
     Scenario::load(&path, &[]).unwrap()
-}
-
-fn drill(sc: &Scenario) -> Drill {
-    Drill::new(
-        DrillStringModel::new(&sc.drill_string).unwrap(),
-        sc.circuits.params.clone(),
-        sc.percussion.clone(),
-        sc.rock.clone(),
-        sc.rock_profile.clone(),
-        sc.drilling.clone(),
-    )
-    .unwrap()
 }
 
 fn run(sc: &Scenario) -> (DrillSummary, Recorder) {

@@ -25,6 +25,7 @@
 //! stepping. The noise is a SplitMix64 stream turned Gaussian by Box-Muller: the same seed gives
 //! the same noise bit for bit.
 
+pub mod anti_jamming;
 pub mod builtin;
 pub mod pid;
 
@@ -32,6 +33,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{check_non_negative, check_param, check_positive, ModelError};
 
+pub use anti_jamming::{AntiJamming, AntiJammingParams};
 pub use builtin::{FeedPressureControl, FeedPressureParams, OpenLoop};
 pub use pid::{Pid, PidParams};
 
@@ -278,6 +280,9 @@ pub enum ControllerKind {
     /// [`FeedPressureControl`]: PID of the feed pressure on the requested feed supply
     /// pressure.
     FeedPressure,
+    /// [`AntiJamming`]: rotation-pressure-controlled feed (the feed-pressure set-point backed
+    /// off when the rotation pressure rises).
+    AntiJamming,
 }
 
 /// The `[controller]` section of a scenario.
@@ -292,6 +297,8 @@ pub struct ControllerConfig {
     pub sensors: SensorParams,
     /// Parameters of the feed-pressure controller.
     pub feed_pressure: FeedPressureParams,
+    /// Parameters of the anti-jamming controller.
+    pub anti_jamming: AntiJammingParams,
 }
 
 impl Default for ControllerConfig {
@@ -302,6 +309,7 @@ impl Default for ControllerConfig {
             sample_period_s: 1e-3,
             sensors: SensorParams::default(),
             feed_pressure: FeedPressureParams::default(),
+            anti_jamming: AntiJammingParams::default(),
         }
     }
 }
@@ -313,7 +321,10 @@ impl ControllerConfig {
         self.sensors.validate().map_err(|e| e.within("sensors"))?;
         self.feed_pressure
             .validate()
-            .map_err(|e| e.within("feed_pressure"))
+            .map_err(|e| e.within("feed_pressure"))?;
+        self.anti_jamming
+            .validate()
+            .map_err(|e| e.within("anti_jamming"))
     }
 
     /// [`ControllerConfig::validate`], and, when a controller is selected, both sample
@@ -357,6 +368,9 @@ impl ControllerConfig {
                 self.feed_pressure.clone(),
                 t,
             )?)),
+            ControllerKind::AntiJamming => {
+                Some(Box::new(AntiJamming::new(self.anti_jamming.clone(), t)?))
+            }
         })
     }
 }

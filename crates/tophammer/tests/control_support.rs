@@ -1,0 +1,39 @@
+//! Shared helpers of the coupled-drill tests `control_*.rs` and `drilling.rs` (included by `#[path]`; no tests of
+//! its own).
+#![allow(dead_code)]
+
+use tophammer::drill_string::DrillStringModel;
+use tophammer::record::Recorder;
+use tophammer::scenario::Scenario;
+use tophammer::simulator::{Drill, DrillSummary};
+
+/// The bundled scenario `scenarios/<name>` with `--set`-style overrides.
+pub fn scenario(name: &str, overrides: &[&str]) -> Scenario {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(name);
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scenario::load(&path, &o).unwrap()
+}
+
+/// The coupled drill of `sc` (without its `[controller]`).
+pub fn drill(sc: &Scenario) -> Drill {
+    Drill::new(
+        DrillStringModel::new(&sc.drill_string).unwrap(),
+        sc.circuits.params.clone(),
+        sc.percussion.clone(),
+        sc.rock.clone(),
+        sc.rock_profile.clone(),
+        sc.drilling.clone(),
+    )
+    .unwrap()
+}
+
+/// Runs `sc` with its `[controller]`, recording in memory.
+pub fn run(sc: &Scenario) -> (DrillSummary, Recorder) {
+    let d = drill(sc).with_controller(sc.controller.clone()).unwrap();
+    let mut st = d.initial_state().unwrap();
+    let mut rec = Recorder::in_memory();
+    let s = d.run(&mut st, &mut rec, None, |_| {}).unwrap();
+    (s, rec)
+}
