@@ -43,7 +43,6 @@ fn paper_run(bencher: Bencher, strain_period_s: f64) {
         csv: false,
         npz: true,
         mat: false,
-        ..OutputFormats::default()
     };
     bencher.bench_local(|| {
         let mut dir = ResultsDir::create_with(&out, true, formats.clone()).expect("results");

@@ -469,6 +469,24 @@ impl ReducedString {
         }
     }
 
+    /// `state += delta * other` for a state `other` of this model (the superposition of a
+    /// linear response, e.g. a step's response to a unit input). Allocation-free.
+    pub fn add_scaled(&self, state: &mut StringState, other: &StringState, delta: f64) {
+        for (a, b) in state.re.iter_mut().zip(&other.re) {
+            for (x, y) in a.iter_mut().zip(b) {
+                *x += y * delta;
+            }
+        }
+        for (a, b) in state.im.iter_mut().zip(&other.im) {
+            for (x, y) in a.iter_mut().zip(b) {
+                *x += y * delta;
+            }
+        }
+        for (m, o) in state.moving.iter_mut().zip(other.moving) {
+            *m |= o;
+        }
+    }
+
     /// Simulated time of a state [s].
     pub fn time(&self, state: &StringState) -> f64 {
         state.step as f64 * self.dt
