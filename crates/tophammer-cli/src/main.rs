@@ -640,19 +640,27 @@ fn sweep(
         axes.push((k.trim().to_string(), vals));
     }
     let combos = combinations(&axes);
-    // Check every combination before any run starts.
-    let mut scenarios = Vec::new();
-    for c in &combos {
-        let mut sets = a.set.clone();
-        sets.extend(axes.iter().zip(c).map(|((k, _), v)| format!("{k}={v}")));
-        let sa = ScenarioArgs {
-            scenario: a.scenario.clone(),
-            set: sets,
-        };
-        let sc = load(&sa)?;
-        build_drill(&sa, &sc)?;
-        scenarios.push((sa, sc));
-    }
+    // Check (and build) every combination before any run starts, in parallel: the builds
+    // (eigen-decompositions) are a large part of a short run.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()?;
+    let scenarios: Vec<(Scenario, Drill)> = pool.install(|| {
+        combos
+            .par_iter()
+            .map(|c| -> Result<(Scenario, Drill)> {
+                let mut sets = a.set.clone();
+                sets.extend(axes.iter().zip(c).map(|((k, _), v)| format!("{k}={v}")));
+                let sa = ScenarioArgs {
+                    scenario: a.scenario.clone(),
+                    set: sets,
+                };
+                let sc = load(&sa)?;
+                let drill = build_drill(&sa, &sc)?;
+                Ok((sc, drill))
+            })
+            .collect::<Result<_>>()
+    })?;
     if out.exists() && std::fs::read_dir(out)?.next().is_some() {
         anyhow::ensure!(
             overwrite && out.join("sweep.csv").exists(),
@@ -663,15 +671,11 @@ fn sweep(
     }
     std::fs::create_dir_all(out)?;
     let stop = ctrl_c_flag();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()?;
     let results: Vec<Result<serde_json::Value>> = pool.install(|| {
         scenarios
             .par_iter()
             .enumerate()
-            .map(|(i, (sa, sc))| -> Result<serde_json::Value> {
-                let drill = build_drill(sa, sc)?;
+            .map(|(i, (sc, drill))| -> Result<serde_json::Value> {
                 let mut state = drill.initial_state()?;
                 let dir_path = out.join(format!("run_{:04}", i + 1));
                 let mut dir = ResultsDir::create_with(&dir_path, false, sc.output.clone())?;
