@@ -173,14 +173,33 @@ pub(crate) fn read_raw_rows(
     Ok(())
 }
 
+/// The NPY (format 1.0) header of a 1-D little-endian `f64` array of `n` values: magic,
+/// version, header length, the dictionary numpy writes, padded with spaces and a newline so
+/// that the data starts on a 64-byte boundary. Written here rather than through `npyz`'s
+/// element-by-element writer so that the data can be copied from the raw column in bulk.
+fn npy_header_f64(n: u64) -> Vec<u8> {
+    let dict = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({n},), }}");
+    let unpadded = 10 + dict.len() + 1;
+    let pad = unpadded.div_ceil(64) * 64 - unpadded;
+    let len = u16::try_from(dict.len() + pad + 1).expect("a 1-D header is short");
+    let mut h = Vec::with_capacity(unpadded + pad);
+    h.extend_from_slice(b"\x93NUMPY\x01\x00");
+    h.extend_from_slice(&len.to_le_bytes());
+    h.extend_from_slice(dict.as_bytes());
+    h.extend(std::iter::repeat_n(b' ', pad));
+    h.push(b'\n');
+    h
+}
+
 /// Writes `<group>.npz` from the raw columns: arrays `t` and one per channel, named as the
-/// channels (`np.load(f)["string.strain_gauge_0"]`), each 1-D `<f8` of length n.
+/// channels (`np.load(f)["string.strain_gauge_0"]`), each 1-D `<f8` of length n, stored (not
+/// compressed) zip members `<name>.npy` whose data is copied from the raw column in bulk.
 pub(crate) fn write_npz(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
-    use npyz::WriterBuilder;
     let path = dir.join(format!("{}.npz", g.name));
     let n = g.n_samples;
     let e = |err: std::io::Error| io_err(&path, err);
-    let mut npz = npyz::npz::NpzWriter::create(&path).map_err(e)?;
+    let file = File::create(&path).map_err(e)?;
+    let mut zip = zip::ZipWriter::new(BufWriter::with_capacity(BUFFER_BYTES, file));
     let options = zip::write::FileOptions::default()
         .compression_method(zip::CompressionMethod::Stored)
         // A fixed date keeps the file identical from run to run.
@@ -189,17 +208,12 @@ pub(crate) fn write_npz(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
         .large_file(8 * n + 4096 > u64::from(u32::MAX));
     let names = std::iter::once("t").chain(g.channels.iter().map(|c| c.name.as_str()));
     for (k, name) in names.enumerate() {
-        let mut w = npz
-            .array::<f64>(name, options)
-            .map_err(e)?
-            .default_dtype()
-            .shape(&[n])
-            .begin_nd()
-            .map_err(e)?;
-        read_raw_rows(dir, &g.name, &[k], n, |v| w.push(&v[0]).map_err(e))?;
-        w.finish().map_err(e)?;
+        zip.start_file(format!("{name}.npy"), options)
+            .map_err(|z| e(z.into()))?;
+        zip.write_all(&npy_header_f64(n)).map_err(e)?;
+        copy_raw(dir, &g.name, k, n, &mut zip, &path)?;
     }
-    let w = npz.zip_writer().finish().map_err(|z| e(z.into()))?;
+    let w = zip.finish().map_err(|z| e(z.into()))?;
     let file = w.into_inner().map_err(|err| e(err.into_error()))?;
     file.sync_all().map_err(e)?;
     Ok(path)
