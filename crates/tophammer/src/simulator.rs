@@ -317,6 +317,37 @@ fn check_bounds(v: f64, w: f64, t: f64) -> Result<(), SimError> {
     Ok(())
 }
 
+/// Checks a row of the fast group (finite, gauge strain within [`MAX_STRAIN`]), keeps the most
+/// compressive gauge stress (`fast[1]`) in `peak` and records it at `t`.
+fn record_fast(
+    rec: &mut Recorder,
+    g: GroupId,
+    t: f64,
+    fast: &[f64],
+    peak: &mut f64,
+) -> Result<(), SimError> {
+    if !fast.iter().all(|v| v.is_finite()) {
+        return Err(SimError::NonFinite {
+            subsystem: "drill_string".into(),
+            quantity: "gauge strain".into(),
+            value: f64::NAN,
+            t,
+        });
+    }
+    if fast[0].abs() > MAX_STRAIN {
+        return Err(SimError::Runaway {
+            subsystem: "drill_string".into(),
+            quantity: "string.gauge_0.strain".into(),
+            value: fast[0],
+            limit: format!("+-{MAX_STRAIN} (four times the yield strain of drill steel)"),
+            t,
+            hint: "check the percussion tables and the boundary values".into(),
+        });
+    }
+    *peak = peak.min(fast.get(1).copied().unwrap_or(0.0));
+    rec.record(g, t, fast)
+}
+
 /// Names of the recording groups of [`Drill::run`].
 pub const STRAIN_GROUP: &str = "strain";
 /// See [`STRAIN_GROUP`].
@@ -589,6 +620,8 @@ impl Drill {
             p.commands.percussion_pressure_pa.value_at(t0),
         );
         let tol = 0.5 * dt;
+        // the percussion force of the last string step
+        let mut f_perc_last = 0.0;
         while state.t < t_end - 0.5 * dt {
             if stop.is_some_and(StopFlag::is_stop_requested) {
                 sum.interrupted = true;
@@ -768,12 +801,40 @@ impl Drill {
             // drill-end displacement while the percussion force acts, and the recorded
             // channels when a row is due.
             let hold = self.percussion.hold(q_perc, p_perc, dt);
+            let ts = string.time(&state.string);
+            if rec.due(g_fast, ts) {
+                // the row of the current state (the start of the run): the steps below record
+                // the states they reach
+                let n = fast_idx.len();
+                for (v, &i) in fast.iter_mut().zip(&fast_idx) {
+                    *v = string.output(&state.string, &sinputs, i);
+                }
+                let u = string.output(&state.string, &sinputs, i_ub);
+                let v = string.output(&state.string, &sinputs, i_vb);
+                fast[n] = self
+                    .rock
+                    .params
+                    .bit_contact
+                    .forces(
+                        u,
+                        v,
+                        (
+                            string.boundary().k_axial_n_per_m,
+                            string.boundary().d_axial_n_s_per_m,
+                        ),
+                        (k_now, d_now),
+                    )
+                    .rock_force_n;
+                fast[n + 1] = f_perc_last;
+                record_fast(rec, g_fast, ts, &fast, &mut sum.peak_gauge_stress_pa)?;
+            }
             for _ in 0..n_sub {
                 let ts = string.time(&state.string);
                 let f_perc = self
                     .percussion
                     .force_held(&mut state.percussion, ts, dt, &hold);
                 let blow = f_perc != 0.0;
+                f_perc_last = f_perc;
                 if blow && !x_valid {
                     // drill-end displacement at the start of the blow's first step (the
                     // inputs of the last step still in `sinputs`)
@@ -832,30 +893,7 @@ impl Drill {
                     fast[..n].copy_from_slice(&obs[i_rec..i_rec + n]);
                     fast[n] = fb;
                     fast[n + 1] = f_perc;
-                    if !fast.iter().all(|v| v.is_finite()) {
-                        return Err(SimError::NonFinite {
-                            subsystem: "drill_string".into(),
-                            quantity: "gauge strain".into(),
-                            value: f64::NAN,
-                            t: ts,
-                        });
-                    }
-                    if fast[0].abs() > MAX_STRAIN {
-                        return Err(SimError::Runaway {
-                            subsystem: "drill_string".into(),
-                            quantity: "string.gauge_0.strain".into(),
-                            value: fast[0],
-                            limit: format!(
-                                "+-{MAX_STRAIN} (four times the yield strain of drill steel)"
-                            ),
-                            t: ts,
-                            hint: "check the percussion tables and the boundary values".into(),
-                        });
-                    }
-                    sum.peak_gauge_stress_pa = sum
-                        .peak_gauge_stress_pa
-                        .min(fast.get(1).copied().unwrap_or(0.0));
-                    rec.record(g_fast, ts, &fast)?;
+                    record_fast(rec, g_fast, ts, &fast, &mut sum.peak_gauge_stress_pa)?;
                 }
             }
             k_ex += 1;
