@@ -359,3 +359,67 @@ fn percussion_work_per_blow_in_the_drill_is_near_the_incident_energy() {
         first.energy_per_blow_j
     );
 }
+
+/// The contact law in the coupled loop (`rock.bit_contact`, rock/contact.rs), on the paper
+/// scenario with every axial mode (which the unilateral law needs) for 0.03 s (two blows):
+/// - until the linear law first pulls on the bit, both laws record the same gauge strain and
+///   boundary force bit for bit (in compression they are the same law);
+/// - under the unilateral law the recorded rock force never pulls (>= 0, exactly: the law is a
+///   max(0, .)), while under the linear law it does (the paper's boundary pulls after the
+///   blow's reflection), and both count the time of poor contact.
+#[test]
+fn the_coupled_loop_applies_the_contact_law_at_every_step() {
+    let base = [
+        "drilling.duration_s=0.03",
+        "drilling.strain_period_s=1e-6",
+        "drill_string.modes.axial=95",
+    ];
+    let law = |name: &str| {
+        let mut o = base.to_vec();
+        let set = format!("rock.bit_contact=\"{name}\"");
+        o.push(&set);
+        support::run(&support::scenario("paper.toml", &o))
+    };
+    let (s_lin, r_lin) = law("linear");
+    let (s_uni, r_uni) = law("unilateral");
+    let f_lin = r_lin
+        .column(STRAIN_GROUP, "string.bit.boundary_force")
+        .unwrap();
+    let f_uni = r_uni
+        .column(STRAIN_GROUP, "string.bit.boundary_force")
+        .unwrap();
+    let g_lin = r_lin.column(STRAIN_GROUP, "string.gauge_0.strain").unwrap();
+    let g_uni = r_uni.column(STRAIN_GROUP, "string.gauge_0.strain").unwrap();
+    assert_eq!(f_lin.len(), f_uni.len());
+    // The FE string's dispersion sends a small precursor ahead of the wave, and round-off puts
+    // the bit at -1e-11 N from the first step, where the unilateral law already acts; until the
+    // linear law pulls by more than 1 N the two records must agree to 1 N of force (2.5e-6 of
+    // the blow's force at the bit, about 4e5 N) and 1e-9 of strain (about 1e-6 of the blow's
+    // 1e-3 peak strain).
+    let first_pull = f_lin
+        .iter()
+        .position(|&f| f < -1.0)
+        .expect("linear law pulls");
+    let f_peak = f_lin.iter().fold(0.0f64, |m, f| m.max(*f));
+    assert!(f_peak > 1e5, "the blow compresses the rock: {f_peak}");
+    let (mut df, mut dg) = (0.0f64, 0.0f64);
+    for i in 0..first_pull {
+        df = df.max((f_lin[i] - f_uni[i]).abs());
+        dg = dg.max((g_lin[i] - g_uni[i]).abs());
+    }
+    eprintln!("first pull at row {first_pull}; before it |df| <= {df:e} N, |dg| <= {dg:e}");
+    assert!(
+        first_pull > 100 && df < 1.0 && dg < 1e-9,
+        "{first_pull} {df} {dg}"
+    );
+    assert!(
+        f_uni.iter().all(|&f| f >= 0.0),
+        "the unilateral rock never pulls"
+    );
+    assert!(
+        f_lin.iter().any(|&f| f < -1e3),
+        "the linear boundary pulls by kN"
+    );
+    assert!(s_lin.poor_contact_time_s > 0.0 && s_uni.poor_contact_time_s > 0.0);
+    assert_eq!(s_lin.blows, s_uni.blows);
+}
