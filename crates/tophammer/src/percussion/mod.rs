@@ -412,8 +412,11 @@ impl Percussion {
         // impulse of the running blow over the step
         let mut impulse = 0.0;
         if let Some(tau0) = st.time_since_blow_s {
-            impulse +=
-                st.blow_amplitude_n * (self.cumulative_at(tau0 + dt) - self.cumulative_at(tau0));
+            // after the pulse both cumulative values are the whole integral: nothing to add
+            if tau0 < self.pulse_duration_s() {
+                impulse += st.blow_amplitude_n
+                    * (self.cumulative_at(tau0 + dt) - self.cumulative_at(tau0));
+            }
             st.time_since_blow_s = Some(tau0 + dt);
         }
         // blows starting in the step: the integers n with ϕ0 ≤ n < ϕ0 + f dt
