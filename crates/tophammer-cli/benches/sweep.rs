@@ -3,7 +3,7 @@
 //!
 //! Run: `cargo bench -p tophammer-cli --bench sweep`. The throughput gain from one core to two
 //! is `time(jobs = 1) / time(jobs = 2)`; the target is 1.8 or more. Each run drills
-//! 0.2 s (12 blows) at one of four percussion flows, gauge at 100 kHz, NPZ only.
+//! 0.5 s (30 blows) at one of four percussion flows, gauge at 100 kHz, NPZ only.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -30,7 +30,7 @@ fn paper_sweep_of_4(bencher: Bencher, jobs: usize) {
             .args(["--out", out.to_str().expect("utf-8 temp path")])
             .arg("--overwrite")
             .args(["--jobs", &jobs.to_string()])
-            .args(["--set", "drilling.duration_s=0.2"])
+            .args(["--set", "drilling.duration_s=0.5"])
             .args(["--set", "drilling.strain_period_s=1e-5"])
             .args(["--set", "output.csv=false", "--set", "output.mat=false"])
             .args([
