@@ -811,20 +811,7 @@ impl Drill {
                 }
                 let u = string.output(&state.string, &sinputs, i_ub);
                 let v = string.output(&state.string, &sinputs, i_vb);
-                fast[n] = self
-                    .rock
-                    .params
-                    .bit_contact
-                    .forces(
-                        u,
-                        v,
-                        (
-                            string.boundary().k_axial_n_per_m,
-                            string.boundary().d_axial_n_s_per_m,
-                        ),
-                        (k_now, d_now),
-                    )
-                    .rock_force_n;
+                fast[n] = bit.forces_at((u, v), (k_now, d_now)).rock_force_n;
                 fast[n + 1] = f_perc_last;
                 record_fast(rec, g_fast, ts, &fast, &mut sum.peak_gauge_stress_pa)?;
             }

@@ -31,7 +31,7 @@ pub fn drill(sc: &Scenario) -> Drill {
 
 /// Runs `sc` with its `[controller]`, recording in memory.
 pub fn run(sc: &Scenario) -> (DrillSummary, Recorder) {
-    let d = drill(sc).with_controller(sc.controller.clone()).unwrap();
+    let d = Drill::from_scenario(sc).unwrap();
     let mut st = d.initial_state().unwrap();
     let mut rec = Recorder::in_memory();
     let s = d.run(&mut st, &mut rec, None, |_| {}).unwrap();

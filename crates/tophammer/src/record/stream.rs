@@ -206,11 +206,12 @@ pub(crate) fn write_npz(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
         .last_modified_time(zip::DateTime::default())
         // zip64 entries when a member could pass 4 GiB (header slack included).
         .large_file(8 * n + 4096 > u64::from(u32::MAX));
+    let header = npy_header_f64(n);
     let names = std::iter::once("t").chain(g.channels.iter().map(|c| c.name.as_str()));
     for (k, name) in names.enumerate() {
         zip.start_file(format!("{name}.npy"), options)
             .map_err(|z| e(z.into()))?;
-        zip.write_all(&npy_header_f64(n)).map_err(e)?;
+        zip.write_all(&header).map_err(e)?;
         copy_raw(dir, &g.name, k, n, &mut zip, &path)?;
     }
     let w = zip.finish().map_err(|z| e(z.into()))?;

@@ -220,7 +220,14 @@ impl BitEnd {
         };
         self.u = u;
         self.v = v;
-        (self.law.forces(u, v, self.model_kd, rock), corrected)
+        (self.forces_at((u, v), rock), corrected)
+    }
+
+    /// The forces at bit displacement and velocity `(u, v)` under the law, with the string
+    /// model in force (e.g. for a state not reached by a step).
+    #[inline]
+    pub fn forces_at(&self, (u, v): (f64, f64), rock: (f64, f64)) -> ContactForces {
+        self.law.forces(u, v, self.model_kd, rock)
     }
 
     /// v_b: the bit's velocity at the end of the last step [m/s] (positive into the rock).
