@@ -54,6 +54,7 @@ pub mod rock;
 pub mod scenario;
 pub mod signal;
 pub mod simulator;
+pub mod stress_wave;
 pub mod units;
 
 pub use error::{ConfigError, ModelError, SimError};

@@ -64,6 +64,7 @@ use crate::percussion::{Percussion, PercussionParams, PercussionState};
 use crate::record::{GroupId, Recorder, StopFlag};
 use crate::rock::{BitEnd, RockInputs, RockModel, RockModelParams, RockProfile, RockProperties};
 use crate::signal::Signal;
+use crate::stress_wave::{BlowAnalyser, BlowWindows};
 use crate::units::{BAR, LPM};
 
 /// What the operator (or a controller) sets, as time signals.
@@ -230,6 +231,16 @@ pub struct DrillSummary {
     /// `1 - rock / percussion`: the fraction of the incident wave energy not delivered to the
     /// rock (reflected, then damped in the string or still in it) [-].
     pub reflected_energy_fraction: f64,
+    /// Blows whose incident and reflected waves gauge 0 saw to the end
+    /// (`stress_wave.rs`; 0 without a gauge on the rod).
+    pub wave_blows_analysed: u64,
+    /// Mean energy of the incident wave at gauge 0 per analysed blow, `E A c ∫ ε'² dt` [J].
+    pub incident_wave_energy_per_blow_j: f64,
+    /// `Σ E_r / Σ E_i` over the analysed blows: the wave energy reflected from the bit end, as
+    /// gauge 0 measures it [-].
+    pub reflected_wave_fraction: f64,
+    /// `Σ E_r,t / Σ E_i`: the part of it reflected as tension (the bit off the rock) [-].
+    pub reflected_tension_fraction: f64,
     /// Most compressive gauge stress [Pa].
     pub peak_gauge_stress_pa: f64,
     /// Highest feed side-A pressure [Pa].
@@ -559,7 +570,7 @@ impl Drill {
         let i_xd = string
             .output_index("string.drill_end.displacement")
             .expect("output");
-        let slow: [(&str, &str); 26] = [
+        let slow: [(&str, &str); 29] = [
             ("depth", "m"),
             ("feed.x", "m"),
             ("feed.v", "m/s"),
@@ -586,6 +597,9 @@ impl Drill {
             ("rock.k_axial", "N/m"),
             ("rock.d_axial", "N s/m"),
             ("rock.penetration_factor", "-"),
+            ("wave.incident_energy", "J"),
+            ("wave.reflected_fraction", "-"),
+            ("wave.tension_fraction", "-"),
         ];
         let g_slow: GroupId = rec.add_group(DRILL_GROUP, p.drill_period_s)?;
         for (n, u) in slow {
@@ -601,7 +615,10 @@ impl Drill {
         // rows evaluated with each step: ub, vb, [xd], [recorded channels]
         let mut obs_rows = vec![i_ub, i_vb, i_xd];
         obs_rows.extend_from_slice(&fast_idx);
+        obs_rows.push(fast_idx.first().copied().unwrap_or(i_ub));
         let mut obs = vec![0.0; obs_rows.len()];
+        // per-blow wave energies at gauge 0 (stress_wave.rs)
+        let mut waves = BlowWindows::for_gauge(&self.string_model.params, 0).map(BlowAnalyser::new);
         let (mut n_rot, mut s_rot, mut s2_rot) = (0u64, 0.0, 0.0);
         let depth0 = p.initial_depth_m;
         let blows0 = state.percussion.blows;
@@ -664,6 +681,12 @@ impl Drill {
             }
 
             // 2. commands: the schedules, or a controller's held commands
+            // the last blow's wave energies at gauge 0 (sensed, recorded)
+            let last_wave = waves
+                .as_ref()
+                .and_then(BlowAnalyser::last)
+                .copied()
+                .unwrap_or_default();
             let c = &p.commands;
             let mut q_perc = c.percussion_flow_m3_per_s.value_at(t);
             let mut p_perc = c.percussion_pressure_pa.value_at(t);
@@ -693,6 +716,9 @@ impl Drill {
                     depth_m: depth,
                     percussion_flow_m3_per_s: perc_last.0,
                     percussion_pressure_pa: perc_last.1,
+                    wave_blows: waves.as_ref().map_or(0, BlowAnalyser::completed),
+                    reflected_wave_fraction: last_wave.reflected_fraction(),
+                    reflected_tension_fraction: last_wave.tension_fraction(),
                 };
                 lp.sensors.observe(&meas, tol);
                 if t >= lp.next as f64 * lp.period - tol {
@@ -780,6 +806,9 @@ impl Drill {
                     k_now,
                     d_now,
                     props.penetration_factor,
+                    last_wave.incident_j,
+                    last_wave.reflected_fraction(),
+                    last_wave.tension_fraction(),
                 ];
                 rec.record(g_slow, t, &slow_v)?;
             }
@@ -822,11 +851,15 @@ impl Drill {
                     .force_held(&mut state.percussion, ts, dt, &hold);
                 let blow = f_perc != 0.0;
                 f_perc_last = f_perc;
+                let step = state.string.step;
                 if blow && !x_valid {
                     // drill-end displacement at the start of the blow's first step (the
                     // inputs of the last step still in `sinputs`)
                     x_prev = string.output(&state.string, &sinputs, i_xd);
                     x_valid = true;
+                    if let Some(w) = waves.as_mut() {
+                        w.start_blow(step);
+                    }
                 }
                 sinputs.drill_axial_force_n = f_perc + f_rock;
                 sinputs.bit_axial_force_n = bit.input((k_now, d_now));
@@ -842,6 +875,19 @@ impl Drill {
                     obs_rows[n_obs..n_obs + fast_idx.len()].copy_from_slice(&fast_idx);
                     n_obs += fast_idx.len();
                 }
+                // gauge 0's strain for the wave analysis: the recorded row, or one more
+                let i_wave = match waves.as_ref() {
+                    Some(w) if w.wants(step) => {
+                        if due {
+                            Some(i_rec)
+                        } else {
+                            obs_rows[n_obs] = fast_idx[0];
+                            n_obs += 1;
+                            Some(n_obs - 1)
+                        }
+                    }
+                    _ => None,
+                };
                 string.step_observe(
                     &mut state.string,
                     &sinputs,
@@ -860,6 +906,9 @@ impl Drill {
                     for (o, &i) in obs[2..n_obs].iter_mut().zip(&obs_rows[2..n_obs]) {
                         *o = string.output(&state.string, &sinputs, i);
                     }
+                }
+                if let (Some(i), Some(w)) = (i_wave, waves.as_mut()) {
+                    w.push(step, obs[i]);
                 }
                 if blow {
                     let xd = obs[2];
@@ -910,6 +959,15 @@ impl Drill {
         } else {
             0.0
         };
+        if let Some(w) = waves.as_ref() {
+            let tot = w.total();
+            sum.wave_blows_analysed = w.completed();
+            if w.completed() > 0 && tot.incident_j > 0.0 {
+                sum.incident_wave_energy_per_blow_j = tot.incident_j / w.completed() as f64;
+                sum.reflected_wave_fraction = tot.reflected_j / tot.incident_j;
+                sum.reflected_tension_fraction = tot.reflected_tension_j / tot.incident_j;
+            }
+        }
         sum.reflected_energy_fraction = if w_perc > 0.0 {
             1.0 - w_rock / w_perc
         } else {

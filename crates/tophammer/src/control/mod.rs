@@ -28,6 +28,7 @@
 pub mod anti_jamming;
 pub mod builtin;
 pub mod pid;
+pub mod stress_wave;
 
 use serde::{Deserialize, Serialize};
 
@@ -36,6 +37,7 @@ use crate::error::{all_of, check_non_negative, check_param, check_positive, Mode
 pub use anti_jamming::{AntiJamming, AntiJammingParams};
 pub use builtin::{FeedPressureControl, FeedPressureParams, OpenLoop};
 pub use pid::{Pid, PidParams};
+pub use stress_wave::{StressWaveFeed, StressWaveParams};
 
 /// What the rig's sensors report (one sample).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -72,6 +74,13 @@ pub struct Measurements {
     pub percussion_flow_m3_per_s: f64,
     /// Percussion pressure [Pa].
     pub percussion_pressure_pa: f64,
+    /// Blows whose waves the analysis of gauge 0 has completed (`stress_wave.rs`) [-].
+    pub wave_blows: u64,
+    /// `E_r / E_i` of the last analysed blow: reflected over incident wave energy at gauge 0
+    /// [-] (0 before the first).
+    pub reflected_wave_fraction: f64,
+    /// `E_r,t / E_i` of the last analysed blow: the part reflected as tension [-].
+    pub reflected_tension_fraction: f64,
 }
 
 /// What a controller actuates; `None` keeps the open-loop schedule of `[drilling.commands]`.
@@ -249,6 +258,10 @@ impl Sensors {
             depth_m: m.depth_m + n(p.position_noise_m),
             percussion_flow_m3_per_s: m.percussion_flow_m3_per_s + n(p.flow_noise_m3_per_s),
             percussion_pressure_pa: m.percussion_pressure_pa + n(p.pressure_noise_pa),
+            // per-blow figures of the analysis of the string's strain, delayed with the rest
+            wave_blows: m.wave_blows,
+            reflected_wave_fraction: m.reflected_wave_fraction,
+            reflected_tension_fraction: m.reflected_tension_fraction,
         };
         let cap = self.buf.len();
         if self.len == cap {
@@ -288,6 +301,9 @@ pub enum ControllerKind {
     /// [`AntiJamming`]: rotation-pressure-controlled feed (the feed-pressure set-point backed
     /// off when the rotation pressure rises).
     AntiJamming,
+    /// [`StressWaveFeed`]: the feed-pressure set-point raised while the blows' reflected waves
+    /// at gauge 0 are tensile (the bit off the rock).
+    StressWave,
 }
 
 /// The `[controller]` section of a scenario.
@@ -304,6 +320,8 @@ pub struct ControllerConfig {
     pub feed_pressure: FeedPressureParams,
     /// Parameters of the anti-jamming controller.
     pub anti_jamming: AntiJammingParams,
+    /// Parameters of the stress-wave feed controller.
+    pub stress_wave: StressWaveParams,
 }
 
 impl Default for ControllerConfig {
@@ -315,6 +333,7 @@ impl Default for ControllerConfig {
             sensors: SensorParams::default(),
             feed_pressure: FeedPressureParams::default(),
             anti_jamming: AntiJammingParams::default(),
+            stress_wave: StressWaveParams::default(),
         }
     }
 }
@@ -331,6 +350,9 @@ impl ControllerConfig {
             self.anti_jamming
                 .validate()
                 .map_err(|e| e.within("anti_jamming")),
+            self.stress_wave
+                .validate()
+                .map_err(|e| e.within("stress_wave")),
         ])
     }
 
@@ -379,6 +401,9 @@ impl ControllerConfig {
             )?)),
             ControllerKind::AntiJamming => {
                 Some(Box::new(AntiJamming::new(self.anti_jamming.clone(), t)?))
+            }
+            ControllerKind::StressWave => {
+                Some(Box::new(StressWaveFeed::new(self.stress_wave.clone(), t)?))
             }
         })
     }

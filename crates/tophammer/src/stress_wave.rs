@@ -1,0 +1,325 @@
+//! Per-blow stress-wave analysis of a gauge's strain: the incident and the reflected wave
+//! energies that a strain gauge on a real drill rod measures, blow by blow.
+//!
+//! # Theory
+//!
+//! A one-directional longitudinal wave in a uniform rod (modulus `E`, area `A`, wave speed
+//! `c = sqrt(E/ρ)`) carries equal strain and kinetic energy; the energy flux through a
+//! cross-section is `σ² A / (ρ c) = E A c ε²`. A gauge at `x_g` from the drill end sees a blow's
+//! incident (compressive) wave first, and the wave reflected from the bit end
+//! `2 ((L_rod − x_g)/c_rod + L_bit/c_bit)` later (the rod-bit junction's own echo already
+//! `2 (L_rod − x_g)/c_rod` later). The two are separated at the gauge when the pulse is shorter
+//! than the window
+//!
+//! ```text
+//! W = min( 2 (L_rod − x_g)/c_rod ,  2 x_g / c_rod )
+//! ```
+//!
+//! (the first echo from the bit side, the second: the reflected wave's own echo from the drill
+//! end coming back as a new incident wave). With `t_b` the first step of a blow's force and
+//! `t_a = t_b + x_g/c_rod − δ` (a lead `δ = W/8` catches the front that the mesh's dispersion
+//! brings a little early):
+//!
+//! ```text
+//! incident window   [t_a, t_a + W),     reflected window [t_a + W, t_a + 2W)
+//! ε'(t)  = ε(t) − ε(t_a)                (the static strain of the feed force removed)
+//! E_i    = E A c Σ_inc ε'² Δt,          E_r = E A c Σ_ref ε'² Δt
+//! E_r,t  = E A c Σ_ref max(0, ε')² Δt   (the part reflected as tension: the bit off the rock)
+//! ```
+//!
+//! A free bit end reflects the whole pulse as tension (`E_r = E_r,t = E_i`), a rigid one as
+//! compression (`E_r = E_i`, `E_r,t = 0`), a dashpot matched to the impedance nothing; tensile
+//! reflection is the classic sign of poor bit-rock contact.
+//!
+//! # Numerical form
+//!
+//! The analyser counts string steps from the blow's first step (`n_a = round((x_g/c − δ)/Δt)`,
+//! `n_W = round(W/Δt)`) and sums the rectangle rule of each window as the samples arrive; it
+//! stores nothing per sample and allocates nothing. A blow that starts before the previous
+//! one's windows have closed abandons that analysis.
+
+use crate::drill_string::DrillStringParams;
+
+/// The windows of a gauge, in string steps after the first step of a blow's force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BlowWindows {
+    /// `n_a`: steps from the blow's first step to the incident window [-].
+    pub lead_steps: u64,
+    /// `n_W`: steps of each window [-].
+    pub window_steps: u64,
+    /// Δt: the string's step [s].
+    pub dt_s: f64,
+    /// `E A c` of the rod [N m/s]: energy flux per unit squared strain.
+    pub flux_per_strain2_w: f64,
+}
+
+impl BlowWindows {
+    /// The windows of gauge `gauge` of `p` (its position from the drill end), or `None` if the
+    /// gauge is not on the rod or the windows would be shorter than 10 steps.
+    pub fn for_gauge(p: &DrillStringParams, gauge: usize) -> Option<Self> {
+        let xg = *p.gauge_positions_m.get(gauge)?;
+        let l = p.rod.length_m;
+        if !(xg > 0.0 && xg < l) {
+            return None;
+        }
+        let c = p.rod.wave_speed();
+        let w = (2.0 * (l - xg) / c).min(2.0 * xg / c);
+        let dt = p.time_step_s;
+        let window_steps = (w / dt).round() as u64;
+        if window_steps < 10 {
+            return None;
+        }
+        let lead = xg / c - w / 8.0;
+        Some(Self {
+            lead_steps: (lead / dt).round().max(0.0) as u64,
+            window_steps,
+            dt_s: dt,
+            flux_per_strain2_w: p.rod.youngs_modulus_pa * p.rod.area_m2 * c,
+        })
+    }
+
+    /// W: the duration of each window [s].
+    pub fn window_s(&self) -> f64 {
+        self.window_steps as f64 * self.dt_s
+    }
+}
+
+/// The wave energies of one blow at the gauge.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BlowEnergies {
+    /// Time of the blow's first step [s].
+    pub t_blow_s: f64,
+    /// E_i: energy of the incident wave [J].
+    pub incident_j: f64,
+    /// E_r: energy of the reflected wave [J].
+    pub reflected_j: f64,
+    /// E_r,t: energy of the reflected wave's tensile part [J].
+    pub reflected_tension_j: f64,
+}
+
+impl BlowEnergies {
+    /// `E_r / E_i` [-] (0 without an incident wave).
+    pub fn reflected_fraction(&self) -> f64 {
+        if self.incident_j > 0.0 {
+            self.reflected_j / self.incident_j
+        } else {
+            0.0
+        }
+    }
+    /// `E_r,t / E_i` [-] (0 without an incident wave).
+    pub fn tension_fraction(&self) -> f64 {
+        if self.incident_j > 0.0 {
+            self.reflected_tension_j / self.incident_j
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The per-blow analyser of one gauge's strain, fed every string step while it
+/// [`BlowAnalyser::wants`] the sample.
+#[derive(Debug, Clone)]
+pub struct BlowAnalyser {
+    w: BlowWindows,
+    /// step index of the blow's first step, while an analysis is open
+    start: Option<u64>,
+    base: f64,
+    acc: BlowEnergies,
+    last: Option<BlowEnergies>,
+    completed: u64,
+    total: BlowEnergies,
+}
+
+impl BlowAnalyser {
+    /// An analyser with the windows `w`.
+    pub fn new(w: BlowWindows) -> Self {
+        Self {
+            w,
+            start: None,
+            base: 0.0,
+            acc: BlowEnergies::default(),
+            last: None,
+            completed: 0,
+            total: BlowEnergies::default(),
+        }
+    }
+
+    /// The windows.
+    pub fn windows(&self) -> &BlowWindows {
+        &self.w
+    }
+
+    /// A blow's force starts in the string step `step` (the step from `step Δt` to
+    /// `(step + 1) Δt`); an analysis still open is abandoned.
+    pub fn start_blow(&mut self, step: u64) {
+        self.start = Some(step);
+        self.acc = BlowEnergies {
+            t_blow_s: step as f64 * self.w.dt_s,
+            ..Default::default()
+        };
+    }
+
+    /// Whether the strain of the state after step `step` (at `(step + 1) Δt`) is needed.
+    #[inline]
+    pub fn wants(&self, step: u64) -> bool {
+        match self.start {
+            Some(s) => {
+                let k = step.wrapping_sub(s);
+                k >= self.w.lead_steps && k < self.w.lead_steps + 2 * self.w.window_steps
+            }
+            None => false,
+        }
+    }
+
+    /// The strain `eps` [-] of the state after step `step`; returns the blow's energies when
+    /// its reflected window closes with this sample.
+    pub fn push(&mut self, step: u64, eps: f64) -> Option<BlowEnergies> {
+        let s = self.start?;
+        let k = step.checked_sub(s)?;
+        let (a, n) = (self.w.lead_steps, self.w.window_steps);
+        if k < a || k >= a + 2 * n {
+            return None;
+        }
+        if k == a {
+            self.base = eps;
+        }
+        let e = eps - self.base;
+        let de = self.w.flux_per_strain2_w * e * e * self.w.dt_s;
+        if k < a + n {
+            self.acc.incident_j += de;
+            return None;
+        }
+        self.acc.reflected_j += de;
+        if e > 0.0 {
+            self.acc.reflected_tension_j += de;
+        }
+        if k + 1 < a + 2 * n {
+            return None;
+        }
+        self.start = None;
+        self.completed += 1;
+        self.total.incident_j += self.acc.incident_j;
+        self.total.reflected_j += self.acc.reflected_j;
+        self.total.reflected_tension_j += self.acc.reflected_tension_j;
+        self.last = Some(self.acc);
+        self.last
+    }
+
+    /// The last blow analysed to its end.
+    pub fn last(&self) -> Option<&BlowEnergies> {
+        self.last.as_ref()
+    }
+
+    /// Blows analysed to their end.
+    pub fn completed(&self) -> u64 {
+        self.completed
+    }
+
+    /// The sums over the blows analysed (`t_blow_s` unused).
+    pub fn total(&self) -> &BlowEnergies {
+        &self.total
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn windows() -> BlowWindows {
+        BlowWindows {
+            lead_steps: 5,
+            window_steps: 100,
+            dt_s: 1e-6,
+            flux_per_strain2_w: 2.0e12,
+        }
+    }
+
+    #[test]
+    fn rectangular_pulses_give_their_closed_form_energies() {
+        // Incident: a 40-step pulse of strain -1e-3 on a -1e-4 static strain; reflected: 20
+        // steps of +5e-4 (tension) and 10 of -2e-4 (compression). Energies by hand:
+        // E_i = 2e12 (1e-3)^2 40e-6 = 80 J, E_r,t = 2e12 (5e-4)^2 20e-6 = 10 J,
+        // E_r = 10 + 2e12 (2e-4)^2 10e-6 = 10.8 J (sums of exact squares: 1e-12 relative).
+        let w = windows();
+        let mut a = BlowAnalyser::new(w);
+        a.start_blow(1000);
+        let strain = |k: u64| {
+            let base = -1e-4;
+            match k {
+                10..=49 => base - 1e-3,
+                120..=139 => base + 5e-4,
+                150..=159 => base - 2e-4,
+                _ => base,
+            }
+        };
+        let mut out = None;
+        for k in 0..400 {
+            let step = 1000 + k;
+            let wanted = a.wants(step);
+            assert_eq!(wanted, (5..205).contains(&k), "wants at k = {k}");
+            if wanted {
+                if let Some(e) = a.push(step, strain(k)) {
+                    assert!(out.is_none(), "one result per blow");
+                    out = Some(e);
+                }
+            }
+        }
+        let e = out.expect("the blow completes");
+        let close = |x: f64, y: f64| (x - y).abs() < 1e-9 * y;
+        assert!(close(e.incident_j, 80.0), "E_i = {}", e.incident_j);
+        assert!(
+            close(e.reflected_tension_j, 10.0),
+            "E_r,t = {}",
+            e.reflected_tension_j
+        );
+        assert!(close(e.reflected_j, 10.8), "E_r = {}", e.reflected_j);
+        assert!(close(e.tension_fraction(), 0.125));
+        assert_eq!(a.completed(), 1);
+        assert_eq!(e.t_blow_s, 1000.0 * 1e-6);
+    }
+
+    #[test]
+    fn a_new_blow_abandons_the_open_analysis() {
+        let mut a = BlowAnalyser::new(windows());
+        a.start_blow(0);
+        for k in 5..50 {
+            assert!(a.push(k, -1e-3).is_none());
+        }
+        a.start_blow(50);
+        let mut n = 0;
+        for k in 50..400 {
+            if a.wants(k) && a.push(k, 0.0).is_some() {
+                n += 1;
+            }
+        }
+        assert_eq!((n, a.completed()), (1, 1));
+        assert_eq!(a.last().unwrap().incident_j, 0.0);
+    }
+
+    #[test]
+    fn the_paper_gauge_windows_follow_the_rod() {
+        // Gauge at mid-rod (1.55 m of 3.1 m): W = 2 x_g / c = 0.599 ms; lead x_g/c - W/8.
+        let p = DrillStringParams {
+            gauge_positions_m: vec![1.55],
+            ..Default::default()
+        };
+        let c = p.rod.wave_speed();
+        let w = BlowWindows::for_gauge(&p, 0).unwrap();
+        let expect_w = 2.0 * 1.55 / c;
+        assert!(
+            (w.window_s() - expect_w).abs() <= 0.5e-6,
+            "{}",
+            w.window_s()
+        );
+        assert_eq!(
+            w.lead_steps,
+            ((1.55 / c - expect_w / 8.0) / 1e-6).round() as u64
+        );
+        assert!(BlowWindows::for_gauge(&p, 1).is_none());
+        let on_bit = DrillStringParams {
+            gauge_positions_m: vec![3.2],
+            ..Default::default()
+        };
+        assert!(BlowWindows::for_gauge(&on_bit, 0).is_none());
+    }
+}

@@ -1,0 +1,155 @@
+//! The stress-wave feed controller in closed loop on the two-layer hole of
+//! `scenarios/stress_wave.toml`, and the per-blow wave analysis it reads, against 1D wave
+//! theory (issue 5, "Must show").
+//!
+//! Units: energies in J, fractions dimensionless, pressures in Pa (printed in bar).
+
+#[path = "control_support.rs"]
+mod support;
+#[path = "wave_support.rs"]
+mod waves;
+
+use support::{run, scenario};
+use tophammer::control::ControllerKind;
+use tophammer::drill_string::{DrillStringModel, SegmentParams, StringInputs};
+use tophammer::simulator::DRILL_GROUP;
+use tophammer::stress_wave::{BlowAnalyser, BlowEnergies, BlowWindows};
+use tophammer::units::BAR;
+
+/// One blow of a trapezoidal force (100 kN, 20 us rise and fall, 150 us flat) into `model`
+/// from rest, analysed at gauge 0; also returns `∫ F² / Z dt`, the energy the pulse puts into
+/// a uniform rod through a free drill end (force `F`, particle velocity `F / Z`).
+fn one_blow(model: &DrillStringModel) -> (BlowEnergies, f64) {
+    let s = &model.reduced;
+    let ig = s.output_index("string.gauge_0.strain").unwrap();
+    let w = BlowWindows::for_gauge(&model.params, 0).unwrap();
+    let mut a = BlowAnalyser::new(w);
+    let z = model.params.rod.impedance();
+    let dt = s.dt();
+    let mut st = s.zero_state();
+    let mut e_in = 0.0;
+    a.start_blow(0);
+    for k in 0..(w.lead_steps + 2 * w.window_steps) {
+        let f = waves::trapezoid((k as f64 + 0.5) * dt, 1e5, 20e-6, 150e-6);
+        e_in += f * f / z * dt;
+        let u = StringInputs {
+            drill_axial_force_n: f,
+            ..Default::default()
+        };
+        s.step(&mut st, &u);
+        if a.wants(k) {
+            if let Some(e) = a.push(k, s.output(&st, &u, ig)) {
+                return (e, e_in);
+            }
+        }
+    }
+    panic!("the blow's windows did not close");
+}
+
+#[test]
+fn blow_energies_follow_1d_wave_theory_at_free_matched_and_stiff_ends() {
+    // The uniform 3.25 m rod of wave_support (no damping, 189 elements, every mode). Wave
+    // theory: the incident energy is the pulse's ∫F²/Z dt; a dashpot d at the end reflects
+    // force with R = (d - Z)/(d + Z), energy R²; a free end (d = 0) reflects everything as
+    // tension (here d = Z/100, R² = 0.96: a model needs some support), a dashpot 27 Z (the
+    // paper's) 86 % as compression, a matched one nothing.
+    // Tolerances: 3 % of E_i on each fraction and on E_i (the mesh's ripple behind the 20 us
+    // fronts, which spreads a little energy past the windows' edges).
+    let z = SegmentParams::paper_rod().impedance();
+    for (label, d) in [
+        ("free", z / 100.0),
+        ("matched", z),
+        ("stiff", 27.0 * z),
+        ("soft", z / 3.0),
+    ] {
+        let model = waves::uniform_rod(0.0, d);
+        let (e, e_in) = one_blow(&model);
+        let r = (d - z) / (d + z);
+        assert!(
+            (e.incident_j - e_in).abs() < 0.03 * e_in,
+            "{label}: E_i = {:.3} J, wave theory ∫F²/Z dt = {e_in:.3} J (tolerance 3 %)",
+            e.incident_j
+        );
+        let tension = if r < 0.0 { r * r } else { 0.0 };
+        assert!(
+            (e.reflected_fraction() - r * r).abs() < 0.03,
+            "{label} end d = {d:.3e} N s/m: E_r/E_i = {:.4}, wave theory R² = {:.4} (tolerance 0.03)",
+            e.reflected_fraction(),
+            r * r
+        );
+        assert!(
+            (e.tension_fraction() - tension).abs() < 0.03,
+            "{label} end: E_r,t/E_i = {:.4}, wave theory {tension:.4} (tolerance 0.03)",
+            e.tension_fraction()
+        );
+    }
+}
+
+#[test]
+fn stress_wave_control_lowers_the_reflected_energy_at_a_similar_penetration_rate() {
+    // 0.6 s of the stress_wave scenario: two absorbing layers (the second from 8 mm), the bit
+    // free to lift off (unilateral contact), feed supply 20 bar. Open loop the string walks back
+    // off the rock and most blows reflect as tension (about 0.9 of the incident energy, 1.1 in
+    // all; 32 % of the percussion energy not delivered). The controller raises the supply
+    // pressure while tension comes back (it cycles between about 20 and 70 bar: the
+    // compensated pump lowers the pressure only as the cylinder advances) and must lower every
+    // reflected-energy figure: the tensile reflection to below half of open loop, the total
+    // wave reflection and the undelivered fraction below open loop's, at a penetration rate
+    // within -5 %..+20 % of open loop's (the feed term of eq. 29 adds a little), with less
+    // time off the rock, and both runs must reach the second layer.
+    let (open, _) = run(&scenario("stress_wave.toml", &["controller.kind=\"none\""]));
+    let sc = scenario("stress_wave.toml", &[]);
+    assert_eq!(sc.controller.kind, ControllerKind::StressWave);
+    let (closed, r_closed) = run(&sc);
+    let report = format!(
+        "open loop: tension {:.3}, wave {:.3}, undelivered {:.3}, {:.3} m/min, off the rock {:.3} s; \
+         closed loop: tension {:.3}, wave {:.3}, undelivered {:.3}, {:.3} m/min, off the rock {:.3} s",
+        open.reflected_tension_fraction,
+        open.reflected_wave_fraction,
+        open.reflected_energy_fraction,
+        open.penetration_rate_m_per_min,
+        open.poor_contact_time_s,
+        closed.reflected_tension_fraction,
+        closed.reflected_wave_fraction,
+        closed.reflected_energy_fraction,
+        closed.penetration_rate_m_per_min,
+        closed.poor_contact_time_s,
+    );
+    assert!(
+        open.reflected_tension_fraction > 0.5,
+        "open loop must reflect tension to prove anything: {report}"
+    );
+    assert!(
+        closed.reflected_tension_fraction < 0.5 * open.reflected_tension_fraction,
+        "{report}"
+    );
+    assert!(
+        closed.reflected_wave_fraction < open.reflected_wave_fraction - 0.2,
+        "{report}"
+    );
+    assert!(
+        closed.reflected_energy_fraction < open.reflected_energy_fraction - 0.02,
+        "{report}"
+    );
+    let ratio = closed.penetration_rate_m_per_min / open.penetration_rate_m_per_min;
+    assert!(
+        (0.95..1.2).contains(&ratio),
+        "penetration ratio {ratio:.3}: {report}"
+    );
+    assert!(
+        closed.poor_contact_time_s < open.poor_contact_time_s,
+        "{report}"
+    );
+    for (name, s) in [("open", &open), ("closed", &closed)] {
+        assert!(
+            s.final_depth_m > 0.009 && s.wave_blows_analysed >= 30,
+            "{name} loop: {:.2} mm, {} blows analysed",
+            s.final_depth_m * 1e3,
+            s.wave_blows_analysed
+        );
+    }
+    // the controller acted: the feed supply went above the open loop's 20 bar
+    let ps = r_closed.column(DRILL_GROUP, "feed.p_s").unwrap();
+    let peak = ps.iter().cloned().fold(0.0, f64::max);
+    assert!(peak > 40.0 * BAR, "peak feed supply {:.1} bar", peak / BAR);
+}
