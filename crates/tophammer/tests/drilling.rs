@@ -278,6 +278,54 @@ fn the_same_scenario_gives_bit_identical_results() {
 }
 
 #[test]
+fn re_projecting_the_string_only_past_2_percent_of_boundary_change_changes_the_results_little() {
+    // The paper scenario's bit-boundary damping rises by 5 % from 0.3 s to 0.5 s. Re-projected
+    // at every 0.1 % of change (as before 2026-12-12) against the default 2 %, the difference
+    // acting as the bit-end force -(dk u_b + dd v_b). The explicit force is a fixed-point
+    // iteration with gain |dd / d_m| <= 0.02 on the damper-dominated bit node, so the two must
+    // agree closely: gauge stress to 1e-3 of its peak, rock energy to 1e-4, depth to 1e-6.
+    let mut sc = paper();
+    sc.drilling.duration_s = 0.5;
+    sc.drilling.strain_period_s = 1e-5;
+    let (a, ra) = run(&sc);
+    assert_eq!(sc.drilling.boundary_update_rel, 0.02, "the default");
+    sc.drilling.boundary_update_rel = 1e-3;
+    let (b, rb) = run(&sc);
+    assert!(
+        b.boundary_updates > 10 * a.boundary_updates.max(1),
+        "fine re-projection must re-project much more often: {} vs {}",
+        b.boundary_updates,
+        a.boundary_updates
+    );
+    let (sa, sb) = (
+        ra.column(STRAIN_GROUP, "string.gauge_0.stress").unwrap(),
+        rb.column(STRAIN_GROUP, "string.gauge_0.stress").unwrap(),
+    );
+    let peak = sb.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = sa
+        .iter()
+        .zip(sb)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(
+        diff < 1e-3 * peak,
+        "gauge stress differs by {diff:.3e} Pa (peak {peak:.3e} Pa)"
+    );
+    let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+    assert!(
+        rel(a.rock_energy_j, b.rock_energy_j) < 1e-4,
+        "rock energy {} vs {} J",
+        a.rock_energy_j,
+        b.rock_energy_j
+    );
+    assert!(
+        rel(a.final_depth_m, b.final_depth_m) < 1e-6,
+        "depth {} vs {} m",
+        a.final_depth_m,
+        b.final_depth_m
+    );
+}
+
+#[test]
 fn halving_the_exchange_interval_changes_the_results_little() {
     // Coupling error: the explicit hold of the rock loads over H. From H = 0.1 ms to 0.05 ms the
     // mean penetration rate and rotation speed must agree to 1 % (first-order hold error at a
