@@ -17,8 +17,9 @@ fn main() {
     divan::main();
 }
 
-/// Simulated time of one sample [s].
-const SIMULATED_S: f64 = 0.2;
+/// Simulated time of one sample [s]: the bundled scenario's whole second, with its
+/// bit-boundary damping varying from 0.3 s on (re-projections of the string included).
+const SIMULATED_S: f64 = 1.0;
 
 fn paper_drill(strain_period_s: f64) -> Drill {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml");
@@ -33,8 +34,8 @@ fn paper_drill(strain_period_s: f64) -> Drill {
 /// Gauge recording periods: 1 MHz and 100 kHz [s].
 const STRAIN_PERIODS: [f64; 2] = [1e-6, 1e-5];
 
-/// One run of `SIMULATED_S` (0.2 s: about 12 blows) of the paper scenario; the RTF is
-/// `0.2 s / time`.
+/// One run of `SIMULATED_S` (1 s: 60 blows) of the paper scenario; the RTF is
+/// `1 s / time`.
 #[divan::bench(args = STRAIN_PERIODS, sample_count = 5, sample_size = 1)]
 fn paper_run(bencher: Bencher, strain_period_s: f64) {
     let drill = paper_drill(strain_period_s);
