@@ -125,10 +125,10 @@ impl Default for DrillingParams {
             duration_s: 1.0,
             exchange_period_s: 1e-4,
             initial_depth_m: 0.0,
-            // 2 %: the explicit remainder -(dk u_b + dd v_b) converges with gain |dd / d_m|
-            // (tests/drilling.rs: 1e-3 of the gauge stress against re-projecting at 0.1 %),
+            // 5 %: the explicit remainder -(dk u_b + dd v_b) converges with gain |dd / d_m|
+            // (tests/drilling.rs: 3e-4 of the gauge stress against re-projecting at 0.1 %),
             // and each re-projection costs milliseconds (a complex eigendecomposition)
-            boundary_update_rel: 0.02,
+            boundary_update_rel: 0.05,
             strain_period_s: 1e-6,
             drill_period_s: 1e-3,
             commands: DrillCommands::default(),

@@ -278,21 +278,21 @@ fn the_same_scenario_gives_bit_identical_results() {
 }
 
 #[test]
-fn re_projecting_the_string_only_past_2_percent_of_boundary_change_changes_the_results_little() {
+fn re_projecting_the_string_only_past_5_percent_of_boundary_change_changes_the_results_little() {
     // The paper scenario's bit-boundary damping rises by 5 % from 0.3 s to 0.5 s. Re-projected
-    // at every 0.1 % of change (as before 2026-12-12) against the default 2 %, the difference
+    // at every 0.1 % of change (as before 2026-12-12) against the default 5 %, the difference
     // acting as the bit-end force -(dk u_b + dd v_b). The explicit force is a fixed-point
-    // iteration with gain |dd / d_m| <= 0.02 on the damper-dominated bit node, so the two must
+    // iteration with gain |dd / d_m| <= 0.05 on the damper-dominated bit node, so the two must
     // agree closely: gauge stress to 1e-3 of its peak, rock energy to 1e-4, depth to 1e-6.
     let mut sc = paper();
     sc.drilling.duration_s = 0.5;
     sc.drilling.strain_period_s = 1e-5;
     let (a, ra) = run(&sc);
-    assert_eq!(sc.drilling.boundary_update_rel, 0.02, "the default");
+    assert_eq!(sc.drilling.boundary_update_rel, 0.05, "the default");
     sc.drilling.boundary_update_rel = 1e-3;
     let (b, rb) = run(&sc);
     assert!(
-        b.boundary_updates > 10 * a.boundary_updates.max(1),
+        b.boundary_updates > 20 * a.boundary_updates.max(1),
         "fine re-projection must re-project much more often: {} vs {}",
         b.boundary_updates,
         a.boundary_updates
