@@ -26,6 +26,10 @@
 //! across the valve, friction and end-stop kinks). The error estimate is filtered by `M^-1`
 //! (as in Radau5) so that stiff components do not reject steps needlessly. The weighted RMS
 //! norm uses `atol_i + rtol |y_i|`; step control `h ← h · clamp(0.9 err^(-1/3), 0.2, 5)`.
+//! A remainder `t_end − t` that exceeds the step to try only by the rounding of the two times
+//! (1e-9 relative, or a few ulps of `t_end`) is taken in one step: the coupled drill's 0.1 ms
+//! exchange interval equals the max step, and came out an ulp longer in about half the
+//! intervals, each of which was then split into two half steps.
 //!
 //! The integrator owns only scratch memory, allocated in [`TrBdf2::new`]; a step allocates
 //! nothing. Same input, same output, bit for bit.
@@ -217,7 +221,12 @@ impl TrBdf2 {
             }
             let remaining = t_end - *t;
             let h_try = h.min(self.params.max_step_s);
-            let (hs, last) = if h_try >= remaining {
+            // `t_end − t` carries the rounding of both times: an interval of exactly the max
+            // step (the coupled drill's 0.1 ms) comes out an ulp longer about half the time, and
+            // would then be split into two half steps. A step longer than `h_try` by that
+            // rounding (1e-9 relative, or a few ulps of `t_end`) takes the whole remainder.
+            let slack = 1e-9 * h_try + 8.0 * f64::EPSILON * t_end.abs();
+            let (hs, last) = if h_try + slack >= remaining {
                 (remaining, true)
             } else if h_try > 0.5 * remaining {
                 (0.5 * remaining, false)
