@@ -494,8 +494,8 @@ fn one_ms_exchange_intervals_are_stable_and_accurate() {
     }
     eprintln!("max error vs rtol 1e-10 reference, [p_A Pa, v m/s, p_S Pa]: 1 ms exchange {:?}, 10 us exchange {:?}", err[0], err[1]);
     for (e, label) in err.iter().zip(["1 ms", "10 us"]) {
-        // measured with the defaults (rtol 1e-6, max step 0.1 ms): 1 ms exchange 32 Pa, 2.2e-6 m/s,
-        // 170 Pa; 10 us exchange 4 Pa, 2.3e-7 m/s, 6 Pa. Bounds 3x the measured 1 ms figures:
+        // measured with the defaults (rtol 1e-6, max step 0.1 ms): 1 ms exchange 34 Pa, 2.4e-6 m/s,
+        // 176 Pa; 10 us exchange 3.4 Pa, 2.5e-7 m/s, 2.5 Pa. Bounds 3x the measured 1 ms figures:
         // 5e-5 of the working pressure, 5e-5 of the feed speed
         assert!(
             e[0] <= 500.0 && e[2] <= 500.0 && e[1] <= 5e-6,

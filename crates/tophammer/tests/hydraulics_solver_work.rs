@@ -1,5 +1,6 @@
-//! Work of the TR-BDF2 integrator on the circuits: right-hand-side evaluations per step in the
-//! coupled drill's use (0.1 ms exchange intervals, the paper scenario's commands), and the
+//! Work of the TR-BDF2 integrator on the circuits: steps and right-hand-side evaluations per
+//! step in the coupled drill's use (0.1 ms exchange intervals, the paper scenario's commands),
+//! the analytic Jacobian against the forward-difference one in the integrator, and the
 //! history-free contract (a circuit that has already run, continued from a cloned state, gives
 //! the same bits as a fresh one).
 
@@ -76,6 +77,21 @@ fn right_hand_side_evaluations_per_step_in_the_coupled_use() {
             per_step(&f),
             per_step(&r)
         );
+        // with the analytic Jacobians: f at the start, about 2 Newton iterations and the
+        // converged f per stage (measured 6.8 feed, 5.5 rotation); the forward-difference
+        // Jacobian took 16.0 and 14.4 (n + 1 = 10 and 9 more)
+        for (circuit, s) in [("feed", f), ("rotation", r)] {
+            let steps = s.accepted + s.rejected + s.newton_failures;
+            assert_eq!(
+                s.analytic_jacobians, steps,
+                "{label} {circuit}: one analytic Jacobian per step tried"
+            );
+            assert!(
+                per_step(&s) <= 8.0,
+                "{label} {circuit}: {:.2} right-hand-side evaluations per step, bound 8",
+                per_step(&s)
+            );
+        }
     }
 }
 
@@ -121,4 +137,78 @@ fn a_circuit_that_has_run_continues_a_cloned_state_like_a_fresh_one() {
         "feed state (time, spool, next step) after 200 intervals"
     );
     assert_eq!(rs, rs2, "rotation state after 200 intervals");
+}
+
+/// The feed model with the spool held, with or without its analytic Jacobian.
+struct HeldSpoolFeed<'a> {
+    model: &'a circuits::FeedModel,
+    s: f64,
+    inp: FeedInputs,
+    analytic: bool,
+}
+
+impl integrator::OdeSystem for HeldSpoolFeed<'_> {
+    fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64]) {
+        self.model.eval(y, self.s, &self.inp, dy);
+    }
+    fn jacobian(&self, _t: f64, y: &[f64], jac: &mut [f64]) -> bool {
+        if self.analytic {
+            self.model.jacobian(y, self.s, &self.inp, jac);
+        }
+        self.analytic
+    }
+}
+
+#[test]
+fn analytic_and_forward_difference_jacobians_give_the_same_trajectory_within_tolerance() {
+    // the Newton matrix changes only how fast Newton converges, not what it converges to: the
+    // two runs may differ by the Newton tolerance (0.02 of the error weights per stage), and
+    // by more if that changes an accept/reject decision
+    let c = FeedCircuit::new(FeedCircuitParams::default()).unwrap();
+    let (fin, _) = paper_inputs(30.0e3, 0.0);
+    let typical = [1e7, 1e6, 1e7, 1e7, 1e7, 1e7, 1.0, 0.1, 1e-4];
+    let run = |analytic: bool| {
+        let sys = HeldSpoolFeed {
+            model: &c.model,
+            s: 1.0,
+            inp: fin,
+            analytic,
+        };
+        let mut solver =
+            integrator::TrBdf2::new(&typical, integrator::SolverParams::default(), "feed").unwrap();
+        let mut y = c.initial_state(0.0, 0.1).y;
+        let (mut t, mut h) = (0.0, 1e-6);
+        let mut rows = Vec::new();
+        for k in 1..=2000 {
+            solver
+                .integrate(&sys, &mut t, &mut y, &mut h, k as f64 * EXCHANGE_S)
+                .unwrap();
+            rows.push(y);
+        }
+        (rows, solver.stats)
+    };
+    let (a, sa) = run(true);
+    let (f, sf) = run(false);
+    eprintln!("analytic {sa:?}\nforward differences {sf:?}");
+    assert_eq!(
+        sa.analytic_jacobians,
+        sa.accepted + sa.rejected + sa.newton_failures
+    );
+    assert_eq!(sf.analytic_jacobians, 0);
+    let mut worst = [0.0f64; 9];
+    for (ra, rf) in a.iter().zip(&f) {
+        for j in 0..9 {
+            worst[j] = worst[j].max((ra[j] - rf[j]).abs() / typical[j]);
+        }
+    }
+    eprintln!("largest difference / typical magnitude per state: {worst:?}");
+    for (j, w) in worst.iter().enumerate() {
+        // measured 1.6e-12 (the same 2123 steps; Newton converges to within rounding of the
+        // same point with either matrix); 1e-9 of the typical magnitude (0.01 Pa out of 10 MPa)
+        // is 100 times below the integrator's own global error (1e-7 to 1e-5 of it)
+        assert!(
+            *w <= 1e-9,
+            "state {j}: analytic and forward-difference runs differ by {w:e} of the typical magnitude, bound 1e-9"
+        );
+    }
 }

@@ -402,6 +402,79 @@ impl Section {
     }
 }
 
+impl Section {
+    /// The Jacobian rows of the section's own states (rows 0-3: `p_S, w, p_C, p_LS`, columns
+    /// 0-5 of the row-major `n`-column `jac`, whose other entries it leaves alone) at the
+    /// arguments of [`Section::eval`], and the partial derivatives of the net actuator line
+    /// flows `(∂Q_A/∂y_j, ∂Q_B/∂y_j)`, j = 0..6, which the actuator's rows need.
+    fn jacobian(
+        &self,
+        y: &[f64],
+        s: f64,
+        p_rs: f64,
+        jac: &mut [f64],
+        n: usize,
+    ) -> LineFlowPartials {
+        let (p_s, w, p_c, p_ls, p_a, p_b) = (y[0], y[1], y[2], y[3], y[4], y[5]);
+        let p_t = self.p_t;
+        let g = self.valve.conductances(s, p_c, p_a, p_b, p_t);
+        // the fed work port (column 4 or 5), or tank (a constant) in neutral
+        let (src, p_src) = if s > 0.0 {
+            (Some(4), p_a)
+        } else if s < 0.0 {
+            (Some(5), p_b)
+        } else {
+            (None, p_t)
+        };
+        let g_ls = self.ls_orifice.conductance(p_src - p_ls, 1.0);
+        let g_prv = self.ls_prv.flow_derivative(p_ls, p_t);
+        let (dqc_dps, dqc_dpc, dqc_dpls) = self.comp.flow_partials(p_s, p_c, p_ls);
+        let (dnet_dps, dnet_dw) = self.pump.delivery_partials(p_s, w, p_rs, p_t);
+        // ṗ_S = B_H/V_H (Q_P − Q_H − Q_C), eq. (3)
+        let k_s = self.pump.stiffness();
+        jac[0] = k_s * (dnet_dps - dqc_dps);
+        jac[1] = k_s * dnet_dw;
+        jac[2] = -k_s * dqc_dpc;
+        jac[3] = -k_s * dqc_dpls;
+        // ẇ = (p_RS − p_S − w)/τ2, eq. (2)
+        let inv_tau = 1.0 / self.pump.params.lag_time_constant_s;
+        jac[n] = -inv_tau;
+        jac[n + 1] = -inv_tau;
+        // ṗ_C = B/V_pc (Q_C − Q_P), eq. (6)
+        let k_c = self.comp.stiffness();
+        jac[2 * n] = k_c * dqc_dps;
+        jac[2 * n + 2] = k_c * (dqc_dpc - g.g_pa - g.g_pb);
+        jac[2 * n + 3] = k_c * dqc_dpls;
+        jac[2 * n + 4] = k_c * g.g_pa;
+        jac[2 * n + 5] = k_c * g.g_pb;
+        // ṗ_LS = B/V_LS (Q_LS,orifice − Q_PRV)
+        jac[3 * n + 3] = -self.ls_stiffness * (g_ls + g_prv);
+        if let Some(j) = src {
+            jac[3 * n + j] = self.ls_stiffness * g_ls;
+        }
+        // net line flows: valve (eq. 8) plus make-up, minus the LS tap on the fed port
+        let mut d = LineFlowPartials::default();
+        d.q_a[2] = g.g_pa;
+        d.q_a[4] = -g.g_pa - g.g_at - g.g_makeup_a;
+        d.q_b[2] = g.g_pb;
+        d.q_b[5] = -g.g_pb - g.g_bt - g.g_makeup_b;
+        if let Some(j) = src {
+            let q = if j == 4 { &mut d.q_a } else { &mut d.q_b };
+            q[j] -= g_ls;
+            q[3] += g_ls;
+        }
+        d
+    }
+}
+
+/// `∂Q_A/∂y_j` and `∂Q_B/∂y_j` (j = 0..6: `p_S, w, p_C, p_LS, p_A, p_B`) of the net flows
+/// into the actuator lines.
+#[derive(Default)]
+struct LineFlowPartials {
+    q_a: [f64; 6],
+    q_b: [f64; 6],
+}
+
 fn check_finite(subsystem: &str, quantity: &str, value: f64, t: f64) -> Result<(), SimError> {
     if value.is_finite() {
         Ok(())
@@ -461,6 +534,40 @@ impl FeedModel {
     }
 }
 
+impl FeedModel {
+    /// The Jacobian `jac[i * 9 + j] = ∂f_i/∂y_j` of the rates of [`FeedModel::eval`] at the same
+    /// arguments, analytically (every entry overwritten). At a kink of the model (a clamp or
+    /// `max` reaching its limit, `v = 0` in the friction) it gives one of the one-sided slopes.
+    pub fn jacobian(&self, y: &[f64], s: f64, inp: &FeedInputs, jac: &mut [f64]) {
+        const N: usize = 9;
+        assert_eq!(jac.len(), N * N, "feed Jacobian is 9 x 9");
+        jac.fill(0.0);
+        let d = self
+            .section
+            .jacobian(y, s, inp.requested_supply_pressure_pa, jac, N);
+        let (x, v, z) = (y[6], y[7], y[8]);
+        // the chamber flows at y, for the volume terms ∂ṗ/∂x
+        let (_, sec) = self.section.eval(y, s, inp.requested_supply_pressure_pa);
+        let c = self.cylinder.partials(x, v, z, sec.q_a, sec.q_b);
+        for j in 0..6 {
+            jac[4 * N + j] = c.dpa_dqa * d.q_a[j];
+            jac[5 * N + j] = c.dpb_dqb * d.q_b[j];
+        }
+        jac[4 * N + 6] = c.dpa_dx;
+        jac[4 * N + 7] = c.dpa_dv;
+        jac[5 * N + 6] = c.dpb_dx;
+        jac[5 * N + 7] = c.dpb_dv;
+        jac[6 * N + 7] = 1.0;
+        jac[7 * N + 4] = c.dv_dpa;
+        jac[7 * N + 5] = c.dv_dpb;
+        jac[7 * N + 6] = c.dv_dx;
+        jac[7 * N + 7] = c.dv_dv;
+        jac[7 * N + 8] = c.dv_dz;
+        jac[8 * N + 7] = c.dz_dv;
+        jac[8 * N + 8] = c.dz_dz;
+    }
+}
+
 struct FeedOde<'a> {
     model: &'a FeedModel,
     seg: SpoolSegment,
@@ -470,6 +577,11 @@ struct FeedOde<'a> {
 impl OdeSystem for FeedOde<'_> {
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
         self.model.eval(y, self.seg.position(t), self.inp, dy);
+    }
+
+    fn jacobian(&self, t: f64, y: &[f64], jac: &mut [f64]) -> bool {
+        self.model.jacobian(y, self.seg.position(t), self.inp, jac);
+        true
     }
 }
 
@@ -645,6 +757,34 @@ impl RotationModel {
     }
 }
 
+impl RotationModel {
+    /// The Jacobian `jac[i * 8 + j] = ∂f_i/∂y_j` of the rates of [`RotationModel::eval`] at the
+    /// same arguments, analytically (every entry overwritten; one-sided slopes at kinks).
+    pub fn jacobian(&self, y: &[f64], s: f64, inp: &RotationInputs, jac: &mut [f64]) {
+        const N: usize = 8;
+        assert_eq!(jac.len(), N * N, "rotation Jacobian is 8 x 8");
+        jac.fill(0.0);
+        let d = self
+            .section
+            .jacobian(y, s, inp.requested_supply_pressure_pa, jac, N);
+        let m = self.motor.partials();
+        for j in 0..6 {
+            jac[4 * N + j] = m.dpa_dqa * d.q_a[j];
+            jac[5 * N + j] = m.dpb_dqb * d.q_b[j];
+        }
+        jac[4 * N + 4] += m.dpa_dpa;
+        jac[4 * N + 5] -= m.dpa_dpa;
+        jac[4 * N + 7] = m.dpa_domega;
+        jac[5 * N + 4] += m.dpb_dpa;
+        jac[5 * N + 5] -= m.dpb_dpa;
+        jac[5 * N + 7] = m.dpb_domega;
+        jac[6 * N + 7] = 1.0;
+        jac[7 * N + 4] = m.domega_dpa;
+        jac[7 * N + 5] = -m.domega_dpa;
+        jac[7 * N + 7] = m.domega_domega;
+    }
+}
+
 struct RotationOde<'a> {
     model: &'a RotationModel,
     seg: SpoolSegment,
@@ -654,6 +794,11 @@ struct RotationOde<'a> {
 impl OdeSystem for RotationOde<'_> {
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
         self.model.eval(y, self.seg.position(t), self.inp, dy);
+    }
+
+    fn jacobian(&self, t: f64, y: &[f64], jac: &mut [f64]) -> bool {
+        self.model.jacobian(y, self.seg.position(t), self.inp, jac);
+        true
     }
 }
 

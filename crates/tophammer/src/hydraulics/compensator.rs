@@ -105,6 +105,29 @@ impl PressureCompensator {
         self.orifice.flow(p_s - p_c, self.opening(p_ls, p_c))
     }
 
+    /// `(∂Q_C/∂p_S, ∂Q_C/∂p_C, ∂Q_C/∂p_LS)` [m^3/(s·Pa)] of [`PressureCompensator::flow`]:
+    /// the orifice's conductance and, while `u_C` is inside (0, 1), its opening's change
+    /// `∂u_C/∂p_LS = −∂u_C/∂p_C = 1/K_C`.
+    #[inline]
+    pub fn flow_partials(&self, p_s: f64, p_c: f64, p_ls: f64) -> (f64, f64, f64) {
+        let p = &self.params;
+        let raw =
+            (p_ls + p.spring_preload_pa + p.spring_stiffness_pa - p_c) / p.spring_stiffness_pa;
+        let (g, dq_du) = self.orifice.partials(p_s - p_c, raw.clamp(0.0, 1.0));
+        let du = if raw > 0.0 && raw < 1.0 {
+            dq_du / p.spring_stiffness_pa
+        } else {
+            0.0
+        };
+        (g, -g - du, du)
+    }
+
+    /// B_eff / V_pc [Pa/m^3]: the stiffness of the node, `∂ṗ_C/∂Q`, eq. (6).
+    #[inline]
+    pub fn stiffness(&self) -> f64 {
+        self.params.bulk_modulus_pa / self.params.volume_m3
+    }
+
     /// dp_C/dt [Pa/s] for compensator flow `q_c` and valve demand `q_ls` [m^3/s], eq. (6).
     #[inline]
     pub fn pressure_rate(&self, q_c: f64, q_ls: f64) -> f64 {

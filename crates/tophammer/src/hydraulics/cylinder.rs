@@ -100,6 +100,39 @@ pub struct CylinderRates {
     pub hydraulic_force: f64,
 }
 
+/// Partial derivatives of the cylinder's rates ([`FeedCylinder::rhs`]) for the feed circuit's
+/// analytic Jacobian; `q_a`, `q_b` are the chamber flows, whose own dependence on the
+/// pressures the circuit adds.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CylinderPartials {
+    /// ∂ṗ_A/∂Q_A = B/V_A [Pa/m^3].
+    pub dpa_dqa: f64,
+    /// ∂ṗ_A/∂x [Pa/(s m)] (the volume's change, 0 on the guard floor).
+    pub dpa_dx: f64,
+    /// ∂ṗ_A/∂v = −B A_A/V_A [Pa/m].
+    pub dpa_dv: f64,
+    /// ∂ṗ_B/∂Q_B = B/V_B [Pa/m^3].
+    pub dpb_dqb: f64,
+    /// ∂ṗ_B/∂x [Pa/(s m)].
+    pub dpb_dx: f64,
+    /// ∂ṗ_B/∂v = B A_B/V_B [Pa/m].
+    pub dpb_dv: f64,
+    /// ∂v̇/∂p_A = A_A/m [m^2/kg].
+    pub dv_dpa: f64,
+    /// ∂v̇/∂p_B = −A_B/m [m^2/kg].
+    pub dv_dpb: f64,
+    /// ∂v̇/∂x [1/s^2] (end stops).
+    pub dv_dx: f64,
+    /// ∂v̇/∂v [1/s] (friction and end stops).
+    pub dv_dv: f64,
+    /// ∂v̇/∂z [1/s^2] (friction).
+    pub dv_dz: f64,
+    /// ∂ż/∂v [-].
+    pub dz_dv: f64,
+    /// ∂ż/∂z [1/s].
+    pub dz_dz: f64,
+}
+
 /// A validated feed cylinder.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FeedCylinder {
@@ -182,6 +215,65 @@ impl FeedCylinder {
                 .max(0.0)
         } else {
             0.0
+        }
+    }
+
+    /// (∂F_stop/∂x [N/m], ∂F_stop/∂v [N s/m]) of [`FeedCylinder::stop_force`]: `−k_s`, `−d_s`
+    /// while a stop pushes, else 0.
+    #[inline]
+    pub fn stop_force_partials(&self, x: f64, v: f64) -> (f64, f64) {
+        let p = &self.params;
+        let pushing = if x < 0.0 {
+            -p.end_stop_stiffness_n_per_m * x - p.end_stop_damping_n_s_per_m * v > 0.0
+        } else if x > p.stroke_m {
+            p.end_stop_stiffness_n_per_m * (x - p.stroke_m) + p.end_stop_damping_n_s_per_m * v > 0.0
+        } else {
+            false
+        };
+        if pushing {
+            (-p.end_stop_stiffness_n_per_m, -p.end_stop_damping_n_s_per_m)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
+    /// The partial derivatives of [`FeedCylinder::rhs`] at the same state and chamber flows.
+    #[inline]
+    pub fn partials(&self, x: f64, v: f64, z: f64, q_a: f64, q_b: f64) -> CylinderPartials {
+        let p = &self.params;
+        let b = p.bulk_modulus_pa;
+        let raw_a = self.area_a * x + p.dead_volume_a_m3;
+        let raw_b = self.area_b * (p.stroke_m - x) + p.dead_volume_b_m3;
+        let (va, vb) = self.volumes(x);
+        let dva_dx = if raw_a > 1e-3 * p.dead_volume_a_m3 {
+            self.area_a
+        } else {
+            0.0
+        };
+        let dvb_dx = if raw_b > 1e-3 * p.dead_volume_b_m3 {
+            -self.area_b
+        } else {
+            0.0
+        };
+        let dp_a = b * (q_a - self.area_a * v) / va;
+        let dp_b = b * (q_b + self.area_b * v) / vb;
+        let (dz_dv, dz_dz, df_dv, df_dz) = self.friction.partials(v, z);
+        let (ds_dx, ds_dv) = self.stop_force_partials(x, v);
+        let m = p.moving_mass_kg;
+        CylinderPartials {
+            dpa_dqa: b / va,
+            dpa_dx: -dp_a * dva_dx / va,
+            dpa_dv: -b * self.area_a / va,
+            dpb_dqb: b / vb,
+            dpb_dx: -dp_b * dvb_dx / vb,
+            dpb_dv: b * self.area_b / vb,
+            dv_dpa: self.area_a / m,
+            dv_dpb: -self.area_b / m,
+            dv_dx: ds_dx / m,
+            dv_dv: (ds_dv - df_dv) / m,
+            dv_dz: -df_dz / m,
+            dz_dv,
+            dz_dz,
         }
     }
 

@@ -127,6 +127,42 @@ impl LuGreFriction {
         self.stribeck_level(v) * sgn + self.params.viscous_coefficient_n_s_per_m * v
     }
 
+    /// `(∂ż/∂v, ∂ż/∂z, ∂F/∂v, ∂F/∂z)` of [`LuGreFriction::rhs`] [-, 1/s, N s/m, N/m], for the
+    /// feed circuit's analytic Jacobian:
+    ///
+    /// ```text
+    /// ∂ż/∂v = 1 − σ0 z (sgn(v) g − |v| g') / g^2,   g' = −2 (F_S − F_C) (v/v_s^2) e^(−(v/v_s)^2)
+    /// ∂ż/∂z = −σ0 |v| / g
+    /// ∂F/∂v = σ1 ∂ż/∂v + σ2,   ∂F/∂z = σ0 + σ1 ∂ż/∂z
+    /// ```
+    ///
+    /// (sgn(0) = 0: the one-sided slopes at v = 0 differ by 2 σ0 z / F_S.)
+    #[inline]
+    pub fn partials(&self, v: f64, z: f64) -> (f64, f64, f64, f64) {
+        let p = &self.params;
+        let vs = p.stribeck_velocity_m_per_s;
+        let r = v / vs;
+        let e = (-r * r).exp();
+        let g = p.coulomb_force_n + (p.static_force_n - p.coulomb_force_n) * e;
+        let dg = -2.0 * (p.static_force_n - p.coulomb_force_n) * e * r / vs;
+        let sgn = if v > 0.0 {
+            1.0
+        } else if v < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
+        let s0 = p.bristle_stiffness_n_per_m;
+        let dz_dv = 1.0 - s0 * z * (sgn * g - v.abs() * dg) / (g * g);
+        let dz_dz = -s0 * v.abs() / g;
+        (
+            dz_dv,
+            dz_dz,
+            p.bristle_damping_n_s_per_m * dz_dv + p.viscous_coefficient_n_s_per_m,
+            s0 + p.bristle_damping_n_s_per_m * dz_dz,
+        )
+    }
+
     /// Returns `(ż [m/s], F [N])` at velocity `v` [m/s] and bristle deflection `z` [m].
     #[inline]
     pub fn rhs(&self, v: f64, z: f64) -> (f64, f64) {

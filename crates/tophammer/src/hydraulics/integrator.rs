@@ -21,9 +21,13 @@
 //! e   = h [ (w − (1−w)/3) f_n + (w − (3w+1)/3) f_γ + (2d/3) f_1 ]   (embedded 3rd-order estimate)
 //! ```
 //!
-//! Both stages solve with the same Newton matrix `M = I − d h J`. `J` is a forward-difference
-//! Jacobian formed at the start of every step (n + 1 evaluations; cheap at n ≈ 9 and robust
-//! across the valve, friction and end-stop kinks). The error estimate is filtered by `M^-1`
+//! Both stages solve with the same Newton matrix `M = I − d h J`, with `J = ∂f/∂y` formed at
+//! `(t_n, y_n)` at the start of every step: from [`OdeSystem::jacobian`] if the system gives
+//! one (both circuits do, analytically: about 1.5 right-hand-side evaluations' worth of work),
+//! else by forward differences (n more evaluations). With the circuits' analytic Jacobians a
+//! step costs about 7 evaluations instead of 16. `J` is never kept from one step to the next:
+//! reusing it would make the result depend on the integrator's history, which the caller's
+//! state does not hold. The error estimate is filtered by `M^-1`
 //! (as in Radau5) so that stiff components do not reject steps needlessly. The weighted RMS
 //! norm uses `atol_i + rtol |y_i|`; step control `h ← h · clamp(0.9 err^(-1/3), 0.2, 5)`.
 //! A remainder `t_end − t` that exceeds the step to try only by the rounding of the two times
@@ -45,6 +49,14 @@ use crate::error::{all_of, check_param, check_positive, ModelError, SimError};
 pub trait OdeSystem {
     /// Writes `f(t, y)` into `dy` (same length as `y`).
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]);
+
+    /// Writes the Jacobian `∂f/∂y` at `(t, y)` into `jac`, row-major
+    /// (`jac[i * n + j] = ∂f_i/∂y_j`, every entry overwritten), and returns true. The default
+    /// writes nothing and returns false: the integrator then forms the Jacobian by forward
+    /// differences (n more evaluations of [`OdeSystem::rhs`]).
+    fn jacobian(&self, _t: f64, _y: &[f64], _jac: &mut [f64]) -> bool {
+        false
+    }
 }
 
 /// Settings of the TR-BDF2 integrator.
@@ -92,8 +104,10 @@ pub struct SolverStats {
     pub rejected: u64,
     /// Steps rejected because Newton failed to converge.
     pub newton_failures: u64,
-    /// Evaluations of the right-hand side.
+    /// Evaluations of the right-hand side (including those of forward-difference Jacobians).
     pub rhs_evaluations: u64,
+    /// Jacobians given by [`OdeSystem::jacobian`] (one per step tried, when the system has one).
+    pub analytic_jacobians: u64,
 }
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
@@ -279,22 +293,33 @@ impl TrBdf2 {
         sys.rhs(t, y, out);
     }
 
-    /// Forms `M = I − d h J` by forward differences at (t, y) and LU-factorises it in place.
-    /// Returns false if M is singular or not finite.
+    /// Forms `M = I − d h J` at (t, y), with the system's own Jacobian if it has one and by
+    /// forward differences otherwise, and LU-factorises it in place. Returns false if M is
+    /// singular or not finite.
     fn form_newton_matrix<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) -> bool {
         let n = self.n;
-        let rtol = self.params.relative_tolerance;
-        self.tmp.copy_from_slice(y);
-        for j in 0..n {
-            let yj = y[j];
-            let del = f64::EPSILON.sqrt() * yj.abs().max(self.atol[j] / rtol);
-            self.tmp[j] = yj + del;
-            let del = self.tmp[j] - yj;
-            Self::eval(&mut self.stats, sys, t, &self.tmp, &mut self.r);
-            self.tmp[j] = yj;
-            for i in 0..n {
-                self.jac[i * n + j] = -D * h * (self.r[i] - self.f0[i]) / del;
+        if sys.jacobian(t, y, &mut self.jac) {
+            self.stats.analytic_jacobians += 1;
+        } else {
+            let rtol = self.params.relative_tolerance;
+            self.tmp.copy_from_slice(y);
+            for j in 0..n {
+                let yj = y[j];
+                let del = f64::EPSILON.sqrt() * yj.abs().max(self.atol[j] / rtol);
+                self.tmp[j] = yj + del;
+                let del = self.tmp[j] - yj;
+                Self::eval(&mut self.stats, sys, t, &self.tmp, &mut self.r);
+                self.tmp[j] = yj;
+                for i in 0..n {
+                    self.jac[i * n + j] = (self.r[i] - self.f0[i]) / del;
+                }
             }
+        }
+        let c = -D * h;
+        for v in self.jac.iter_mut() {
+            *v *= c;
+        }
+        for j in 0..n {
             self.jac[j * n + j] += 1.0;
         }
         lu_factor(&mut self.jac, &mut self.piv, n)

@@ -81,6 +81,29 @@ pub struct MotorRates {
     pub torque: f64,
 }
 
+/// Partial derivatives of the motor's rates ([`RotationMotor::rhs`], linear) for the rotation
+/// circuit's analytic Jacobian; the line flows' own dependence on the pressures the circuit
+/// adds.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MotorPartials {
+    /// ∂ṗ_A/∂Q_A = B/V_a [Pa/m^3].
+    pub dpa_dqa: f64,
+    /// ∂ṗ_A/∂p_A = −B C_M/V_a [1/s]; ∂ṗ_A/∂p_B is its negative.
+    pub dpa_dpa: f64,
+    /// ∂ṗ_A/∂n_M = −B V_M/V_a [Pa].
+    pub dpa_domega: f64,
+    /// ∂ṗ_B/∂Q_B = B/V_b [Pa/m^3].
+    pub dpb_dqb: f64,
+    /// ∂ṗ_B/∂p_A = B C_M/V_b [1/s]; ∂ṗ_B/∂p_B is its negative.
+    pub dpb_dpa: f64,
+    /// ∂ṗ_B/∂n_M = B V_M/V_b [Pa].
+    pub dpb_domega: f64,
+    /// ∂ṅ_M/∂p_A = V_M/J [m^3/(kg m^2)]; ∂ṅ_M/∂p_B is its negative.
+    pub domega_dpa: f64,
+    /// ∂ṅ_M/∂n_M = −b/J [1/s].
+    pub domega_domega: f64,
+}
+
 /// A validated rotation motor.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RotationMotor {
@@ -104,6 +127,22 @@ impl RotationMotor {
             ),
         ])?;
         Ok(Self { params })
+    }
+
+    /// The partial derivatives of [`RotationMotor::rhs`] (constants: the motor is linear).
+    pub fn partials(&self) -> MotorPartials {
+        let m = &self.params;
+        let b = m.bulk_modulus_pa;
+        MotorPartials {
+            dpa_dqa: b / m.port_volume_a_m3,
+            dpa_dpa: -b * m.leakage_m3_per_s_per_pa / m.port_volume_a_m3,
+            dpa_domega: -b * m.displacement_m3_per_rad / m.port_volume_a_m3,
+            dpb_dqb: b / m.port_volume_b_m3,
+            dpb_dpa: b * m.leakage_m3_per_s_per_pa / m.port_volume_b_m3,
+            dpb_domega: b * m.displacement_m3_per_rad / m.port_volume_b_m3,
+            domega_dpa: m.displacement_m3_per_rad / m.inertia_kg_m2,
+            domega_domega: -m.viscous_friction_n_m_s_per_rad / m.inertia_kg_m2,
+        }
     }
 
     /// Rates for port pressures `p_a`, `p_b` [Pa], speed `omega` [rad/s], line flows `q_a`,

@@ -107,6 +107,29 @@ impl Orifice {
         }
     }
 
+    /// `(dQ/dΔp [m^3/(s·Pa)], dQ/du [m^3/s])` at `dp` and opening `u`: the partial derivatives
+    /// of [`Orifice::flow`] for the circuits' analytic Jacobians. `dQ/du = C φ(Δp)` (the flow
+    /// law per unit opening) for `u` in [0, 1], where the callers' openings lie; 0 outside.
+    #[inline]
+    pub fn partials(&self, dp: f64, u: f64) -> (f64, f64) {
+        let a = dp.abs();
+        let (per_cu, slope_per_cu) = if a >= self.p_tr {
+            let r = a.sqrt();
+            (dp.signum() * r, 0.5 / r)
+        } else {
+            (
+                dp / (2.0 * self.sqrt_p_tr) * (3.0 - a / self.p_tr),
+                (3.0 - 2.0 * a / self.p_tr) / (2.0 * self.sqrt_p_tr),
+            )
+        };
+        let dq_du = if (0.0..=1.0).contains(&u) {
+            self.coefficient * per_cu
+        } else {
+            0.0
+        };
+        (self.coefficient * u.clamp(0.0, 1.0) * slope_per_cu, dq_du)
+    }
+
     /// dQ/dΔp [m^3/(s·Pa)] at `dp` and opening `u`.
     #[inline]
     pub fn conductance(&self, dp: f64, u: f64) -> f64 {

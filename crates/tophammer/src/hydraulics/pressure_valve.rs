@@ -103,4 +103,17 @@ impl PressureValve {
     pub fn flow(&self, p: f64, p_t: f64) -> f64 {
         self.orifice.flow(p - p_t, self.opening(p))
     }
+
+    /// dQ/dp [m^3/(s·Pa)] of [`PressureValve::flow`]: the orifice's conductance plus its
+    /// opening's change, `du/dp = 1/(p_f − p_i)` between the breakpoints, 0 outside.
+    #[inline]
+    pub fn flow_derivative(&self, p: f64, p_t: f64) -> f64 {
+        let raw = (p - self.params.opening_pressure_pa) * self.inv_span;
+        let (g, dq_du) = self.orifice.partials(p - p_t, raw.clamp(0.0, 1.0));
+        if raw > 0.0 && raw < 1.0 {
+            g + dq_du * self.inv_span
+        } else {
+            g
+        }
+    }
 }

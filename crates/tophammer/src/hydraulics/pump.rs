@@ -150,6 +150,35 @@ impl Pump {
         self.relief.flow(p_s, p_t)
     }
 
+    /// `(∂Q_net/∂p_S, ∂Q_net/∂w)` [m^3/(s·Pa)] of the net delivery `Q_net = Q_P − Q_H` into the
+    /// supply line (eqs. 1-3), for the circuits' analytic Jacobians: the angle's gains
+    /// `−K_P r` and `K_P (1 − r)` while ε is inside (0, 1), the leakage and the relief valve.
+    /// `ṗ_S = B_H/V_H (Q_net − Q_LS)`, `ẇ = (p_RS − p_S − w)/τ2`.
+    #[inline]
+    pub fn delivery_partials(&self, p_s: f64, w: f64, p_rs: f64, p_t: f64) -> (f64, f64) {
+        let p = &self.params;
+        let raw = p.angle_gain_per_pa * (self.ratio * (p_rs - p_s) + (1.0 - self.ratio) * w);
+        let nv = p.speed_rad_per_s * p.displacement_m3_per_rad;
+        let (de_dps, de_dw) = if raw > 0.0 && raw < 1.0 {
+            (
+                -p.angle_gain_per_pa * self.ratio,
+                p.angle_gain_per_pa * (1.0 - self.ratio),
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        (
+            nv * de_dps - p.leakage_m3_per_s_per_pa - self.relief.flow_derivative(p_s, p_t),
+            nv * de_dw,
+        )
+    }
+
+    /// B_H / V_H [Pa/m^3]: the stiffness of the supply line, `∂ṗ_S/∂Q`, eq. (3).
+    #[inline]
+    pub fn stiffness(&self) -> f64 {
+        self.params.bulk_modulus_pa / self.params.supply_volume_m3
+    }
+
     /// Rates of `p_S` and `w` for the circuit's demand `q_ls` [m^3/s] (out of the supply line),
     /// eqs. (1)-(3).
     #[inline]

@@ -131,6 +131,27 @@ pub struct ValveFlows {
     pub q_t: f64,
 }
 
+/// Conductances of the valve's flow paths [m^3/(s·Pa)], for the circuits' analytic Jacobians.
+///
+/// With them: `∂Q_A/∂p_P = g_pa`, `∂Q_A/∂p_A = −g_pa − g_at − g_makeup_a`,
+/// `∂Q_B/∂p_P = g_pb`, `∂Q_B/∂p_B = −g_pb − g_bt − g_makeup_b`, `∂Q_P/∂p_P = g_pa + g_pb`,
+/// `∂Q_P/∂p_A = −g_pa`, `∂Q_P/∂p_B = −g_pb`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ValveConductances {
+    /// dQ_PA/d(p_P − p_A).
+    pub g_pa: f64,
+    /// dQ_AT/d(p_A − p_T).
+    pub g_at: f64,
+    /// dQ_PB/d(p_P − p_B).
+    pub g_pb: f64,
+    /// dQ_BT/d(p_B − p_T).
+    pub g_bt: f64,
+    /// d(make-up flow T→A)/d(p_T − p_A): the conductance while the check valve passes, else 0.
+    pub g_makeup_a: f64,
+    /// d(make-up flow T→B)/d(p_T − p_B).
+    pub g_makeup_b: f64,
+}
+
 #[derive(Debug, Clone, PartialEq)]
 struct Path {
     orifice: Orifice,
@@ -234,6 +255,35 @@ impl DirectionalValve {
             q_b: q_pb - q_bt + q_tb_makeup,
             q_p: q_pa + q_pb,
             q_t: q_at + q_bt - q_ta_makeup - q_tb_makeup,
+        }
+    }
+}
+
+impl DirectionalValve {
+    /// The path conductances of [`DirectionalValve::flows`] at the same arguments.
+    #[inline]
+    pub fn conductances(
+        &self,
+        s: f64,
+        p_p: f64,
+        p_a: f64,
+        p_b: f64,
+        p_t: f64,
+    ) -> ValveConductances {
+        let makeup = |dp: f64| {
+            if dp > 0.0 {
+                self.makeup.conductance(dp, 1.0)
+            } else {
+                0.0
+            }
+        };
+        ValveConductances {
+            g_pa: self.pa.orifice.conductance(p_p - p_a, self.pa.opening(s)),
+            g_at: self.at.orifice.conductance(p_a - p_t, self.at.opening(s)),
+            g_pb: self.pb.orifice.conductance(p_p - p_b, self.pb.opening(s)),
+            g_bt: self.bt.orifice.conductance(p_b - p_t, self.bt.opening(s)),
+            g_makeup_a: makeup(p_t - p_a),
+            g_makeup_b: makeup(p_t - p_b),
         }
     }
 }
