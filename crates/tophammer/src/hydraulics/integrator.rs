@@ -435,7 +435,11 @@ impl TrBdf2 {
 }
 
 /// In-place LU factorisation with partial pivoting of the row-major `n × n` matrix `a`.
+///
+/// Row slices instead of `a[i * n + j]` spare the bounds checks; the operations and their
+/// order are those of the textbook index loops, so the result is the same bit for bit.
 fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
+    debug_assert_eq!(a.len(), n * n);
     for k in 0..n {
         let mut p = k;
         let mut best = a[k * n + k].abs();
@@ -451,17 +455,18 @@ fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
         }
         piv[k] = p;
         if p != k {
-            for j in 0..n {
-                a.swap(k * n + j, p * n + j);
-            }
+            let (upper, lower) = a.split_at_mut(p * n);
+            upper[k * n..(k + 1) * n].swap_with_slice(&mut lower[..n]);
         }
-        let inv = 1.0 / a[k * n + k];
-        for i in k + 1..n {
-            let l = a[i * n + k] * inv;
-            a[i * n + k] = l;
+        let (upper, lower) = a.split_at_mut((k + 1) * n);
+        let row_k = &upper[k * n + k + 1..];
+        let inv = 1.0 / upper[k * n + k];
+        for row_i in lower.chunks_exact_mut(n) {
+            let l = row_i[k] * inv;
+            row_i[k] = l;
             if l != 0.0 {
-                for j in k + 1..n {
-                    a[i * n + j] -= l * a[k * n + j];
+                for (x, &u) in row_i[k + 1..].iter_mut().zip(row_k) {
+                    *x -= l * u;
                 }
             }
         }
@@ -470,22 +475,66 @@ fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
 }
 
 /// Solves `LU x = P b` in place.
+///
+/// The circuits' sizes (8 and 9) get their own copies with `n` a constant, which the compiler
+/// unrolls: a solve took about 800 instructions at n = 9 with the index loops and 300 so
+/// (Newton solves 4-5 times per step). The operations and their order are those of the
+/// textbook index loops in every copy, so the result is the same bit for bit.
 fn lu_solve(a: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
-    for k in 0..n {
+    match n {
+        8 => lu_solve_fixed::<8>(a, piv, b),
+        9 => lu_solve_fixed::<9>(a, piv, b),
+        _ => lu_solve_n(a, piv, n, b),
+    }
+}
+
+/// [`lu_solve`] for a size known at compile time: the loops unroll and the bounds checks go.
+#[inline(always)]
+fn lu_solve_fixed<const N: usize>(a: &[f64], piv: &[usize], b: &mut [f64]) {
+    let a = &a[..N * N];
+    let piv = &piv[..N];
+    let b: &mut [f64; N] = (&mut b[..N]).try_into().expect("length N");
+    for k in 0..N {
         b.swap(k, piv[k]);
     }
-    for i in 0..n {
+    for i in 0..N {
         let mut s = b[i];
         for j in 0..i {
-            s -= a[i * n + j] * b[j];
+            s -= a[i * N + j] * b[j];
         }
         b[i] = s;
     }
-    for i in (0..n).rev() {
+    for i in (0..N).rev() {
         let mut s = b[i];
-        for j in i + 1..n {
-            s -= a[i * n + j] * b[j];
+        for j in i + 1..N {
+            s -= a[i * N + j] * b[j];
         }
-        b[i] = s / a[i * n + i];
+        b[i] = s / a[i * N + i];
+    }
+}
+
+/// [`lu_solve`] for any `n`.
+#[inline(always)]
+fn lu_solve_n(a: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    debug_assert_eq!(a.len(), n * n);
+    let b = &mut b[..n];
+    for k in 0..n {
+        b.swap(k, piv[k]);
+    }
+    for (i, row) in a.chunks_exact(n).enumerate() {
+        let (done, rest) = b.split_at_mut(i);
+        let mut s = rest[0];
+        for (&l, &x) in row[..i].iter().zip(done.iter()) {
+            s -= l * x;
+        }
+        rest[0] = s;
+    }
+    for (i, row) in a.chunks_exact(n).enumerate().rev() {
+        let (head, done) = b.split_at_mut(i + 1);
+        let mut s = head[i];
+        for (&u, &x) in row[i + 1..].iter().zip(done.iter()) {
+            s -= u * x;
+        }
+        head[i] = s / row[i];
     }
 }
