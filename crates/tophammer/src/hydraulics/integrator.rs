@@ -24,10 +24,14 @@
 //! Both stages solve with the same Newton matrix `M = I − d h J`, with `J = ∂f/∂y` formed at
 //! `(t_n, y_n)` at the start of every step: from [`OdeSystem::jacobian`] if the system gives
 //! one (both circuits do, analytically: about 1.5 right-hand-side evaluations' worth of work),
-//! else by forward differences (n more evaluations). With the circuits' analytic Jacobians a
-//! step costs about 7 evaluations instead of 16. `J` is never kept from one step to the next:
-//! reusing it would make the result depend on the integrator's history, which the caller's
-//! state does not hold. The error estimate is filtered by `M^-1`
+//! else by forward differences (n more evaluations). `J` is never kept from one step to the
+//! next: reusing it would make the result depend on the integrator's history, which the
+//! caller's state does not hold. Once Newton has converged (update norm ≤ 0.02 in the error
+//! weights), the stage derivative is taken from the stage equation, `f_γ = (z − base)/(d h)`
+//! and likewise `f_1`, instead of a new evaluation of f at the converged stage: the two differ
+//! by the last Newton update's remainder, second order in it. With the circuits' analytic
+//! Jacobians a step costs 4.5 to 5 evaluations (f at `t_n` and one per Newton iteration)
+//! instead of 16. The error estimate is filtered by `M^-1`
 //! (as in Radau5) so that stiff components do not reject steps needlessly. The weighted RMS
 //! norm uses `atol_i + rtol |y_i|`; step control `h ← h · clamp(0.9 err^(-1/3), 0.2, 5)`.
 //! A remainder `t_end − t` that exceeds the step to try only by the rounding of the two times
@@ -326,7 +330,7 @@ impl TrBdf2 {
     }
 
     /// Newton iteration for `x = base + d h f(tn, x)`; `x` holds the predictor on entry.
-    /// `fx` receives f at the converged x.
+    /// `fx` receives the stage derivative `(x − base)/(d h)` at the converged x.
     fn newton<S: OdeSystem>(
         &mut self,
         sys: &S,
@@ -368,13 +372,17 @@ impl TrBdf2 {
                 return false;
             }
             if nrm <= NEWTON_TOL {
+                // the stage derivative from the stage equation x = base + d h f(x), not from a
+                // new evaluation of f
                 let (x, fx) = if which_z {
                     (&self.z, &mut self.fg)
                 } else {
                     (&self.y1, &mut self.f1)
                 };
-                self.stats.rhs_evaluations += 1;
-                sys.rhs(tn, x, fx);
+                let inv = 1.0 / (D * h);
+                for i in 0..n {
+                    fx[i] = (x[i] - self.tmp[i]) * inv;
+                }
                 return fx.iter().all(|v| v.is_finite());
             }
             if it >= 2 && nrm > 0.9 * prev {
