@@ -77,10 +77,10 @@ fn right_hand_side_evaluations_per_step_in_the_coupled_use() {
             per_step(&f),
             per_step(&r)
         );
-        // with the analytic Jacobians: f at the start and about 2 Newton iterations per stage,
-        // the stage derivatives from the stage equations (measured 5.0 feed, 4.5 rotation);
-        // with the forward-difference Jacobian (n = 9 and 8 more) and f evaluated at each
-        // converged stage a step took 16.0 and 14.4
+        // with the analytic Jacobians: f at the start and 1.5 Newton iterations per stage, the
+        // stage derivatives from the stage equations (measured 4.1-4.3 feed, 3.9-4.0
+        // rotation); with the forward-difference Jacobian (n = 9 and 8 more), f evaluated at
+        // each converged stage and the trapezoid's predictor a step took 16.0 and 14.4
         for (circuit, s) in [("feed", f), ("rotation", r)] {
             let steps = s.accepted + s.rejected + s.newton_failures;
             assert_eq!(
@@ -88,8 +88,8 @@ fn right_hand_side_evaluations_per_step_in_the_coupled_use() {
                 "{label} {circuit}: one analytic Jacobian per step tried"
             );
             assert!(
-                per_step(&s) <= 6.0,
-                "{label} {circuit}: {:.2} right-hand-side evaluations per step, bound 6",
+                per_step(&s) <= 5.0,
+                "{label} {circuit}: {:.2} right-hand-side evaluations per step, bound 5",
                 per_step(&s)
             );
         }

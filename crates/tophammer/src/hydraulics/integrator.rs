@@ -29,8 +29,11 @@
 //! caller's state does not hold. Once Newton has converged (update norm ≤ 0.02 in the error
 //! weights), the stage derivative is taken from the stage equation, `f_γ = (z − base)/(d h)`
 //! and likewise `f_1`, instead of a new evaluation of f at the converged stage: the two differ
-//! by the last Newton update's remainder, second order in it. With the circuits' analytic
-//! Jacobians a step costs 4.5 to 5 evaluations (f at `t_n` and one per Newton iteration)
+//! by the last Newton update's remainder, second order in it. Newton starts stage 1 from
+//! `y_n + γ h f_n` and stage 2 from the extrapolation of f through `f_n` and `f_γ`,
+//! `y_n + h ((1 − 1/(2γ)) f_n + f_γ/(2γ))`, exact for a quadratic solution (the trapezoid's
+//! `base + d h f_γ` cost 0.8 more iterations per feed step). With the circuits' analytic
+//! Jacobians a step costs about 4 evaluations (f at `t_n` and one per Newton iteration)
 //! instead of 16. The error estimate is filtered by `M^-1`
 //! (as in Radau5) so that stiff components do not reject steps needlessly. The weighted RMS
 //! norm uses `atol_i + rtol |y_i|`; step control `h ← h · clamp(0.9 err^(-1/3), 0.2, 5)`.
@@ -119,6 +122,9 @@ const GAMMA: f64 = 2.0 - SQRT2;
 const D: f64 = GAMMA / 2.0;
 const W: f64 = SQRT2 / 4.0;
 const NEWTON_MAX_ITER: usize = 10;
+/// Weights of `f_γ` and `f_n` in the stage-2 predictor `y_n + h (P0 f_n + PG f_γ)`.
+const PG: f64 = 1.0 / (2.0 * GAMMA);
+const P0: f64 = 1.0 - PG;
 const NEWTON_TOL: f64 = 0.02;
 
 enum StepOutcome {
@@ -410,10 +416,11 @@ impl TrBdf2 {
         if !self.newton(sys, t + GAMMA * h, h, true, y) {
             return StepOutcome::NewtonFailed;
         }
-        // Stage 2: BDF2 to t + h. base = y + w h (f0 + fg), predictor base + d h fg.
+        // Stage 2: BDF2 to t + h. base = y + w h (f0 + fg); predictor: f extrapolated
+        // linearly through f0 (at t) and fg (at t + γh), integrated over the step.
         for i in 0..n {
             self.tmp[i] = y[i] + W * h * (self.f0[i] + self.fg[i]);
-            self.y1[i] = self.tmp[i] + D * h * self.fg[i];
+            self.y1[i] = y[i] + h * (P0 * self.f0[i] + PG * self.fg[i]);
         }
         if !self.newton(sys, t + h, h, false, y) {
             return StepOutcome::NewtonFailed;
