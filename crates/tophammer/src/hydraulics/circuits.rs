@@ -475,16 +475,24 @@ struct LineFlowPartials {
     q_b: [f64; 6],
 }
 
+#[inline]
 fn check_finite(subsystem: &str, quantity: &str, value: f64, t: f64) -> Result<(), SimError> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(SimError::NonFinite {
-            subsystem: subsystem.to_string(),
-            quantity: quantity.to_string(),
-            value,
-            t,
-        })
+        Err(non_finite(subsystem, quantity, value, t))
+    }
+}
+
+/// The error of [`check_finite`], kept out of line: the check runs 12 times per `advance`.
+#[cold]
+#[inline(never)]
+fn non_finite(subsystem: &str, quantity: &str, value: f64, t: f64) -> SimError {
+    SimError::NonFinite {
+        subsystem: subsystem.to_string(),
+        quantity: quantity.to_string(),
+        value,
+        t,
     }
 }
 
