@@ -451,9 +451,59 @@ impl TrBdf2 {
 
 /// In-place LU factorisation with partial pivoting of the row-major `n × n` matrix `a`.
 ///
-/// Row slices instead of `a[i * n + j]` spare the bounds checks; the operations and their
-/// order are those of the textbook index loops, so the result is the same bit for bit.
+/// The circuits' sizes (8 and 9) get their own copies with `n` a constant (about 15 % fewer
+/// instructions); the others use row slices instead of `a[i * n + j]`, which spare the bounds
+/// checks. The operations and their order are those of the textbook index loops in every
+/// copy, so the result is the same bit for bit.
 fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
+    match n {
+        8 => lu_factor_fixed::<8>(a, piv),
+        9 => lu_factor_fixed::<9>(a, piv),
+        _ => lu_factor_n(a, piv, n),
+    }
+}
+
+/// [`lu_factor`] for a size known at compile time.
+#[inline(always)]
+fn lu_factor_fixed<const N: usize>(a: &mut [f64], piv: &mut [usize]) -> bool {
+    let a = &mut a[..N * N];
+    let piv = &mut piv[..N];
+    for k in 0..N {
+        let mut p = k;
+        let mut best = a[k * N + k].abs();
+        for i in k + 1..N {
+            let v = a[i * N + k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best > 0.0 && best.is_finite()) {
+            return false;
+        }
+        piv[k] = p;
+        if p != k {
+            for j in 0..N {
+                a.swap(k * N + j, p * N + j);
+            }
+        }
+        let inv = 1.0 / a[k * N + k];
+        for i in k + 1..N {
+            let l = a[i * N + k] * inv;
+            a[i * N + k] = l;
+            if l != 0.0 {
+                for j in k + 1..N {
+                    a[i * N + j] -= l * a[k * N + j];
+                }
+            }
+        }
+    }
+    true
+}
+
+/// [`lu_factor`] for any `n`.
+#[inline(always)]
+fn lu_factor_n(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
     debug_assert_eq!(a.len(), n * n);
     for k in 0..n {
         let mut p = k;
