@@ -114,6 +114,8 @@ pub struct SolverStats {
     /// Evaluations of the right-hand side (including those of forward-difference Jacobians).
     pub rhs_evaluations: u64,
     /// Jacobians given by [`OdeSystem::jacobian`] (one per step tried, when the system has one).
+    /// Absent in counters serialised before it existed, hence the default.
+    #[serde(default)]
     pub analytic_jacobians: u64,
 }
 
