@@ -21,11 +21,26 @@
 //! e   = h [ (w − (1−w)/3) f_n + (w − (3w+1)/3) f_γ + (2d/3) f_1 ]   (embedded 3rd-order estimate)
 //! ```
 //!
-//! Both stages solve with the same Newton matrix `M = I − d h J`. `J` is a forward-difference
-//! Jacobian formed at the start of every step (n + 1 evaluations; cheap at n ≈ 9 and robust
-//! across the valve, friction and end-stop kinks). The error estimate is filtered by `M^-1`
+//! Both stages solve with the same Newton matrix `M = I − d h J`, with `J = ∂f/∂y` formed at
+//! `(t_n, y_n)` at the start of every step: from [`OdeSystem::jacobian`] if the system gives
+//! one (both circuits do, analytically: about 1.5 right-hand-side evaluations' worth of work),
+//! else by forward differences (n more evaluations). `J` is never kept from one step to the
+//! next: reusing it would make the result depend on the integrator's history, which the
+//! caller's state does not hold. Once Newton has converged (update norm ≤ 0.02 in the error
+//! weights), the stage derivative is taken from the stage equation, `f_γ = (z − base)/(d h)`
+//! and likewise `f_1`, instead of a new evaluation of f at the converged stage: the two differ
+//! by the last Newton update's remainder, second order in it. Newton starts stage 1 from
+//! `y_n + γ h f_n` and stage 2 from the extrapolation of f through `f_n` and `f_γ`,
+//! `y_n + h ((1 − 1/(2γ)) f_n + f_γ/(2γ))`, exact for a quadratic solution (the trapezoid's
+//! `base + d h f_γ` cost 0.8 more iterations per feed step). With the circuits' analytic
+//! Jacobians a step costs about 4 evaluations (f at `t_n` and one per Newton iteration)
+//! instead of 16. The error estimate is filtered by `M^-1`
 //! (as in Radau5) so that stiff components do not reject steps needlessly. The weighted RMS
 //! norm uses `atol_i + rtol |y_i|`; step control `h ← h · clamp(0.9 err^(-1/3), 0.2, 5)`.
+//! A remainder `t_end − t` that exceeds the step to try only by the rounding of the two times
+//! (1e-9 relative, or a few ulps of `t_end`) is taken in one step: the coupled drill's 0.1 ms
+//! exchange interval equals the max step, and came out an ulp longer in about half the
+//! intervals, each of which was then split into two half steps.
 //!
 //! The integrator owns only scratch memory, allocated in [`TrBdf2::new`]; a step allocates
 //! nothing. Same input, same output, bit for bit.
@@ -41,6 +56,14 @@ use crate::error::{all_of, check_param, check_positive, ModelError, SimError};
 pub trait OdeSystem {
     /// Writes `f(t, y)` into `dy` (same length as `y`).
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]);
+
+    /// Writes the Jacobian `∂f/∂y` at `(t, y)` into `jac`, row-major
+    /// (`jac[i * n + j] = ∂f_i/∂y_j`, every entry overwritten), and returns true. The default
+    /// writes nothing and returns false: the integrator then forms the Jacobian by forward
+    /// differences (n more evaluations of [`OdeSystem::rhs`]).
+    fn jacobian(&self, _t: f64, _y: &[f64], _jac: &mut [f64]) -> bool {
+        false
+    }
 }
 
 /// Settings of the TR-BDF2 integrator.
@@ -88,8 +111,12 @@ pub struct SolverStats {
     pub rejected: u64,
     /// Steps rejected because Newton failed to converge.
     pub newton_failures: u64,
-    /// Evaluations of the right-hand side.
+    /// Evaluations of the right-hand side (including those of forward-difference Jacobians).
     pub rhs_evaluations: u64,
+    /// Jacobians given by [`OdeSystem::jacobian`] (one per step tried, when the system has one).
+    /// Absent in counters serialised before it existed, hence the default.
+    #[serde(default)]
+    pub analytic_jacobians: u64,
 }
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
@@ -97,6 +124,9 @@ const GAMMA: f64 = 2.0 - SQRT2;
 const D: f64 = GAMMA / 2.0;
 const W: f64 = SQRT2 / 4.0;
 const NEWTON_MAX_ITER: usize = 10;
+/// Weights of `f_γ` and `f_n` in the stage-2 predictor `y_n + h (P0 f_n + PG f_γ)`.
+const PG: f64 = 1.0 / (2.0 * GAMMA);
+const P0: f64 = 1.0 - PG;
 const NEWTON_TOL: f64 = 0.02;
 
 enum StepOutcome {
@@ -217,7 +247,12 @@ impl TrBdf2 {
             }
             let remaining = t_end - *t;
             let h_try = h.min(self.params.max_step_s);
-            let (hs, last) = if h_try >= remaining {
+            // `t_end − t` carries the rounding of both times: an interval of exactly the max
+            // step (the coupled drill's 0.1 ms) comes out an ulp longer about half the time, and
+            // would then be split into two half steps. A step longer than `h_try` by that
+            // rounding (1e-9 relative, or a few ulps of `t_end`) takes the whole remainder.
+            let slack = 1e-9 * h_try + 8.0 * f64::EPSILON * t_end.abs();
+            let (hs, last) = if h_try + slack >= remaining {
                 (remaining, true)
             } else if h_try > 0.5 * remaining {
                 (0.5 * remaining, false)
@@ -270,29 +305,40 @@ impl TrBdf2 {
         sys.rhs(t, y, out);
     }
 
-    /// Forms `M = I − d h J` by forward differences at (t, y) and LU-factorises it in place.
-    /// Returns false if M is singular or not finite.
+    /// Forms `M = I − d h J` at (t, y), with the system's own Jacobian if it has one and by
+    /// forward differences otherwise, and LU-factorises it in place. Returns false if M is
+    /// singular or not finite.
     fn form_newton_matrix<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) -> bool {
         let n = self.n;
-        let rtol = self.params.relative_tolerance;
-        self.tmp.copy_from_slice(y);
-        for j in 0..n {
-            let yj = y[j];
-            let del = f64::EPSILON.sqrt() * yj.abs().max(self.atol[j] / rtol);
-            self.tmp[j] = yj + del;
-            let del = self.tmp[j] - yj;
-            Self::eval(&mut self.stats, sys, t, &self.tmp, &mut self.r);
-            self.tmp[j] = yj;
-            for i in 0..n {
-                self.jac[i * n + j] = -D * h * (self.r[i] - self.f0[i]) / del;
+        if sys.jacobian(t, y, &mut self.jac) {
+            self.stats.analytic_jacobians += 1;
+        } else {
+            let rtol = self.params.relative_tolerance;
+            self.tmp.copy_from_slice(y);
+            for j in 0..n {
+                let yj = y[j];
+                let del = f64::EPSILON.sqrt() * yj.abs().max(self.atol[j] / rtol);
+                self.tmp[j] = yj + del;
+                let del = self.tmp[j] - yj;
+                Self::eval(&mut self.stats, sys, t, &self.tmp, &mut self.r);
+                self.tmp[j] = yj;
+                for i in 0..n {
+                    self.jac[i * n + j] = (self.r[i] - self.f0[i]) / del;
+                }
             }
+        }
+        let c = -D * h;
+        for v in self.jac.iter_mut() {
+            *v *= c;
+        }
+        for j in 0..n {
             self.jac[j * n + j] += 1.0;
         }
         lu_factor(&mut self.jac, &mut self.piv, n)
     }
 
     /// Newton iteration for `x = base + d h f(tn, x)`; `x` holds the predictor on entry.
-    /// `fx` receives f at the converged x.
+    /// `fx` receives the stage derivative `(x − base)/(d h)` at the converged x.
     fn newton<S: OdeSystem>(
         &mut self,
         sys: &S,
@@ -334,13 +380,17 @@ impl TrBdf2 {
                 return false;
             }
             if nrm <= NEWTON_TOL {
+                // the stage derivative from the stage equation x = base + d h f(x), not from a
+                // new evaluation of f
                 let (x, fx) = if which_z {
                     (&self.z, &mut self.fg)
                 } else {
                     (&self.y1, &mut self.f1)
                 };
-                self.stats.rhs_evaluations += 1;
-                sys.rhs(tn, x, fx);
+                let inv = 1.0 / (D * h);
+                for i in 0..n {
+                    fx[i] = (x[i] - self.tmp[i]) * inv;
+                }
                 return fx.iter().all(|v| v.is_finite());
             }
             if it >= 2 && nrm > 0.9 * prev {
@@ -368,10 +418,11 @@ impl TrBdf2 {
         if !self.newton(sys, t + GAMMA * h, h, true, y) {
             return StepOutcome::NewtonFailed;
         }
-        // Stage 2: BDF2 to t + h. base = y + w h (f0 + fg), predictor base + d h fg.
+        // Stage 2: BDF2 to t + h. base = y + w h (f0 + fg); predictor: f extrapolated
+        // linearly through f0 (at t) and fg (at t + γh), integrated over the step.
         for i in 0..n {
             self.tmp[i] = y[i] + W * h * (self.f0[i] + self.fg[i]);
-            self.y1[i] = self.tmp[i] + D * h * self.fg[i];
+            self.y1[i] = y[i] + h * (P0 * self.f0[i] + PG * self.fg[i]);
         }
         if !self.newton(sys, t + h, h, false, y) {
             return StepOutcome::NewtonFailed;
@@ -401,7 +452,61 @@ impl TrBdf2 {
 }
 
 /// In-place LU factorisation with partial pivoting of the row-major `n × n` matrix `a`.
+///
+/// The circuits' sizes (8 and 9) get their own copies with `n` a constant (about 15 % fewer
+/// instructions); the others use row slices instead of `a[i * n + j]`, which spare the bounds
+/// checks. The operations and their order are those of the textbook index loops in every
+/// copy, so the result is the same bit for bit.
 fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
+    match n {
+        8 => lu_factor_fixed::<8>(a, piv),
+        9 => lu_factor_fixed::<9>(a, piv),
+        _ => lu_factor_n(a, piv, n),
+    }
+}
+
+/// [`lu_factor`] for a size known at compile time.
+#[inline(always)]
+fn lu_factor_fixed<const N: usize>(a: &mut [f64], piv: &mut [usize]) -> bool {
+    let a = &mut a[..N * N];
+    let piv = &mut piv[..N];
+    for k in 0..N {
+        let mut p = k;
+        let mut best = a[k * N + k].abs();
+        for i in k + 1..N {
+            let v = a[i * N + k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best > 0.0 && best.is_finite()) {
+            return false;
+        }
+        piv[k] = p;
+        if p != k {
+            for j in 0..N {
+                a.swap(k * N + j, p * N + j);
+            }
+        }
+        let inv = 1.0 / a[k * N + k];
+        for i in k + 1..N {
+            let l = a[i * N + k] * inv;
+            a[i * N + k] = l;
+            if l != 0.0 {
+                for j in k + 1..N {
+                    a[i * N + j] -= l * a[k * N + j];
+                }
+            }
+        }
+    }
+    true
+}
+
+/// [`lu_factor`] for any `n`.
+#[inline(always)]
+fn lu_factor_n(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
+    debug_assert_eq!(a.len(), n * n);
     for k in 0..n {
         let mut p = k;
         let mut best = a[k * n + k].abs();
@@ -417,17 +522,18 @@ fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
         }
         piv[k] = p;
         if p != k {
-            for j in 0..n {
-                a.swap(k * n + j, p * n + j);
-            }
+            let (upper, lower) = a.split_at_mut(p * n);
+            upper[k * n..(k + 1) * n].swap_with_slice(&mut lower[..n]);
         }
-        let inv = 1.0 / a[k * n + k];
-        for i in k + 1..n {
-            let l = a[i * n + k] * inv;
-            a[i * n + k] = l;
+        let (upper, lower) = a.split_at_mut((k + 1) * n);
+        let row_k = &upper[k * n + k + 1..];
+        let inv = 1.0 / upper[k * n + k];
+        for row_i in lower.chunks_exact_mut(n) {
+            let l = row_i[k] * inv;
+            row_i[k] = l;
             if l != 0.0 {
-                for j in k + 1..n {
-                    a[i * n + j] -= l * a[k * n + j];
+                for (x, &u) in row_i[k + 1..].iter_mut().zip(row_k) {
+                    *x -= l * u;
                 }
             }
         }
@@ -436,22 +542,66 @@ fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
 }
 
 /// Solves `LU x = P b` in place.
+///
+/// The circuits' sizes (8 and 9) get their own copies with `n` a constant, which the compiler
+/// unrolls: a solve took about 800 instructions at n = 9 with the index loops and 300 so
+/// (Newton solves 4-5 times per step). The operations and their order are those of the
+/// textbook index loops in every copy, so the result is the same bit for bit.
 fn lu_solve(a: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
-    for k in 0..n {
+    match n {
+        8 => lu_solve_fixed::<8>(a, piv, b),
+        9 => lu_solve_fixed::<9>(a, piv, b),
+        _ => lu_solve_n(a, piv, n, b),
+    }
+}
+
+/// [`lu_solve`] for a size known at compile time: the loops unroll and the bounds checks go.
+#[inline(always)]
+fn lu_solve_fixed<const N: usize>(a: &[f64], piv: &[usize], b: &mut [f64]) {
+    let a = &a[..N * N];
+    let piv = &piv[..N];
+    let b: &mut [f64; N] = (&mut b[..N]).try_into().expect("length N");
+    for k in 0..N {
         b.swap(k, piv[k]);
     }
-    for i in 0..n {
+    for i in 0..N {
         let mut s = b[i];
         for j in 0..i {
-            s -= a[i * n + j] * b[j];
+            s -= a[i * N + j] * b[j];
         }
         b[i] = s;
     }
-    for i in (0..n).rev() {
+    for i in (0..N).rev() {
         let mut s = b[i];
-        for j in i + 1..n {
-            s -= a[i * n + j] * b[j];
+        for j in i + 1..N {
+            s -= a[i * N + j] * b[j];
         }
-        b[i] = s / a[i * n + i];
+        b[i] = s / a[i * N + i];
+    }
+}
+
+/// [`lu_solve`] for any `n`.
+#[inline(always)]
+fn lu_solve_n(a: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
+    debug_assert_eq!(a.len(), n * n);
+    let b = &mut b[..n];
+    for k in 0..n {
+        b.swap(k, piv[k]);
+    }
+    for (i, row) in a.chunks_exact(n).enumerate() {
+        let (done, rest) = b.split_at_mut(i);
+        let mut s = rest[0];
+        for (&l, &x) in row[..i].iter().zip(done.iter()) {
+            s -= l * x;
+        }
+        rest[0] = s;
+    }
+    for (i, row) in a.chunks_exact(n).enumerate().rev() {
+        let (head, done) = b.split_at_mut(i + 1);
+        let mut s = head[i];
+        for (&u, &x) in row[i + 1..].iter().zip(done.iter()) {
+            s -= u * x;
+        }
+        head[i] = s / row[i];
     }
 }
