@@ -277,6 +277,9 @@ pub struct Drill {
 struct InLoop<'a> {
     ctrl: &'a mut dyn Controller,
     sensors: Sensors,
+    /// σ_ε and the seed of the sensors: the per-blow wave analysis the controller reads
+    /// analyses the gauge strain with this noise
+    strain_noise: (f64, u64),
     period: f64,
     next: u64,
     held: Commands,
@@ -529,6 +532,7 @@ impl Drill {
         let lp = InLoop {
             ctrl,
             sensors: Sensors::new(sensors.clone()).map_err(|e| e.within("controller.sensors"))?,
+            strain_noise: (sensors.strain_noise, sensors.noise_seed),
             period,
             next: 0,
             held: Commands::default(),
@@ -622,6 +626,15 @@ impl Drill {
         let mut obs = vec![0.0; obs_rows.len()];
         // per-blow wave energies at gauge 0 (stress_wave.rs)
         let mut waves = BlowWindows::for_gauge(&self.string_model.params, 0).map(BlowAnalyser::new);
+        // the analysis the controller reads, of the noisy gauge (none without noise: it would
+        // equal `waves`); its stream is the sensors' seed's, mixed so it differs from theirs
+        let mut sensed = match (ctl.as_ref(), waves.as_ref()) {
+            (Some(lp), Some(w)) if lp.strain_noise.0 > 0.0 => {
+                let seed = lp.strain_noise.1 ^ 0xA5A5_5A5A_C3C3_3C3C;
+                Some(BlowAnalyser::new(*w.windows()).with_strain_noise(lp.strain_noise.0, seed))
+            }
+            _ => None,
+        };
         let (mut n_rot, mut s_rot, mut s2_rot) = (0u64, 0.0, 0.0);
         let depth0 = p.initial_depth_m;
         let blows0 = state.percussion.blows;
@@ -702,6 +715,12 @@ impl Drill {
                     Some(&i) => string.output(&state.string, &sinputs, i),
                     None => 0.0,
                 };
+                // the wave figures of the noisy gauge, if the sensors have noise
+                let sensed_wave = sensed
+                    .as_ref()
+                    .and_then(BlowAnalyser::last)
+                    .copied()
+                    .unwrap_or(last_wave);
                 let meas = Measurements {
                     t,
                     gauge_strain: strain,
@@ -720,8 +739,8 @@ impl Drill {
                     percussion_flow_m3_per_s: perc_last.0,
                     percussion_pressure_pa: perc_last.1,
                     wave_blows: waves.as_ref().map_or(0, BlowAnalyser::completed),
-                    reflected_wave_fraction: last_wave.reflected_fraction(),
-                    reflected_tension_fraction: last_wave.tension_fraction(),
+                    reflected_wave_fraction: sensed_wave.reflected_fraction(),
+                    reflected_tension_fraction: sensed_wave.tension_fraction(),
                 };
                 lp.sensors.observe(&meas, tol);
                 if t >= lp.next as f64 * lp.period - tol {
@@ -860,7 +879,7 @@ impl Drill {
                     // inputs of the last step still in `sinputs`)
                     x_prev = string.output(&state.string, &sinputs, i_xd);
                     x_valid = true;
-                    if let Some(w) = waves.as_mut() {
+                    for w in waves.iter_mut().chain(sensed.iter_mut()) {
                         w.start_blow(step);
                     }
                 }
@@ -910,8 +929,10 @@ impl Drill {
                         *o = string.output(&state.string, &sinputs, i);
                     }
                 }
-                if let (Some(i), Some(w)) = (i_wave, waves.as_mut()) {
-                    w.push(step, obs[i]);
+                if let Some(i) = i_wave {
+                    for w in waves.iter_mut().chain(sensed.iter_mut()) {
+                        w.push(step, obs[i]);
+                    }
                 }
                 if blow {
                     let xd = obs[2];

@@ -37,7 +37,13 @@
 //! `n_W = round(W/Δt)`) and sums the rectangle rule of each window as the samples arrive; it
 //! stores nothing per sample and allocates nothing. A blow that starts before the previous
 //! one's windows have closed abandons that analysis.
+//!
+//! With a gauge noise `σ` ([`BlowAnalyser::with_strain_noise`], the controller's
+//! `sensors.strain_noise`), each analysed sample gets `σ n_k` (seeded Gaussian, SplitMix64 and
+//! Box-Muller as the sensors). White noise adds on average `E A c 2σ² (n_W − 1) Δt` to `E_i`
+//! (the baseline sample is noisy too) and `E A c 2σ² n_W Δt` to `E_r`.
 
+use crate::control::SplitMix64;
 use crate::drill_string::DrillStringParams;
 
 /// The windows of a gauge, in string steps after the first step of a blow's force.
@@ -128,6 +134,8 @@ pub struct BlowAnalyser {
     last: Option<BlowEnergies>,
     completed: u64,
     total: BlowEnergies,
+    /// σ and the noise stream, if the gauge is noisy
+    noise: Option<(f64, SplitMix64)>,
 }
 
 impl BlowAnalyser {
@@ -141,7 +149,15 @@ impl BlowAnalyser {
             last: None,
             completed: 0,
             total: BlowEnergies::default(),
+            noise: None,
         }
+    }
+
+    /// The analyser of a noisy gauge: each analysed strain sample gets Gaussian noise of
+    /// standard deviation `sigma` [-] from the stream seeded by `seed` (none if `sigma` is 0).
+    pub fn with_strain_noise(mut self, sigma: f64, seed: u64) -> Self {
+        self.noise = (sigma > 0.0).then_some((sigma, SplitMix64(seed)));
+        self
     }
 
     /// The windows.
@@ -180,6 +196,10 @@ impl BlowAnalyser {
         if k < a || k >= a + 2 * n {
             return None;
         }
+        let eps = match self.noise.as_mut() {
+            Some((sigma, rng)) => eps + *sigma * rng.normal(),
+            None => eps,
+        };
         if k == a {
             self.base = eps;
         }
@@ -276,6 +296,45 @@ mod tests {
         assert!(close(e.tension_fraction(), 0.125));
         assert_eq!(a.completed(), 1);
         assert_eq!(e.t_blow_s, 1000.0 * 1e-6);
+    }
+
+    #[test]
+    fn gauge_noise_adds_its_closed_form_energy_and_follows_its_seed() {
+        // Zero strain, σ = 1e-5, 1600 blows of 100-step windows: the mean E_i must be
+        // E A c 2σ² (n_W - 1) Δt = 2e12 2e-10 99e-6 = 0.0396 J within 6 %, E_r likewise with
+        // n_W terms. The spread is set by the baseline sample every term shares: per blow
+        // Σ(n_k - n_a)² varies by about (n_W - 1) σ² sqrt(2) around its mean 2 (n_W - 1) σ²,
+        // 71 %, so the mean of 1600 blows by 1.8 %; 6 % is 3.4 standard errors. The same seed
+        // must give the same bits, another seed others.
+        let run = |seed: u64| {
+            let mut a = BlowAnalyser::new(windows()).with_strain_noise(1e-5, seed);
+            for b in 0..1600u64 {
+                let s0 = b * 1000;
+                a.start_blow(s0);
+                for k in s0..s0 + 300 {
+                    if a.wants(k) {
+                        a.push(k, 0.0);
+                    }
+                }
+            }
+            assert_eq!(a.completed(), 1600);
+            *a.total()
+        };
+        let t = run(3);
+        let per = |e: f64| e / 1600.0;
+        let (ei, er) = (2e12 * 2e-10 * 99e-6, 2e12 * 2e-10 * 100e-6);
+        assert!(
+            (per(t.incident_j) - ei).abs() < 0.06 * ei,
+            "E_i {}",
+            per(t.incident_j)
+        );
+        assert!(
+            (per(t.reflected_j) - er).abs() < 0.06 * er,
+            "E_r {}",
+            per(t.reflected_j)
+        );
+        assert_eq!(t, run(3));
+        assert_ne!(t, run(4));
     }
 
     #[test]

@@ -153,3 +153,36 @@ fn stress_wave_control_lowers_the_reflected_energy_at_a_similar_penetration_rate
     let peak = ps.iter().cloned().fold(0.0, f64::max);
     assert!(peak > 40.0 * BAR, "peak feed supply {:.1} bar", peak / BAR);
 }
+
+#[test]
+fn the_gauge_noise_and_its_seed_reach_the_stress_wave_controller() {
+    // The controller reads the per-blow analysis of the noisy gauge (σ_ε = 2e-5, about 2 % of
+    // the incident strain). 0.2 s of the scenario: the same seed must give the same run bit for
+    // bit, another seed another feed (the noise moves the tensile fraction it reads), and
+    // without noise a third; the summary's wave figures come from the noise-free analysis, so
+    // they may differ between seeds only through the feed.
+    let sets = |seed: u64, sigma: f64| {
+        vec![
+            "drilling.duration_s=0.2".to_string(),
+            format!("controller.sensors.strain_noise={sigma:e}"),
+            format!("controller.sensors.noise_seed={seed}"),
+        ]
+    };
+    let go = |seed: u64, sigma: f64| {
+        let s = sets(seed, sigma);
+        let refs: Vec<&str> = s.iter().map(String::as_str).collect();
+        let (sum, rec) = run(&scenario("stress_wave.toml", &refs));
+        (sum, rec.column(DRILL_GROUP, "feed.p_s").unwrap().to_vec())
+    };
+    let (a, pa) = go(1, 2e-5);
+    let (a2, pa2) = go(1, 2e-5);
+    let (_, pb) = go(2, 2e-5);
+    let (_, p0) = go(1, 0.0);
+    assert_eq!(a, a2, "the same seed must give the same summary");
+    assert!(
+        pa.iter().zip(&pa2).all(|(x, y)| x.to_bits() == y.to_bits()),
+        "the same seed must give the same feed"
+    );
+    assert_ne!(pa, pb, "another seed must give another feed");
+    assert_ne!(pa, p0, "the noise must reach the controller");
+}
