@@ -293,7 +293,7 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
 }
 
 /// Channel `y` of `group` (scaled by `sy`) against its time (scaled by `sx`), streamed from the
-/// recorded columns; only the rows `rows` (indices) when given, with x measured from `x0` [s].
+/// recorded columns; only the rows `rows` (indices) when given, with x measured from `x0` \[s\].
 fn streamed<'a>(
     cols: &'a Columns,
     group: &'a str,

@@ -219,7 +219,7 @@ pub enum SimError {
         quantity: String,
         /// Its value.
         value: f64,
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         t: f64,
     },
     /// A quantity left every physical bound: the run has become unstable.
@@ -233,7 +233,7 @@ pub enum SimError {
         value: f64,
         /// The bound it crossed, with unit.
         limit: String,
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         t: f64,
         /// What to change.
         hint: String,
@@ -243,7 +243,7 @@ pub enum SimError {
     Solver {
         /// Subsystem.
         subsystem: String,
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         t: f64,
         /// Detail.
         detail: String,

@@ -28,13 +28,13 @@ use crate::scenario::resolve_path;
 pub enum PulseSpec {
     /// Linear rise, flat top, linear fall.
     Trapezoid {
-        /// Peak force [N].
+        /// Peak force \[N\].
         amplitude_n: f64,
-        /// Rise time [s].
+        /// Rise time \[s\].
         rise_time_s: f64,
-        /// Duration of the flat top [s].
+        /// Duration of the flat top \[s\].
         flat_time_s: f64,
-        /// Fall time [s].
+        /// Fall time \[s\].
         fall_time_s: f64,
     },
     /// Points `[t [s], F [N]]`, linearly interpolated, zero outside.
@@ -63,7 +63,7 @@ impl Default for PulseSpec {
 }
 
 impl PulseSpec {
-    /// The force at time `t` after the start of the pulse [N].
+    /// The force at time `t` after the start of the pulse \[N\].
     pub fn force(&self, t: f64) -> f64 {
         match self {
             PulseSpec::Trapezoid {
@@ -88,7 +88,7 @@ impl PulseSpec {
         }
     }
 
-    /// Duration of the pulse [s].
+    /// Duration of the pulse \[s\].
     pub fn duration(&self) -> f64 {
         match self {
             PulseSpec::Trapezoid {
@@ -169,9 +169,9 @@ fn interpolate(points: &[[f64; 2]], t: f64) -> f64 {
 pub struct ImpactParams {
     /// The pulse.
     pub pulse: PulseSpec,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub duration_s: f64,
-    /// Recording period [s] (at least the string's time step).
+    /// Recording period \[s\] (at least the string's time step).
     pub sample_period_s: f64,
 }
 
@@ -250,19 +250,19 @@ fn read_pulse_csv(path: &Path) -> Result<Vec<[f64; 2]>, ConfigError> {
 /// Figures of one blow.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct ImpactSummary {
-    /// Most compressive stress at the first gauge [Pa] (negative: compression).
+    /// Most compressive stress at the first gauge \[Pa\] (negative: compression).
     pub peak_gauge_stress_pa: f64,
-    /// Work of the impact force [J].
+    /// Work of the impact force \[J\].
     pub blow_energy_j: f64,
-    /// Work done on the bit-rock boundary by the end of the run [J].
+    /// Work done on the bit-rock boundary by the end of the run \[J\].
     pub rock_energy_j: f64,
-    /// `rock_energy / blow_energy` [-].
+    /// `rock_energy / blow_energy` \[-\].
     pub rock_energy_fraction: f64,
-    /// Kinetic plus strain energy left in the string [J].
+    /// Kinetic plus strain energy left in the string \[J\].
     pub string_energy_end_j: f64,
-    /// Energy dissipated by Rayleigh damping in the string [J].
+    /// Energy dissipated by Rayleigh damping in the string \[J\].
     pub rayleigh_dissipated_j: f64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub simulated_s: f64,
     /// Steps taken.
     pub steps: u64,

@@ -34,7 +34,7 @@ static FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
 pub struct Series<'a> {
     /// Legend text, e.g. `gauge 0`.
     pub label: &'a str,
-    /// Abscissae, non-decreasing (usually time [s]).
+    /// Abscissae, non-decreasing (usually time \[s\]).
     pub x: &'a [f64],
     /// Ordinates, same length as `x`.
     pub y: &'a [f64],
@@ -58,9 +58,9 @@ pub struct Figure<'a> {
     pub x_label: String,
     /// Panels from top to bottom.
     pub panels: Vec<Panel<'a>>,
-    /// Image width [px].
+    /// Image width \[px\].
     pub width_px: u32,
-    /// Image height [px].
+    /// Image height \[px\].
     pub height_px: u32,
     /// Smallest and largest finite x of the data, when the series are a reduction of it (as
     /// [`line_plot_streamed`] gives); `None`: taken from the series.
@@ -174,7 +174,7 @@ fn padded((lo, hi): (f64, f64), pad_fraction: f64) -> (f64, f64) {
     (lo - pad_fraction * span, hi + pad_fraction * span)
 }
 
-/// Margin around each panel and width of the y label area [px] (see [`plot_columns`]).
+/// Margin around each panel and width of the y label area \[px\] (see [`plot_columns`]).
 const MARGIN_PX: u32 = 12;
 const Y_LABEL_AREA_PX: u32 = 90;
 

@@ -158,7 +158,7 @@ impl Default for Signal {
 }
 
 impl Signal {
-    /// The value at time `t` [s]. A `CsvFile` not yet loaded gives NaN (rejected by
+    /// The value at time `t` \[s\]. A `CsvFile` not yet loaded gives NaN (rejected by
     /// [`Signal::validate`]).
     pub fn value_at(&self, t: f64) -> f64 {
         match self {

@@ -71,17 +71,17 @@ use crate::units::{BAR, LPM};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DrillCommands {
-    /// Feed valve command [-] in [-1, 1].
+    /// Feed valve command \[-\] in \[-1, 1\].
     pub feed_valve: Signal,
-    /// Requested supply pressure of the feed pump [Pa].
+    /// Requested supply pressure of the feed pump \[Pa\].
     pub feed_supply_pressure_pa: Signal,
-    /// Rotation valve command [-] in [-1, 1].
+    /// Rotation valve command \[-\] in \[-1, 1\].
     pub rotation_valve: Signal,
-    /// Requested supply pressure of the rotation pump [Pa].
+    /// Requested supply pressure of the rotation pump \[Pa\].
     pub rotation_supply_pressure_pa: Signal,
-    /// Q_perc: percussion flow [m^3/s] (a measured record can be replayed as a CSV series).
+    /// Q_perc: percussion flow \[m^3/s\] (a measured record can be replayed as a CSV series).
     pub percussion_flow_m3_per_s: Signal,
-    /// p_perc: percussion pressure [Pa].
+    /// p_perc: percussion pressure \[Pa\].
     pub percussion_pressure_pa: Signal,
 }
 
@@ -102,18 +102,18 @@ impl Default for DrillCommands {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DrillingParams {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub duration_s: f64,
-    /// H: exchange interval between hydraulics, rock and string [s].
+    /// H: exchange interval between hydraulics, rock and string \[s\].
     pub exchange_period_s: f64,
-    /// Depth of the bit at the start [m].
+    /// Depth of the bit at the start \[m\].
     pub initial_depth_m: f64,
     /// Relative change of the rock's axial k or d (against the string model's) that triggers a
-    /// re-projection of the string model [-].
+    /// re-projection of the string model \[-\].
     pub boundary_update_rel: f64,
-    /// Recording period of the fast group (gauge strain and stress, forces) [s].
+    /// Recording period of the fast group (gauge strain and stress, forces) \[s\].
     pub strain_period_s: f64,
-    /// Recording period of the slow group (hydraulics, depth, rock) [s].
+    /// Recording period of the slow group (hydraulics, depth, rock) \[s\].
     pub drill_period_s: f64,
     /// The operator's commands.
     pub commands: DrillCommands,
@@ -213,46 +213,46 @@ impl DrillingParams {
 /// Figures of a coupled run.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct DrillSummary {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub simulated_s: f64,
-    /// Depth at the end [m].
+    /// Depth at the end \[m\].
     pub final_depth_m: f64,
-    /// Mean penetration rate over the run [m/min].
+    /// Mean penetration rate over the run \[m/min\].
     pub penetration_rate_m_per_min: f64,
-    /// Mean rotation speed [rpm].
+    /// Mean rotation speed \[rpm\].
     pub mean_rotation_speed_rpm: f64,
-    /// Standard deviation of the rotation speed [rpm].
+    /// Standard deviation of the rotation speed \[rpm\].
     pub rotation_speed_std_rpm: f64,
     /// Blows struck.
     pub blows: u64,
-    /// Mean work of the percussion force per blow [J].
+    /// Mean work of the percussion force per blow \[J\].
     pub energy_per_blow_j: f64,
-    /// Work of the percussion force [J].
+    /// Work of the percussion force \[J\].
     pub percussion_energy_j: f64,
-    /// Dynamic work done on the bit-rock boundary [J].
+    /// Dynamic work done on the bit-rock boundary \[J\].
     pub rock_energy_j: f64,
     /// `1 - rock / percussion`: the fraction of the incident wave energy not delivered to the
-    /// rock (reflected, then damped in the string or still in it) [-].
+    /// rock (reflected, then damped in the string or still in it) \[-\].
     pub reflected_energy_fraction: f64,
     /// Blows whose incident and reflected waves gauge 0 saw to the end
     /// (`stress_wave.rs`; 0 without a gauge on the rod).
     pub wave_blows_analysed: u64,
-    /// Mean energy of the incident wave at gauge 0 per analysed blow, `E A c ∫ ε'² dt` [J].
+    /// Mean energy of the incident wave at gauge 0 per analysed blow, `E A c ∫ ε'² dt` \[J\].
     pub incident_wave_energy_per_blow_j: f64,
     /// `Σ E_r / Σ E_i` over the analysed blows: the wave energy reflected from the bit end, as
-    /// gauge 0 measures it [-].
+    /// gauge 0 measures it \[-\].
     pub reflected_wave_fraction: f64,
-    /// `Σ E_r,t / Σ E_i`: the part of it reflected as tension (the bit off the rock) [-].
+    /// `Σ E_r,t / Σ E_i`: the part of it reflected as tension (the bit off the rock) \[-\].
     pub reflected_tension_fraction: f64,
-    /// Most compressive gauge stress [Pa].
+    /// Most compressive gauge stress \[Pa\].
     pub peak_gauge_stress_pa: f64,
-    /// Highest feed side-A pressure [Pa].
+    /// Highest feed side-A pressure \[Pa\].
     pub peak_feed_pressure_pa: f64,
-    /// Highest rotation port-A pressure [Pa].
+    /// Highest rotation port-A pressure \[Pa\].
     pub peak_rotation_pressure_pa: f64,
     /// Time with poor bit-rock contact: summed string steps in which the bit-rock boundary
     /// force is tensile (the spring and damper pull the bit toward the rock, which a real
-    /// contact cannot do) [s].
+    /// contact cannot do) \[s\].
     pub poor_contact_time_s: f64,
     /// Controller samples taken (0 without a controller).
     pub controller_samples: u64,
@@ -288,7 +288,7 @@ struct InLoop<'a> {
 /// The complete state of a coupled run (`Clone`: a run can be forked from a warmed-up state).
 #[derive(Debug, Clone)]
 pub struct DrillState {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
     /// Feed circuit.
     pub feed: FeedState,
@@ -298,15 +298,15 @@ pub struct DrillState {
     pub percussion: PercussionState,
     /// Drill string (modal state of the model in force).
     pub string: StringState,
-    /// Cylinder position at the start [m].
+    /// Cylinder position at the start \[m\].
     pub x0: f64,
 }
 
 /// Bound on the gauge strain: four times the yield strain of drill-rod steel (about 1 GPa).
 const MAX_STRAIN: f64 = 0.02;
-/// Bound on the feed speed [m/s]: 120 m/min, far beyond any feed.
+/// Bound on the feed speed \[m/s\]: 120 m/min, far beyond any feed.
 const MAX_FEED_SPEED: f64 = 2.0;
-/// Bound on the rotation speed [rad/s]: about 4800 rpm.
+/// Bound on the rotation speed \[rad/s\]: about 4800 rpm.
 const MAX_ROTATION_SPEED: f64 = 500.0;
 
 fn check_bounds(v: f64, w: f64, t: f64) -> Result<(), SimError> {

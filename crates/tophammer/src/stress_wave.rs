@@ -49,13 +49,13 @@ use crate::drill_string::DrillStringParams;
 /// The windows of a gauge, in string steps after the first step of a blow's force.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BlowWindows {
-    /// `n_a`: steps from the blow's first step to the incident window [-].
+    /// `n_a`: steps from the blow's first step to the incident window \[-\].
     pub lead_steps: u64,
-    /// `n_W`: steps of each window [-].
+    /// `n_W`: steps of each window \[-\].
     pub window_steps: u64,
-    /// Δt: the string's step [s].
+    /// Δt: the string's step \[s\].
     pub dt_s: f64,
-    /// `E A c` of the rod [N m/s]: energy flux per unit squared strain.
+    /// `E A c` of the rod \[N m/s\]: energy flux per unit squared strain.
     pub flux_per_strain2_w: f64,
 }
 
@@ -84,7 +84,7 @@ impl BlowWindows {
         })
     }
 
-    /// W: the duration of each window [s].
+    /// W: the duration of each window \[s\].
     pub fn window_s(&self) -> f64 {
         self.window_steps as f64 * self.dt_s
     }
@@ -93,18 +93,18 @@ impl BlowWindows {
 /// The wave energies of one blow at the gauge.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct BlowEnergies {
-    /// Time of the blow's first step [s].
+    /// Time of the blow's first step \[s\].
     pub t_blow_s: f64,
-    /// E_i: energy of the incident wave [J].
+    /// E_i: energy of the incident wave \[J\].
     pub incident_j: f64,
-    /// E_r: energy of the reflected wave [J].
+    /// E_r: energy of the reflected wave \[J\].
     pub reflected_j: f64,
-    /// E_r,t: energy of the reflected wave's tensile part [J].
+    /// E_r,t: energy of the reflected wave's tensile part \[J\].
     pub reflected_tension_j: f64,
 }
 
 impl BlowEnergies {
-    /// `E_r / E_i` [-] (0 without an incident wave).
+    /// `E_r / E_i` \[-\] (0 without an incident wave).
     pub fn reflected_fraction(&self) -> f64 {
         if self.incident_j > 0.0 {
             self.reflected_j / self.incident_j
@@ -112,7 +112,7 @@ impl BlowEnergies {
             0.0
         }
     }
-    /// `E_r,t / E_i` [-] (0 without an incident wave).
+    /// `E_r,t / E_i` \[-\] (0 without an incident wave).
     pub fn tension_fraction(&self) -> f64 {
         if self.incident_j > 0.0 {
             self.reflected_tension_j / self.incident_j
@@ -154,7 +154,7 @@ impl BlowAnalyser {
     }
 
     /// The analyser of a noisy gauge: each analysed strain sample gets Gaussian noise of
-    /// standard deviation `sigma` [-] from the stream seeded by `seed` (none if `sigma` is 0).
+    /// standard deviation `sigma` \[-\] from the stream seeded by `seed` (none if `sigma` is 0).
     pub fn with_strain_noise(mut self, sigma: f64, seed: u64) -> Self {
         self.noise = (sigma > 0.0).then_some((sigma, SplitMix64(seed)));
         self
@@ -187,7 +187,7 @@ impl BlowAnalyser {
         }
     }
 
-    /// The strain `eps` [-] of the state after step `step`; returns the blow's energies when
+    /// The strain `eps` \[-\] of the state after step `step`; returns the blow's energies when
     /// its reflected window closes with this sample.
     pub fn push(&mut self, step: u64, eps: f64) -> Option<BlowEnergies> {
         let s = self.start?;

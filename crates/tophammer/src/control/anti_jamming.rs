@@ -39,15 +39,15 @@ use crate::units::BAR;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AntiJammingParams {
-    /// p_R,ref: rotation port-A pressure above which the feed backs off [Pa].
+    /// p_R,ref: rotation port-A pressure above which the feed backs off \[Pa\].
     pub rotation_setpoint_pa: f64,
-    /// p_max: feed-pressure set-point while the rotation pressure is below `p_R,ref` [Pa].
+    /// p_max: feed-pressure set-point while the rotation pressure is below `p_R,ref` \[Pa\].
     pub feed_setpoint_max_pa: f64,
-    /// p_min: lowest feed-pressure set-point of the back-off [Pa].
+    /// p_min: lowest feed-pressure set-point of the back-off \[Pa\].
     pub feed_setpoint_min_pa: f64,
-    /// kp_R: proportional gain of the outer loop [Pa/Pa].
+    /// kp_R: proportional gain of the outer loop \[Pa/Pa\].
     pub kp: f64,
-    /// ki_R: integral gain of the outer loop [1/s].
+    /// ki_R: integral gain of the outer loop \[1/s\].
     pub ki_per_s: f64,
     /// The inner PI from the feed-pressure error to the requested feed supply pressure.
     pub feed_pid: PidParams,
@@ -119,7 +119,7 @@ pub struct AntiJamming {
 }
 
 impl AntiJamming {
-    /// A controller sampled every `sample_period_s` [s].
+    /// A controller sampled every `sample_period_s` \[s\].
     pub fn new(p: AntiJammingParams, sample_period_s: f64) -> Result<Self, ModelError> {
         p.validate()?;
         check_positive("sample_period_s", sample_period_s)?;
@@ -132,7 +132,7 @@ impl AntiJamming {
         })
     }
 
-    /// p_ref: the feed-pressure set-point of the last sample [Pa].
+    /// p_ref: the feed-pressure set-point of the last sample \[Pa\].
     pub fn feed_setpoint_pa(&self) -> f64 {
         self.feed_setpoint
     }

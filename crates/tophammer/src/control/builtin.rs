@@ -38,7 +38,7 @@ pub struct OpenLoop {
 }
 
 impl OpenLoop {
-    /// `schedule` sampled every `sample_period_s` [s].
+    /// `schedule` sampled every `sample_period_s` \[s\].
     pub fn new(schedule: DrillCommands, sample_period_s: f64) -> Result<Self, ModelError> {
         check_positive("sample_period_s", sample_period_s)?;
         Ok(Self {
@@ -69,9 +69,9 @@ impl Controller for OpenLoop {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FeedPressureParams {
-    /// p_ref: feed side-A pressure set-point [Pa].
+    /// p_ref: feed side-A pressure set-point \[Pa\].
     pub setpoint_pa: f64,
-    /// The PID from the pressure error [Pa] to the requested feed supply pressure [Pa].
+    /// The PID from the pressure error \[Pa\] to the requested feed supply pressure \[Pa\].
     pub pid: PidParams,
 }
 
@@ -113,7 +113,7 @@ pub struct FeedPressureControl {
 }
 
 impl FeedPressureControl {
-    /// A controller sampled every `sample_period_s` [s].
+    /// A controller sampled every `sample_period_s` \[s\].
     pub fn new(p: FeedPressureParams, sample_period_s: f64) -> Result<Self, ModelError> {
         p.validate()?;
         check_positive("sample_period_s", sample_period_s)?;

@@ -42,70 +42,70 @@ pub use stress_wave::{StressWaveFeed, StressWaveParams};
 /// What the rig's sensors report (one sample).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Measurements {
-    /// Time the sensors sampled [s].
+    /// Time the sensors sampled \[s\].
     pub t: f64,
-    /// Strain at gauge 0 of the drill string [-] (tension positive).
+    /// Strain at gauge 0 of the drill string \[-\] (tension positive).
     pub gauge_strain: f64,
-    /// Feed cylinder side-A (feeding side) pressure [Pa].
+    /// Feed cylinder side-A (feeding side) pressure \[Pa\].
     pub feed_pressure_a_pa: f64,
-    /// Feed cylinder side-B pressure [Pa].
+    /// Feed cylinder side-B pressure \[Pa\].
     pub feed_pressure_b_pa: f64,
-    /// Feed pump supply pressure [Pa].
+    /// Feed pump supply pressure \[Pa\].
     pub feed_supply_pressure_pa: f64,
-    /// Flow into feed side A [m^3/s].
+    /// Flow into feed side A \[m^3/s\].
     pub feed_flow_a_m3_per_s: f64,
-    /// Feed cylinder position [m].
+    /// Feed cylinder position \[m\].
     pub feed_position_m: f64,
-    /// Feed cylinder velocity [m/s].
+    /// Feed cylinder velocity \[m/s\].
     pub feed_velocity_m_per_s: f64,
-    /// Rotation motor port-A pressure [Pa].
+    /// Rotation motor port-A pressure \[Pa\].
     pub rotation_pressure_a_pa: f64,
-    /// Rotation motor port-B pressure [Pa].
+    /// Rotation motor port-B pressure \[Pa\].
     pub rotation_pressure_b_pa: f64,
-    /// Rotation pump supply pressure [Pa].
+    /// Rotation pump supply pressure \[Pa\].
     pub rotation_supply_pressure_pa: f64,
-    /// Flow into the rotation motor's port A [m^3/s].
+    /// Flow into the rotation motor's port A \[m^3/s\].
     pub rotation_flow_a_m3_per_s: f64,
-    /// Rotation speed [rad/s].
+    /// Rotation speed \[rad/s\].
     pub rotation_speed_rad_per_s: f64,
-    /// Hole depth [m].
+    /// Hole depth \[m\].
     pub depth_m: f64,
-    /// Percussion flow [m^3/s].
+    /// Percussion flow \[m^3/s\].
     pub percussion_flow_m3_per_s: f64,
-    /// Percussion pressure [Pa].
+    /// Percussion pressure \[Pa\].
     pub percussion_pressure_pa: f64,
-    /// Blows whose waves the analysis of gauge 0 has completed (`stress_wave.rs`) [-].
+    /// Blows whose waves the analysis of gauge 0 has completed (`stress_wave.rs`) \[-\].
     pub wave_blows: u64,
     /// `E_r / E_i` of the last analysed blow: reflected over incident wave energy at gauge 0
-    /// [-] (0 before the first).
+    /// \[-\] (0 before the first).
     pub reflected_wave_fraction: f64,
-    /// `E_r,t / E_i` of the last analysed blow: the part reflected as tension [-].
+    /// `E_r,t / E_i` of the last analysed blow: the part reflected as tension \[-\].
     pub reflected_tension_fraction: f64,
 }
 
 /// What a controller actuates; `None` keeps the open-loop schedule of `[drilling.commands]`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Commands {
-    /// Feed valve command [-], clamped to [-1, 1].
+    /// Feed valve command \[-\], clamped to \[-1, 1\].
     pub feed_valve: Option<f64>,
-    /// Rotation valve command [-], clamped to [-1, 1].
+    /// Rotation valve command \[-\], clamped to \[-1, 1\].
     pub rotation_valve: Option<f64>,
-    /// Requested feed supply pressure [Pa], clamped to >= 0.
+    /// Requested feed supply pressure \[Pa\], clamped to >= 0.
     pub feed_supply_pressure_pa: Option<f64>,
-    /// Requested rotation supply pressure [Pa], clamped to >= 0.
+    /// Requested rotation supply pressure \[Pa\], clamped to >= 0.
     pub rotation_supply_pressure_pa: Option<f64>,
-    /// Percussion flow [m^3/s], clamped to >= 0.
+    /// Percussion flow \[m^3/s\], clamped to >= 0.
     pub percussion_flow_m3_per_s: Option<f64>,
-    /// Percussion pressure [Pa], clamped to >= 0.
+    /// Percussion pressure \[Pa\], clamped to >= 0.
     pub percussion_pressure_pa: Option<f64>,
 }
 
 /// A controller of the drill. Called by the drill at exchange-interval starts when its sample
 /// is due (every [`Controller::sample_period`]), before the plant advances.
 pub trait Controller {
-    /// One sample at time `t` [s] with the sensors' latest (delayed, noisy) reading `m`.
+    /// One sample at time `t` \[s\] with the sensors' latest (delayed, noisy) reading `m`.
     fn update(&mut self, t: f64, m: &Measurements) -> Commands;
-    /// T_c: sample period [s]; must be >= the drill's exchange interval.
+    /// T_c: sample period \[s\]; must be >= the drill's exchange interval.
     fn sample_period(&self) -> f64;
 }
 
@@ -113,23 +113,23 @@ pub trait Controller {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorParams {
-    /// T_s: sample period of every sensor [s].
+    /// T_s: sample period of every sensor \[s\].
     pub sample_period_s: f64,
-    /// τ: transport delay of every sensor [s].
+    /// τ: transport delay of every sensor \[s\].
     pub delay_s: f64,
-    /// Seed of the noise stream [-].
+    /// Seed of the noise stream \[-\].
     pub noise_seed: u64,
-    /// σ_p: noise on every pressure [Pa].
+    /// σ_p: noise on every pressure \[Pa\].
     pub pressure_noise_pa: f64,
-    /// σ_q: noise on every flow [m^3/s].
+    /// σ_q: noise on every flow \[m^3/s\].
     pub flow_noise_m3_per_s: f64,
-    /// σ_ε: noise on the gauge strain [-].
+    /// σ_ε: noise on the gauge strain \[-\].
     pub strain_noise: f64,
-    /// σ_x: noise on the feed position and the depth [m].
+    /// σ_x: noise on the feed position and the depth \[m\].
     pub position_noise_m: f64,
-    /// σ_v: noise on the feed velocity [m/s].
+    /// σ_v: noise on the feed velocity \[m/s\].
     pub velocity_noise_m_per_s: f64,
-    /// σ_ω: noise on the rotation speed [rad/s].
+    /// σ_ω: noise on the rotation speed \[rad/s\].
     pub speed_noise_rad_per_s: f64,
 }
 
@@ -229,7 +229,7 @@ impl Sensors {
     }
 
     /// Offers the true values `m` (with `m.t` the current time): samples them if a sample is
-    /// due (at `t >= j T_s` less `tol` [s]), adding noise. Allocates nothing.
+    /// due (at `t >= j T_s` less `tol` \[s\]), adding noise. Allocates nothing.
     pub fn observe(&mut self, m: &Measurements, tol: f64) {
         let due = self.next_sample as f64 * self.p.sample_period_s;
         if m.t < due - tol {
@@ -312,7 +312,7 @@ pub enum ControllerKind {
 pub struct ControllerConfig {
     /// Which built-in controller runs.
     pub kind: ControllerKind,
-    /// T_c: the controller's sample period [s]; default 1 ms.
+    /// T_c: the controller's sample period \[s\]; default 1 ms.
     pub sample_period_s: f64,
     /// The sensors the controller reads through.
     pub sensors: SensorParams,
@@ -357,7 +357,7 @@ impl ControllerConfig {
     }
 
     /// [`ControllerConfig::validate`], and, when a controller is selected, both sample
-    /// periods `>= h`, the drill's exchange interval [s] (controller and sensors are evaluated
+    /// periods `>= h`, the drill's exchange interval \[s\] (controller and sensors are evaluated
     /// at exchange-interval starts).
     pub fn validate_for_exchange(&self, h: f64) -> Result<(), ModelError> {
         let mut p = Problems::new();

@@ -35,19 +35,19 @@ use crate::error::{all_of, check_non_negative, check_param, ModelError};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PidParams {
-    /// kp: proportional gain [output unit / measured unit].
+    /// kp: proportional gain \[output unit / measured unit\].
     pub kp: f64,
-    /// ki: integral gain [output unit / (measured unit s)].
+    /// ki: integral gain \[output unit / (measured unit s)\].
     pub ki_per_s: f64,
-    /// kd: derivative gain [output unit s / measured unit].
+    /// kd: derivative gain \[output unit s / measured unit\].
     pub kd_s: f64,
-    /// T_f: time constant of the measurement filter of the derivative [s].
+    /// T_f: time constant of the measurement filter of the derivative \[s\].
     pub derivative_filter_s: f64,
-    /// u_min: lower output limit [output unit].
+    /// u_min: lower output limit \[output unit\].
     pub output_min: f64,
-    /// u_max: upper output limit [output unit].
+    /// u_max: upper output limit \[output unit\].
     pub output_max: f64,
-    /// I[0]: initial value of the integral term [output unit] (bumpless start at a known
+    /// I\[0\]: initial value of the integral term \[output unit\] (bumpless start at a known
     /// operating point).
     pub initial_integral: f64,
 }
@@ -119,12 +119,12 @@ impl Pid {
         })
     }
 
-    /// The current integral term [output unit].
+    /// The current integral term \[output unit\].
     pub fn integral(&self) -> f64 {
         self.integral
     }
 
-    /// One sample: set-point `r`, measurement `y`, sample period `dt_s` [s]; returns u.
+    /// One sample: set-point `r`, measurement `y`, sample period `dt_s` \[s\]; returns u.
     pub fn update(&mut self, r: f64, y: f64, dt_s: f64) -> f64 {
         let p = &self.p;
         let e = r - y;

@@ -39,17 +39,17 @@ use crate::units::BAR;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StressWaveParams {
-    /// ρ_t,ref: tensile reflected fraction `E_r,t / E_i` tolerated [-].
+    /// ρ_t,ref: tensile reflected fraction `E_r,t / E_i` tolerated \[-\].
     pub tension_fraction_setpoint: f64,
-    /// p_0: requested feed supply pressure at the start [Pa].
+    /// p_0: requested feed supply pressure at the start \[Pa\].
     pub feed_setpoint_initial_pa: f64,
-    /// p_min: lowest requested feed supply pressure [Pa].
+    /// p_min: lowest requested feed supply pressure \[Pa\].
     pub feed_setpoint_min_pa: f64,
-    /// p_max: highest requested feed supply pressure [Pa].
+    /// p_max: highest requested feed supply pressure \[Pa\].
     pub feed_setpoint_max_pa: f64,
-    /// kp_t: proportional gain [Pa per unit fraction].
+    /// kp_t: proportional gain \[Pa per unit fraction\].
     pub kp_pa: f64,
-    /// ki_t: integral gain [Pa/s per unit fraction].
+    /// ki_t: integral gain \[Pa/s per unit fraction\].
     pub ki_pa_per_s: f64,
 }
 
@@ -122,7 +122,7 @@ pub struct StressWaveFeed {
 }
 
 impl StressWaveFeed {
-    /// A controller sampled every `sample_period_s` [s].
+    /// A controller sampled every `sample_period_s` \[s\].
     pub fn new(p: StressWaveParams, sample_period_s: f64) -> Result<Self, ModelError> {
         p.validate()?;
         check_positive("sample_period_s", sample_period_s)?;
@@ -134,7 +134,7 @@ impl StressWaveFeed {
         })
     }
 
-    /// p_req: the requested feed supply pressure of the last sample [Pa].
+    /// p_req: the requested feed supply pressure of the last sample \[Pa\].
     pub fn feed_setpoint_pa(&self) -> f64 {
         self.feed_setpoint
     }

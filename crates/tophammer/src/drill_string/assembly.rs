@@ -33,7 +33,7 @@ use crate::error::ModelError;
 /// Node positions and elements of the string.
 #[derive(Debug, Clone)]
 pub struct Mesh {
-    /// x of every node from the drill end [m].
+    /// x of every node from the drill end \[m\].
     pub node_x: Vec<f64>,
     /// Element `i` joins nodes `i` and `i + 1`.
     pub elements: Vec<BeamElement>,
@@ -61,7 +61,7 @@ impl Mesh {
         self.node_x.len()
     }
 
-    /// The element containing `x` and the local coordinate `xi` in [0, 1].
+    /// The element containing `x` and the local coordinate `xi` in \[0, 1\].
     pub fn locate(&self, x: f64) -> (usize, f64) {
         let n = self.elements.len();
         let i = match self.node_x.partition_point(|&xn| xn <= x) {
@@ -92,7 +92,7 @@ pub struct FamilyMatrices {
     pub family: Family,
     /// Node index of each DOF of this family (constrained nodes are absent).
     pub node_of_dof: Vec<usize>,
-    /// M, eq. (19) [kg or kg m^2].
+    /// M, eq. (19) \[kg or kg m^2\].
     pub m: Mat<f64>,
     /// Structural stiffness, elastic plus geometric (eqs. 14, 15), without the boundary spring.
     pub k_structure: Mat<f64>,

@@ -19,7 +19,7 @@
 //! ```
 //!
 //! The families are stacked into one block-diagonal system of `2 (r_axial + r_lateral +
-//! r_roll)` real states with the four inputs `u = [F_drill, F_bit, F_lateral, T_roll]`.
+//! r_roll)` real states with the four inputs `u = \[F_drill, F_bit, F_lateral, T_roll\]`.
 //!
 //! # Numerical form
 //!
@@ -210,7 +210,7 @@ impl DenseReducedString {
         )
     }
 
-    /// The time step [s].
+    /// The time step \[s\].
     pub fn dt(&self) -> f64 {
         self.dt
     }
@@ -275,7 +275,7 @@ impl DenseReducedString {
         state.step += 1;
     }
 
-    /// Simulated time of a state [s].
+    /// Simulated time of a state \[s\].
     pub fn time(&self, state: &DenseState) -> f64 {
         state.step as f64 * self.dt
     }

@@ -2,8 +2,8 @@
 //!
 //! # Theory
 //!
-//! Each node carries three DOF in this order: axial displacement `u` [m], lateral (shear)
-//! displacement `w` [m] and roll (torsion) angle `phi` [rad]. For an element of length `L`:
+//! Each node carries three DOF in this order: axial displacement `u` \[m\], lateral (shear)
+//! displacement `w` \[m\] and roll (torsion) angle `phi` \[rad\]. For an element of length `L`:
 //!
 //! ```text
 //! stiffness, eq. (14):      axial  (EA/L)     [ 1 -1; -1  1]
@@ -30,19 +30,19 @@ pub type ElementMatrix = [[f64; 6]; 6];
 /// Section and material of one element.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BeamElement {
-    /// L: element length [m].
+    /// L: element length \[m\].
     pub length: f64,
-    /// A: cross-section area [m^2].
+    /// A: cross-section area \[m^2\].
     pub area: f64,
-    /// E: Young's modulus [Pa].
+    /// E: Young's modulus \[Pa\].
     pub youngs_modulus: f64,
-    /// G: shear modulus [Pa].
+    /// G: shear modulus \[Pa\].
     pub shear_modulus: f64,
-    /// J: polar moment of area [m^4].
+    /// J: polar moment of area \[m^4\].
     pub polar_moment: f64,
-    /// I: area moment of inertia [m^4].
+    /// I: area moment of inertia \[m^4\].
     pub area_moment: f64,
-    /// rho: density [kg/m^3].
+    /// rho: density \[kg/m^3\].
     pub density: f64,
 }
 
@@ -70,7 +70,7 @@ impl BeamElement {
     }
 
     /// Local geometric stiffness, eq. (15) with its row 5 made symmetric; `axial_force` is `N`
-    /// [N], negative in compression.
+    /// \[N\], negative in compression.
     pub fn geometric_stiffness_local(&self, axial_force: f64) -> ElementMatrix {
         let s = axial_force / self.length;
         let mut k = [[0.0; 6]; 6];
@@ -92,7 +92,7 @@ impl BeamElement {
 }
 
 /// The element transformation `T = diag(t, t)` of eqs. (16)-(17) for an element at angle
-/// `theta` [rad] to the global x axis.
+/// `theta` \[rad\] to the global x axis.
 pub fn transformation(theta: f64) -> ElementMatrix {
     let (s, c) = theta.sin_cos();
     let mut t = [[0.0; 6]; 6];

@@ -31,14 +31,14 @@ use crate::linalg::generalized_symmetric_eigen;
 pub struct FamilyModes {
     /// Which family.
     pub family: Family,
-    /// w^2 of every mode [rad^2/s^2], ascending.
+    /// w^2 of every mode \[rad^2/s^2\], ascending.
     pub omega2: Vec<f64>,
     /// Mass-normalised mode shapes, one per column, in the family's DOF order.
     pub shapes: Mat<f64>,
 }
 
 impl FamilyModes {
-    /// Natural frequency of mode `i` [Hz].
+    /// Natural frequency of mode `i` \[Hz\].
     pub fn frequency_hz(&self, i: usize) -> f64 {
         self.omega2[i].max(0.0).sqrt() / (2.0 * std::f64::consts::PI)
     }
@@ -51,7 +51,7 @@ pub struct ModeInfo {
     pub family: Family,
     /// Index within the family (0 = lowest).
     pub index: usize,
-    /// Natural frequency [Hz].
+    /// Natural frequency \[Hz\].
     pub frequency_hz: f64,
 }
 

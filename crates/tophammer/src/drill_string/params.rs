@@ -8,22 +8,22 @@ use crate::error::{all_of, check_non_negative, check_param, check_positive, Mode
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SegmentParams {
-    /// L: segment length [m].
+    /// L: segment length \[m\].
     pub length_m: f64,
-    /// A: cross-section area [m^2].
+    /// A: cross-section area \[m^2\].
     pub area_m2: f64,
-    /// n: number of finite elements in the segment [-].
+    /// n: number of finite elements in the segment \[-\].
     pub n_elements: usize,
-    /// E: Young's modulus [Pa].
+    /// E: Young's modulus \[Pa\].
     pub youngs_modulus_pa: f64,
-    /// G: shear modulus [Pa].
+    /// G: shear modulus \[Pa\].
     pub shear_modulus_pa: f64,
-    /// J: polar moment of area [m^4], eq. (14).
+    /// J: polar moment of area \[m^4\], eq. (14).
     pub polar_moment_m4: f64,
-    /// I: area moment of inertia [m^4], eq. (14); when absent `J/2` (circular section).
+    /// I: area moment of inertia \[m^4\], eq. (14); when absent `J/2` (circular section).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub area_moment_m4: Option<f64>,
-    /// rho: density [kg/m^3].
+    /// rho: density \[kg/m^3\].
     pub density_kg_per_m3: f64,
 }
 
@@ -59,17 +59,17 @@ impl SegmentParams {
         }
     }
 
-    /// I [m^4]: the given area moment or `J/2`.
+    /// I \[m^4\]: the given area moment or `J/2`.
     pub fn area_moment(&self) -> f64 {
         self.area_moment_m4.unwrap_or(self.polar_moment_m4 / 2.0)
     }
 
-    /// Bar wave speed `c = sqrt(E/rho)` [m/s].
+    /// Bar wave speed `c = sqrt(E/rho)` \[m/s\].
     pub fn wave_speed(&self) -> f64 {
         (self.youngs_modulus_pa / self.density_kg_per_m3).sqrt()
     }
 
-    /// Axial impedance `Z = EA/c` [N s/m].
+    /// Axial impedance `Z = EA/c` \[N s/m\].
     pub fn impedance(&self) -> f64 {
         self.youngs_modulus_pa * self.area_m2 / self.wave_speed()
     }
@@ -138,17 +138,17 @@ fn partial_bit<'de, D: serde::Deserializer<'de>>(d: D) -> Result<SegmentParams, 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BoundaryParams {
-    /// k_x: axial spring [N/m] (Table I "300 MNm" read as 300 MN/m).
+    /// k_x: axial spring \[N/m\] (Table I "300 MNm" read as 300 MN/m).
     pub k_axial_n_per_m: f64,
-    /// d_x: axial damper [N s/m] (Table I).
+    /// d_x: axial damper \[N s/m\] (Table I).
     pub d_axial_n_s_per_m: f64,
-    /// k_y: lateral spring [N/m].
+    /// k_y: lateral spring \[N/m\].
     pub k_lateral_n_per_m: f64,
-    /// d_y: lateral damper [N s/m].
+    /// d_y: lateral damper \[N s/m\].
     pub d_lateral_n_s_per_m: f64,
-    /// k_R: roll spring [N m/rad].
+    /// k_R: roll spring \[N m/rad\].
     pub k_roll_n_m_per_rad: f64,
-    /// d_R: roll damper [N m s/rad].
+    /// d_R: roll damper \[N m s/rad\].
     pub d_roll_n_m_s_per_rad: f64,
 }
 
@@ -191,9 +191,9 @@ impl BoundaryParams {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RayleighParams {
-    /// alpha: mass-proportional coefficient [1/s].
+    /// alpha: mass-proportional coefficient \[1/s\].
     pub alpha_per_s: f64,
-    /// beta: stiffness-proportional coefficient [s].
+    /// beta: stiffness-proportional coefficient \[s\].
     pub beta_s: f64,
 }
 
@@ -257,13 +257,13 @@ pub enum ModeSelection {
 pub struct ModesParams {
     /// How modes are chosen.
     pub selection: ModeSelection,
-    /// r: number of modes kept with `selection = "lowest"` [-].
+    /// r: number of modes kept with `selection = "lowest"` \[-\].
     pub count: usize,
-    /// Axial modes kept with `selection = "per_family"` [-].
+    /// Axial modes kept with `selection = "per_family"` \[-\].
     pub axial: usize,
-    /// Lateral modes kept with `selection = "per_family"` [-].
+    /// Lateral modes kept with `selection = "per_family"` \[-\].
     pub lateral: usize,
-    /// Roll modes kept with `selection = "per_family"` [-].
+    /// Roll modes kept with `selection = "per_family"` \[-\].
     pub roll: usize,
     /// Add the static response of the truncated modes to displacement outputs (strain, bit
     /// displacement, boundary force): the mode-acceleration correction. Not in the paper.
@@ -303,14 +303,14 @@ pub struct DrillStringParams {
     pub boundary: BoundaryParams,
     /// Rayleigh damping, eq. (21).
     pub rayleigh: RayleighParams,
-    /// N: static axial force in every element for eq. (15) [N], negative in compression
+    /// N: static axial force in every element for eq. (15) \[N\], negative in compression
     /// (the static feed force). Default -15 kN: a mid-size rig's feed force (not in the paper).
     pub static_axial_force_n: f64,
     /// Modal reduction, eq. (28).
     pub modes: ModesParams,
-    /// Delta t: the string's time step [s], eq. (25). 1 us resolves a 20 us rise.
+    /// Delta t: the string's time step \[s\], eq. (25). 1 us resolves a 20 us rise.
     pub time_step_s: f64,
-    /// Strain-gauge positions measured from the drill end [m]; each must lie on the string.
+    /// Strain-gauge positions measured from the drill end \[m\]; each must lie on the string.
     pub gauge_positions_m: Vec<f64>,
 }
 
@@ -330,7 +330,7 @@ impl Default for DrillStringParams {
 }
 
 impl DrillStringParams {
-    /// Total length [m].
+    /// Total length \[m\].
     pub fn total_length(&self) -> f64 {
         self.rod.length_m + self.bit.length_m
     }

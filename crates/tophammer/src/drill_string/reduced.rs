@@ -43,17 +43,17 @@ use super::params::{BoundaryParams, DrillStringParams, Family};
 use crate::error::ModelError;
 use crate::linalg::{complex_eigen, lu_solve, phi1};
 
-/// External loads on the string, held over a step [N, N m]; positive along +x (toward the bit)
+/// External loads on the string, held over a step \[N, N m\]; positive along +x (toward the bit)
 /// or in the positive roll sense.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StringInputs {
-    /// Axial force at the drill end (impact plus feed) [N].
+    /// Axial force at the drill end (impact plus feed) \[N\].
     pub drill_axial_force_n: f64,
-    /// Extra axial force at the bit end, e.g. from a nonlinear bit-rock law [N].
+    /// Extra axial force at the bit end, e.g. from a nonlinear bit-rock law \[N\].
     pub bit_axial_force_n: f64,
-    /// Lateral force at the bit end [N].
+    /// Lateral force at the bit end \[N\].
     pub bit_lateral_force_n: f64,
-    /// Roll torque at the bit end [N m].
+    /// Roll torque at the bit end \[N m\].
     pub bit_roll_torque_n_m: f64,
 }
 
@@ -92,7 +92,7 @@ struct ReducedFamily {
     shapes: Mat<f64>,
     k_r: Mat<f64>,
     d_r: Mat<f64>,
-    /// r x 2: P^T [e_drill, e_bit] (the drill column is zero when the drill end is fixed).
+    /// r x 2: P^T \[e_drill, e_bit\] (the drill column is zero when the drill end is fixed).
     b_r: Mat<f64>,
     w_s: f64,
     /// Representatives: eigenvalue and weight (the step's `e^(lambda dt)` and input gains are
@@ -181,13 +181,13 @@ pub struct ReducedString {
 /// Energy terms of the reduced model at one instant.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct EnergyTerms {
-    /// Kinetic energy `q'^T q' / 2` [J].
+    /// Kinetic energy `q'^T q' / 2` \[J\].
     pub kinetic_j: f64,
-    /// Strain energy (with the boundary spring) `q^T K_r q / 2` [J].
+    /// Strain energy (with the boundary spring) `q^T K_r q / 2` \[J\].
     pub potential_j: f64,
-    /// Dissipated power `q'^T D_r q'` (Rayleigh plus boundary damper) [W].
+    /// Dissipated power `q'^T D_r q'` (Rayleigh plus boundary damper) \[W\].
     pub dissipation_w: f64,
-    /// Power of the inputs `u^T B_r^T q'` [W].
+    /// Power of the inputs `u^T B_r^T q'` \[W\].
     pub input_power_w: f64,
 }
 
@@ -300,7 +300,7 @@ impl ReducedString {
         out
     }
 
-    /// The time step [s].
+    /// The time step \[s\].
     pub fn dt(&self) -> f64 {
         self.dt
     }
@@ -336,7 +336,7 @@ impl ReducedString {
             .collect()
     }
 
-    /// The eigenvalues of the stepped modal states [1/s] (one per conjugate pair).
+    /// The eigenvalues of the stepped modal states \[1/s\] (one per conjugate pair).
     pub fn eigenvalues(&self) -> Vec<(Family, c64)> {
         self.families
             .iter()
@@ -487,7 +487,7 @@ impl ReducedString {
         }
     }
 
-    /// Simulated time of a state [s].
+    /// Simulated time of a state \[s\].
     pub fn time(&self, state: &StringState) -> f64 {
         state.step as f64 * self.dt
     }
@@ -641,7 +641,7 @@ pub(crate) struct ReducedMatrices {
     pub(crate) d_r: Mat<f64>,
     /// r x 2: `P^T [e_drill, e_bit]` (the drill column is zero when the drill end is fixed).
     pub(crate) b_r: Mat<f64>,
-    /// Velocity scale `w_s`: the largest `sqrt(K_r,ii)` (at least 1) [rad/s].
+    /// Velocity scale `w_s`: the largest `sqrt(K_r,ii)` (at least 1) \[rad/s\].
     pub(crate) w_s: f64,
     /// Residual static flexibility of the truncated modes (see [`residual_flexibility`]).
     pub(crate) residual_flex: Option<[Vec<f64>; 2]>,

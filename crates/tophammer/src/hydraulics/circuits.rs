@@ -46,9 +46,9 @@ use crate::units::{BAR, LPM};
 pub struct LoadSenseParams {
     /// LS damping orifice from the fed work port to the LS node, eq. (5).
     pub orifice: OrificeParams,
-    /// V_LS: volume of the LS node [m^3].
+    /// V_LS: volume of the LS node \[m^3\].
     pub volume_m3: f64,
-    /// B_eff of the LS node [Pa].
+    /// B_eff of the LS node \[Pa\].
     pub bulk_modulus_pa: f64,
     /// PRV from the LS node to tank (opening lookup, flow by eq. 5).
     pub prv: PressureValveParams,
@@ -92,7 +92,7 @@ impl Default for LoadSenseParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FeedCircuitParams {
-    /// p_T: tank pressure [Pa] (gauge; all pressures are gauge).
+    /// p_T: tank pressure \[Pa\] (gauge; all pressures are gauge).
     pub tank_pressure_pa: f64,
     /// Pump, supply line and relief valve, eqs. (1)-(3).
     pub pump: PumpParams,
@@ -127,7 +127,7 @@ impl Default for FeedCircuitParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RotationCircuitParams {
-    /// p_T: tank pressure [Pa] (gauge).
+    /// p_T: tank pressure \[Pa\] (gauge).
     pub tank_pressure_pa: f64,
     /// Pump, supply line and relief valve, eqs. (1)-(3).
     pub pump: PumpParams,
@@ -177,61 +177,61 @@ impl Default for RotationCircuitParams {
 /// Inputs of the feed circuit, held constant over one [`FeedCircuit::advance`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct FeedInputs {
-    /// Valve command [-] in [−1, 1] (> 0 extends the cylinder).
+    /// Valve command \[-\] in \[−1, 1\] (> 0 extends the cylinder).
     pub valve_command: f64,
-    /// p_RS: requested supply pressure of the pump [Pa], eq. (2).
+    /// p_RS: requested supply pressure of the pump \[Pa\], eq. (2).
     pub requested_supply_pressure_pa: f64,
-    /// F_ext: external axial force on the rod [N], positive resisting extension.
+    /// F_ext: external axial force on the rod \[N\], positive resisting extension.
     pub external_force_n: f64,
 }
 
 /// Inputs of the rotation circuit, held constant over one [`RotationCircuit::advance`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct RotationInputs {
-    /// Valve command [-] in [−1, 1] (> 0 rotates forward).
+    /// Valve command \[-\] in \[−1, 1\] (> 0 rotates forward).
     pub valve_command: f64,
-    /// p_RS: requested supply pressure of the pump [Pa], eq. (2).
+    /// p_RS: requested supply pressure of the pump \[Pa\], eq. (2).
     pub requested_supply_pressure_pa: f64,
-    /// T_load: external torque on the motor shaft [N m], positive resisting rotation.
+    /// T_load: external torque on the motor shaft \[N m\], positive resisting rotation.
     pub load_torque_nm: f64,
 }
 
 /// Everything observable in the supply part (pump, compensator, LS line, valve).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct SectionOutputs {
-    /// p_S: supply pressure [Pa].
+    /// p_S: supply pressure \[Pa\].
     pub p_s: f64,
-    /// p_C: compensated pressure [Pa].
+    /// p_C: compensated pressure \[Pa\].
     pub p_c: f64,
-    /// p_LS: load-sense pressure [Pa].
+    /// p_LS: load-sense pressure \[Pa\].
     pub p_ls: f64,
-    /// p_A: work-port pressure A [Pa].
+    /// p_A: work-port pressure A \[Pa\].
     pub p_a: f64,
-    /// p_B: work-port pressure B [Pa].
+    /// p_B: work-port pressure B \[Pa\].
     pub p_b: f64,
-    /// ε: pump angle [-].
+    /// ε: pump angle \[-\].
     pub pump_angle: f64,
-    /// Q_P: pump flow [m^3/s].
+    /// Q_P: pump flow \[m^3/s\].
     pub q_pump: f64,
-    /// Q_H: relief flow [m^3/s].
+    /// Q_H: relief flow \[m^3/s\].
     pub q_relief: f64,
-    /// u_C: compensator opening [-].
+    /// u_C: compensator opening \[-\].
     pub compensator_opening: f64,
-    /// Q_C: compensator flow [m^3/s].
+    /// Q_C: compensator flow \[m^3/s\].
     pub q_compensator: f64,
-    /// Q_LS of eq. (6): flow into the valve's P port [m^3/s].
+    /// Q_LS of eq. (6): flow into the valve's P port \[m^3/s\].
     pub q_valve_p: f64,
-    /// Flow from the fed work port into the LS line [m^3/s].
+    /// Flow from the fed work port into the LS line \[m^3/s\].
     pub q_ls_orifice: f64,
-    /// Flow through the PRV to tank [m^3/s].
+    /// Flow through the PRV to tank \[m^3/s\].
     pub q_prv: f64,
-    /// s: spool position [-].
+    /// s: spool position \[-\].
     pub spool: f64,
-    /// Net flow into actuator line A (valve plus LS tap) [m^3/s].
+    /// Net flow into actuator line A (valve plus LS tap) \[m^3/s\].
     pub q_a: f64,
-    /// Net flow into actuator line B (valve plus LS tap) [m^3/s].
+    /// Net flow into actuator line B (valve plus LS tap) \[m^3/s\].
     pub q_b: f64,
-    /// Net flow from the valve to tank [m^3/s].
+    /// Net flow from the valve to tank \[m^3/s\].
     pub q_tank: f64,
 }
 
@@ -240,15 +240,15 @@ pub struct SectionOutputs {
 pub struct FeedOutputs {
     /// Pump, compensator, LS line and valve.
     pub section: SectionOutputs,
-    /// x: cylinder extension [m].
+    /// x: cylinder extension \[m\].
     pub position: f64,
-    /// v: cylinder velocity [m/s].
+    /// v: cylinder velocity \[m/s\].
     pub velocity: f64,
-    /// F_f: friction force [N].
+    /// F_f: friction force \[N\].
     pub friction_force: f64,
-    /// F_stop: end-stop force [N].
+    /// F_stop: end-stop force \[N\].
     pub stop_force: f64,
-    /// p_A A_A − p_B A_B [N].
+    /// p_A A_A − p_B A_B \[N\].
     pub hydraulic_force: f64,
 }
 
@@ -257,39 +257,39 @@ pub struct FeedOutputs {
 pub struct RotationOutputs {
     /// Pump, compensator, LS line and valve.
     pub section: SectionOutputs,
-    /// φ: shaft angle [rad].
+    /// φ: shaft angle \[rad\].
     pub angle: f64,
-    /// n_M: motor speed [rad/s].
+    /// n_M: motor speed \[rad/s\].
     pub speed: f64,
-    /// T_M: motor torque [N m].
+    /// T_M: motor torque \[N m\].
     pub torque: f64,
-    /// Q_M: flow through the motor A→B [m^3/s].
+    /// Q_M: flow through the motor A→B \[m^3/s\].
     pub q_motor: f64,
 }
 
 /// State of the feed circuit; owned by the caller, `Clone` and serialisable.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FeedState {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub t: f64,
-    /// `[p_S, w, p_C, p_LS, p_A, p_B, x, v, z]` [Pa, Pa, Pa, Pa, Pa, Pa, m, m/s, m].
+    /// `[p_S, w, p_C, p_LS, p_A, p_B, x, v, z]` \[Pa, Pa, Pa, Pa, Pa, Pa, m, m/s, m\].
     pub y: [f64; 9],
     /// Spool position and its delay line.
     pub spool: SpoolState,
-    /// Step size to try next [s].
+    /// Step size to try next \[s\].
     pub step_s: f64,
 }
 
 /// State of the rotation circuit; owned by the caller, `Clone` and serialisable.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RotationState {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub t: f64,
-    /// `[p_S, w, p_C, p_LS, p_A, p_B, φ, n_M]` [Pa, Pa, Pa, Pa, Pa, Pa, rad, rad/s].
+    /// `[p_S, w, p_C, p_LS, p_A, p_B, φ, n_M]` \[Pa, Pa, Pa, Pa, Pa, Pa, rad, rad/s\].
     pub y: [f64; 8],
     /// Spool position and its delay line.
     pub spool: SpoolState,
-    /// Step size to try next [s].
+    /// Step size to try next \[s\].
     pub step_s: f64,
 }
 
@@ -348,7 +348,7 @@ impl Section {
         })
     }
 
-    /// y[0..6] = [p_S, w, p_C, p_LS, p_A, p_B].
+    /// y\[0..6\] = \[p_S, w, p_C, p_LS, p_A, p_B\].
     #[inline]
     fn eval(&self, y: &[f64], s: f64, p_rs: f64) -> (SectionRates, SectionOutputs) {
         let (p_s, w, p_c, p_ls, p_a, p_b) = (y[0], y[1], y[2], y[3], y[4], y[5]);
@@ -630,8 +630,8 @@ impl FeedCircuit {
         })
     }
 
-    /// A state at time `t` [s]: all pressures at tank, lag state zero, spool centred, the
-    /// cylinder at rest at `position_m` [m].
+    /// A state at time `t` \[s\]: all pressures at tank, lag state zero, spool centred, the
+    /// cylinder at rest at `position_m` \[m\].
     pub fn initial_state(&self, t: f64, position_m: f64) -> FeedState {
         let p_t = self.params.tank_pressure_pa;
         FeedState {
@@ -850,7 +850,7 @@ impl RotationCircuit {
         })
     }
 
-    /// A state at time `t` [s]: all pressures at tank, spool centred, shaft at rest.
+    /// A state at time `t` \[s\]: all pressures at tank, spool centred, shaft at rest.
     pub fn initial_state(&self, t: f64) -> RotationState {
         let p_t = self.params.tank_pressure_pa;
         RotationState {

@@ -31,15 +31,15 @@ use crate::units::{BAR, LPM};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CompensatorParams {
-    /// p_0: spring pre-compression pressure [Pa], eq. (4).
+    /// p_0: spring pre-compression pressure \[Pa\], eq. (4).
     pub spring_preload_pa: f64,
-    /// K_C: normalised spring stiffness [Pa], eq. (4).
+    /// K_C: normalised spring stiffness \[Pa\], eq. (4).
     pub spring_stiffness_pa: f64,
     /// Fully open compensator orifice, eq. (5).
     pub orifice: OrificeParams,
-    /// V_pc: volume between compensator and directional valve [m^3], eq. (6).
+    /// V_pc: volume between compensator and directional valve \[m^3\], eq. (6).
     pub volume_m3: f64,
-    /// B_eff: bulk modulus [Pa], eq. (6).
+    /// B_eff: bulk modulus \[Pa\], eq. (6).
     pub bulk_modulus_pa: f64,
 }
 
@@ -91,7 +91,7 @@ impl PressureCompensator {
         })
     }
 
-    /// u_C [-] for load pressure `p_ls` and compensated pressure `p_c` [Pa], eq. (4).
+    /// u_C \[-\] for load pressure `p_ls` and compensated pressure `p_c` \[Pa\], eq. (4).
     #[inline]
     pub fn opening(&self, p_ls: f64, p_c: f64) -> f64 {
         let p = &self.params;
@@ -99,13 +99,13 @@ impl PressureCompensator {
             .clamp(0.0, 1.0)
     }
 
-    /// Q_C [m^3/s] from supply `p_s` to node `p_c`, eq. (5).
+    /// Q_C \[m^3/s\] from supply `p_s` to node `p_c`, eq. (5).
     #[inline]
     pub fn flow(&self, p_s: f64, p_c: f64, p_ls: f64) -> f64 {
         self.orifice.flow(p_s - p_c, self.opening(p_ls, p_c))
     }
 
-    /// `(∂Q_C/∂p_S, ∂Q_C/∂p_C, ∂Q_C/∂p_LS)` [m^3/(s·Pa)] of [`PressureCompensator::flow`]:
+    /// `(∂Q_C/∂p_S, ∂Q_C/∂p_C, ∂Q_C/∂p_LS)` \[m^3/(s·Pa)\] of [`PressureCompensator::flow`]:
     /// the orifice's conductance and, while `u_C` is inside (0, 1), its opening's change
     /// `∂u_C/∂p_LS = −∂u_C/∂p_C = 1/K_C`.
     #[inline]
@@ -122,13 +122,13 @@ impl PressureCompensator {
         (g, -g - du, du)
     }
 
-    /// B_eff / V_pc [Pa/m^3]: the stiffness of the node, `∂ṗ_C/∂Q`, eq. (6).
+    /// B_eff / V_pc \[Pa/m^3\]: the stiffness of the node, `∂ṗ_C/∂Q`, eq. (6).
     #[inline]
     pub fn stiffness(&self) -> f64 {
         self.params.bulk_modulus_pa / self.params.volume_m3
     }
 
-    /// dp_C/dt [Pa/s] for compensator flow `q_c` and valve demand `q_ls` [m^3/s], eq. (6).
+    /// dp_C/dt \[Pa/s\] for compensator flow `q_c` and valve demand `q_ls` \[m^3/s\], eq. (6).
     #[inline]
     pub fn pressure_rate(&self, q_c: f64, q_ls: f64) -> f64 {
         self.params.bulk_modulus_pa * (q_c - q_ls) / self.params.volume_m3

@@ -12,7 +12,7 @@
 //!        = −max(0, k_s (x − L) + d_s ẋ)     for x > L
 //! ```
 //!
-//! `x` is the extension from the fully retracted end [m] (positive toward the rock), `F_f` the
+//! `x` is the extension from the fully retracted end \[m\] (positive toward the rock), `F_f` the
 //! LuGre friction of [`super::friction`] (steady state eq. 13), `F_ext > 0` an external force
 //! resisting extension (the rock reaction through the drill). The end stops are one-sided stiff
 //! spring-dampers that only push (the `max` keeps the damper from pulling the piston back).
@@ -34,25 +34,25 @@ use crate::error::{all_of, check_non_negative, check_param, check_positive, Mode
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CylinderParams {
-    /// Bore (piston) diameter [m]; `A_A = π D^2 / 4`, eq. (12a).
+    /// Bore (piston) diameter \[m\]; `A_A = π D^2 / 4`, eq. (12a).
     pub bore_diameter_m: f64,
-    /// Rod diameter [m]; `A_B = π (D^2 − d^2) / 4`, eq. (12b).
+    /// Rod diameter \[m\]; `A_B = π (D^2 − d^2) / 4`, eq. (12b).
     pub rod_diameter_m: f64,
-    /// L: stroke [m], eq. (12b).
+    /// L: stroke \[m\], eq. (12b).
     pub stroke_m: f64,
-    /// V_0A: dead volume of side A incl. its line [m^3], eq. (12a).
+    /// V_0A: dead volume of side A incl. its line \[m^3\], eq. (12a).
     pub dead_volume_a_m3: f64,
-    /// V_0B: dead volume of side B incl. its line [m^3], eq. (12b).
+    /// V_0B: dead volume of side B incl. its line \[m^3\], eq. (12b).
     pub dead_volume_b_m3: f64,
-    /// B_eff: effective bulk modulus [Pa], eq. (12).
+    /// B_eff: effective bulk modulus \[Pa\], eq. (12).
     pub bulk_modulus_pa: f64,
-    /// m: moving mass (piston, rod, carriage and rock drill) [kg].
+    /// m: moving mass (piston, rod, carriage and rock drill) \[kg\].
     pub moving_mass_kg: f64,
     /// Friction, eq. (13).
     pub friction: FrictionParams,
-    /// k_s: end-stop stiffness [N/m].
+    /// k_s: end-stop stiffness \[N/m\].
     pub end_stop_stiffness_n_per_m: f64,
-    /// d_s: end-stop damping [N s/m].
+    /// d_s: end-stop damping \[N s/m\].
     pub end_stop_damping_n_s_per_m: f64,
 }
 
@@ -82,21 +82,21 @@ impl Default for CylinderParams {
 /// Rates and forces of the cylinder.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct CylinderRates {
-    /// dp_A/dt [Pa/s], eq. (12a).
+    /// dp_A/dt \[Pa/s\], eq. (12a).
     pub dp_a: f64,
-    /// dp_B/dt [Pa/s], eq. (12b).
+    /// dp_B/dt \[Pa/s\], eq. (12b).
     pub dp_b: f64,
-    /// dx/dt [m/s].
+    /// dx/dt \[m/s\].
     pub dx: f64,
-    /// dv/dt [m/s^2].
+    /// dv/dt \[m/s^2\].
     pub dv: f64,
-    /// dz/dt [m/s] (LuGre bristle state).
+    /// dz/dt \[m/s\] (LuGre bristle state).
     pub dz: f64,
-    /// F_f: friction force [N], opposing motion.
+    /// F_f: friction force \[N\], opposing motion.
     pub friction_force: f64,
-    /// F_stop: end-stop force [N], positive toward extension.
+    /// F_stop: end-stop force \[N\], positive toward extension.
     pub stop_force: f64,
-    /// p_A A_A − p_B A_B [N].
+    /// p_A A_A − p_B A_B \[N\].
     pub hydraulic_force: f64,
 }
 
@@ -105,31 +105,31 @@ pub struct CylinderRates {
 /// pressures the circuit adds.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct CylinderPartials {
-    /// ∂ṗ_A/∂Q_A = B/V_A [Pa/m^3].
+    /// ∂ṗ_A/∂Q_A = B/V_A \[Pa/m^3\].
     pub dpa_dqa: f64,
-    /// ∂ṗ_A/∂x [Pa/(s m)] (the volume's change, 0 on the guard floor).
+    /// ∂ṗ_A/∂x \[Pa/(s m)\] (the volume's change, 0 on the guard floor).
     pub dpa_dx: f64,
-    /// ∂ṗ_A/∂v = −B A_A/V_A [Pa/m].
+    /// ∂ṗ_A/∂v = −B A_A/V_A \[Pa/m\].
     pub dpa_dv: f64,
-    /// ∂ṗ_B/∂Q_B = B/V_B [Pa/m^3].
+    /// ∂ṗ_B/∂Q_B = B/V_B \[Pa/m^3\].
     pub dpb_dqb: f64,
-    /// ∂ṗ_B/∂x [Pa/(s m)].
+    /// ∂ṗ_B/∂x \[Pa/(s m)\].
     pub dpb_dx: f64,
-    /// ∂ṗ_B/∂v = B A_B/V_B [Pa/m].
+    /// ∂ṗ_B/∂v = B A_B/V_B \[Pa/m\].
     pub dpb_dv: f64,
-    /// ∂v̇/∂p_A = A_A/m [m^2/kg].
+    /// ∂v̇/∂p_A = A_A/m \[m^2/kg\].
     pub dv_dpa: f64,
-    /// ∂v̇/∂p_B = −A_B/m [m^2/kg].
+    /// ∂v̇/∂p_B = −A_B/m \[m^2/kg\].
     pub dv_dpb: f64,
-    /// ∂v̇/∂x [1/s^2] (end stops).
+    /// ∂v̇/∂x \[1/s^2\] (end stops).
     pub dv_dx: f64,
-    /// ∂v̇/∂v [1/s] (friction and end stops).
+    /// ∂v̇/∂v \[1/s\] (friction and end stops).
     pub dv_dv: f64,
-    /// ∂v̇/∂z [1/s^2] (friction).
+    /// ∂v̇/∂z \[1/s^2\] (friction).
     pub dv_dz: f64,
-    /// ∂ż/∂v [-].
+    /// ∂ż/∂v \[-\].
     pub dz_dv: f64,
-    /// ∂ż/∂z [1/s].
+    /// ∂ż/∂z \[1/s\].
     pub dz_dz: f64,
 }
 
@@ -184,17 +184,17 @@ impl FeedCylinder {
         })
     }
 
-    /// A_A: piston-side area [m^2].
+    /// A_A: piston-side area \[m^2\].
     pub fn area_a(&self) -> f64 {
         self.area_a
     }
 
-    /// A_B: rod-side annulus area [m^2].
+    /// A_B: rod-side annulus area \[m^2\].
     pub fn area_b(&self) -> f64 {
         self.area_b
     }
 
-    /// (V_A, V_B) [m^3] at position `x` [m], with the guard floor.
+    /// (V_A, V_B) \[m^3\] at position `x` \[m\], with the guard floor.
     #[inline]
     pub fn volumes(&self, x: f64) -> (f64, f64) {
         let p = &self.params;
@@ -204,7 +204,7 @@ impl FeedCylinder {
         (va, vb)
     }
 
-    /// F_stop [N] at position `x` [m] and velocity `v` [m/s].
+    /// F_stop \[N\] at position `x` \[m\] and velocity `v` \[m/s\].
     #[inline]
     pub fn stop_force(&self, x: f64, v: f64) -> f64 {
         let p = &self.params;
@@ -218,7 +218,7 @@ impl FeedCylinder {
         }
     }
 
-    /// (∂F_stop/∂x [N/m], ∂F_stop/∂v [N s/m]) of [`FeedCylinder::stop_force`]: `−k_s`, `−d_s`
+    /// (∂F_stop/∂x \[N/m\], ∂F_stop/∂v \[N s/m\]) of [`FeedCylinder::stop_force`]: `−k_s`, `−d_s`
     /// while a stop pushes, else 0.
     #[inline]
     pub fn stop_force_partials(&self, x: f64, v: f64) -> (f64, f64) {
@@ -277,8 +277,8 @@ impl FeedCylinder {
         }
     }
 
-    /// Rates for chamber pressures `p_a`, `p_b` [Pa], position `x` [m], velocity `v` [m/s],
-    /// bristle state `z` [m], chamber flows `q_a`, `q_b` [m^3/s] and external force `f_ext` [N],
+    /// Rates for chamber pressures `p_a`, `p_b` \[Pa\], position `x` \[m\], velocity `v` \[m/s\],
+    /// bristle state `z` \[m\], chamber flows `q_a`, `q_b` \[m^3/s\] and external force `f_ext` \[N\],
     /// eqs. (12)-(13).
     #[allow(clippy::too_many_arguments)]
     #[inline]

@@ -8,7 +8,7 @@
 //! F_ss(v) = F_C sgn(v) + (F_S − F_C) e^(−(v/v_s)^2) sgn(v) + σ2 v     eq. (13)
 //! ```
 //!
-//! As a static map it is undefined at `v = 0` (any force in [−F_S, F_S] is possible there). We
+//! As a static map it is undefined at `v = 0` (any force in \[−F_S, F_S\] is possible there). We
 //! use the dynamic LuGre model of the same paper, whose steady state is exactly eq. (13):
 //!
 //! ```text
@@ -17,7 +17,7 @@
 //! F    = σ0 z + σ1 ż + σ2 v
 //! ```
 //!
-//! `z` [m] is the mean bristle deflection. In steady sliding ż = 0, so `σ0 z = g(v) sgn(v)` and
+//! `z` \[m\] is the mean bristle deflection. In steady sliding ż = 0, so `σ0 z = g(v) sgn(v)` and
 //! `F = F_ss(v)`. Below the break-away force the bristles deflect elastically by `|z| ≤ F_S/σ0`
 //! (micrometres) and there is no gross sliding: stick. The model is continuous in `v`, so there
 //! is no switching and no chatter at zero velocity. `F` opposes motion (it is subtracted in the
@@ -36,17 +36,17 @@ use crate::error::{all_of, check_non_negative, check_param, check_positive, Mode
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FrictionParams {
-    /// F_C: Coulomb friction level [N], eq. (13).
+    /// F_C: Coulomb friction level \[N\], eq. (13).
     pub coulomb_force_n: f64,
-    /// F_S: stiction (break-away) force level [N], eq. (13).
+    /// F_S: stiction (break-away) force level \[N\], eq. (13).
     pub static_force_n: f64,
-    /// v_s: Stribeck velocity [m/s], eq. (13).
+    /// v_s: Stribeck velocity \[m/s\], eq. (13).
     pub stribeck_velocity_m_per_s: f64,
-    /// σ2: viscous friction coefficient [N s/m], eq. (13).
+    /// σ2: viscous friction coefficient \[N s/m\], eq. (13).
     pub viscous_coefficient_n_s_per_m: f64,
-    /// σ0: bristle (pre-sliding) stiffness [N/m], LuGre.
+    /// σ0: bristle (pre-sliding) stiffness \[N/m\], LuGre.
     pub bristle_stiffness_n_per_m: f64,
-    /// σ1: bristle damping [N s/m], LuGre.
+    /// σ1: bristle damping \[N s/m\], LuGre.
     pub bristle_damping_n_s_per_m: f64,
 }
 
@@ -107,7 +107,7 @@ impl LuGreFriction {
         Ok(Self { params })
     }
 
-    /// g(v) [N]: the Stribeck level.
+    /// g(v) \[N\]: the Stribeck level.
     #[inline]
     pub fn stribeck_level(&self, v: f64) -> f64 {
         let p = &self.params;
@@ -115,7 +115,7 @@ impl LuGreFriction {
         p.coulomb_force_n + (p.static_force_n - p.coulomb_force_n) * (-r * r).exp()
     }
 
-    /// F_ss(v) [N]: the steady-state curve of eq. (13) (0 at v = 0).
+    /// F_ss(v) \[N\]: the steady-state curve of eq. (13) (0 at v = 0).
     pub fn steady_state(&self, v: f64) -> f64 {
         let sgn = if v > 0.0 {
             1.0
@@ -127,7 +127,7 @@ impl LuGreFriction {
         self.stribeck_level(v) * sgn + self.params.viscous_coefficient_n_s_per_m * v
     }
 
-    /// `(∂ż/∂v, ∂ż/∂z, ∂F/∂v, ∂F/∂z)` of [`LuGreFriction::rhs`] [-, 1/s, N s/m, N/m], for the
+    /// `(∂ż/∂v, ∂ż/∂z, ∂F/∂v, ∂F/∂z)` of [`LuGreFriction::rhs`] \[-, 1/s, N s/m, N/m\], for the
     /// feed circuit's analytic Jacobian:
     ///
     /// ```text
@@ -163,7 +163,7 @@ impl LuGreFriction {
         )
     }
 
-    /// Returns `(ż [m/s], F [N])` at velocity `v` [m/s] and bristle deflection `z` [m].
+    /// Returns `(ż [m/s], F [N])` at velocity `v` \[m/s\] and bristle deflection `z` \[m\].
     #[inline]
     pub fn rhs(&self, v: f64, z: f64) -> (f64, f64) {
         let p = &self.params;

@@ -70,16 +70,16 @@ pub trait OdeSystem {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SolverParams {
-    /// rtol: relative tolerance of the local error [-].
+    /// rtol: relative tolerance of the local error \[-\].
     pub relative_tolerance: f64,
-    /// Scale of the absolute tolerances [-]: each state's `atol` is this times its typical
+    /// Scale of the absolute tolerances \[-\]: each state's `atol` is this times its typical
     /// magnitude (set by the circuit: pressures 1e7 Pa, positions 1 m, ...).
     pub absolute_tolerance_scale: f64,
-    /// Largest step [s].
+    /// Largest step \[s\].
     pub max_step_s: f64,
-    /// Smallest step before the run fails [s].
+    /// Smallest step before the run fails \[s\].
     pub min_step_s: f64,
-    /// First step tried [s].
+    /// First step tried \[s\].
     pub initial_step_s: f64,
     /// Most steps (accepted or rejected) in one call to `integrate`.
     pub max_steps_per_call: u64,

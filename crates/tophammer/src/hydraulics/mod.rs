@@ -23,7 +23,7 @@
 //! actuator's port A. An orifice's flow is positive from its side 1 to its side 2. The feed
 //! cylinder's `x` is positive in extension (toward the rock); the external force is positive
 //! resisting extension. The motor's speed is positive when fed through A; the load torque is
-//! positive resisting that rotation. Pressures are gauge pressures [Pa].
+//! positive resisting that rotation. Pressures are gauge pressures \[Pa\].
 //!
 //! ## Fluid
 //!

@@ -29,19 +29,19 @@ use crate::units::cm3_per_rev_to_m3_per_rad;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MotorParams {
-    /// V_M: displacement [m^3/rad], eq. (9).
+    /// V_M: displacement \[m^3/rad\], eq. (9).
     pub displacement_m3_per_rad: f64,
-    /// C_M: internal leakage coefficient [m^3/(s·Pa)], eq. (9).
+    /// C_M: internal leakage coefficient \[m^3/(s·Pa)\], eq. (9).
     pub leakage_m3_per_s_per_pa: f64,
-    /// V_a: volume of line and port A [m^3], eq. (11a).
+    /// V_a: volume of line and port A \[m^3\], eq. (11a).
     pub port_volume_a_m3: f64,
-    /// V_b: volume of line and port B [m^3], eq. (11b).
+    /// V_b: volume of line and port B \[m^3\], eq. (11b).
     pub port_volume_b_m3: f64,
-    /// B_eff: effective bulk modulus [Pa], eq. (11).
+    /// B_eff: effective bulk modulus \[Pa\], eq. (11).
     pub bulk_modulus_pa: f64,
-    /// J: inertia of motor, rotation gear and drill string at the motor shaft [kg m^2].
+    /// J: inertia of motor, rotation gear and drill string at the motor shaft \[kg m^2\].
     pub inertia_kg_m2: f64,
-    /// b: viscous drag of bearings and gear [N m s/rad].
+    /// b: viscous drag of bearings and gear \[N m s/rad\].
     pub viscous_friction_n_m_s_per_rad: f64,
 }
 
@@ -69,15 +69,15 @@ impl Default for MotorParams {
 /// Rates and outputs of the motor.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct MotorRates {
-    /// dp_A/dt [Pa/s], eq. (11a).
+    /// dp_A/dt \[Pa/s\], eq. (11a).
     pub dp_a: f64,
-    /// dp_B/dt [Pa/s], eq. (11b).
+    /// dp_B/dt \[Pa/s\], eq. (11b).
     pub dp_b: f64,
-    /// dn_M/dt [rad/s^2].
+    /// dn_M/dt \[rad/s^2\].
     pub domega: f64,
-    /// Q_M [m^3/s], eq. (9).
+    /// Q_M \[m^3/s\], eq. (9).
     pub q_motor: f64,
-    /// T_M [N m], eq. (10).
+    /// T_M \[N m\], eq. (10).
     pub torque: f64,
 }
 
@@ -86,21 +86,21 @@ pub struct MotorRates {
 /// adds.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct MotorPartials {
-    /// ∂ṗ_A/∂Q_A = B/V_a [Pa/m^3].
+    /// ∂ṗ_A/∂Q_A = B/V_a \[Pa/m^3\].
     pub dpa_dqa: f64,
-    /// ∂ṗ_A/∂p_A = −B C_M/V_a [1/s]; ∂ṗ_A/∂p_B is its negative.
+    /// ∂ṗ_A/∂p_A = −B C_M/V_a \[1/s\]; ∂ṗ_A/∂p_B is its negative.
     pub dpa_dpa: f64,
-    /// ∂ṗ_A/∂n_M = −B V_M/V_a [Pa].
+    /// ∂ṗ_A/∂n_M = −B V_M/V_a \[Pa\].
     pub dpa_domega: f64,
-    /// ∂ṗ_B/∂Q_B = B/V_b [Pa/m^3].
+    /// ∂ṗ_B/∂Q_B = B/V_b \[Pa/m^3\].
     pub dpb_dqb: f64,
-    /// ∂ṗ_B/∂p_A = B C_M/V_b [1/s]; ∂ṗ_B/∂p_B is its negative.
+    /// ∂ṗ_B/∂p_A = B C_M/V_b \[1/s\]; ∂ṗ_B/∂p_B is its negative.
     pub dpb_dpa: f64,
-    /// ∂ṗ_B/∂n_M = B V_M/V_b [Pa].
+    /// ∂ṗ_B/∂n_M = B V_M/V_b \[Pa\].
     pub dpb_domega: f64,
-    /// ∂ṅ_M/∂p_A = V_M/J [m^3/(kg m^2)]; ∂ṅ_M/∂p_B is its negative.
+    /// ∂ṅ_M/∂p_A = V_M/J \[m^3/(kg m^2)\]; ∂ṅ_M/∂p_B is its negative.
     pub domega_dpa: f64,
-    /// ∂ṅ_M/∂n_M = −b/J [1/s].
+    /// ∂ṅ_M/∂n_M = −b/J \[1/s\].
     pub domega_domega: f64,
 }
 
@@ -145,8 +145,8 @@ impl RotationMotor {
         }
     }
 
-    /// Rates for port pressures `p_a`, `p_b` [Pa], speed `omega` [rad/s], line flows `q_a`,
-    /// `q_b` [m^3/s] and load torque `t_load` [N m], eqs. (9)-(11).
+    /// Rates for port pressures `p_a`, `p_b` \[Pa\], speed `omega` \[rad/s\], line flows `q_a`,
+    /// `q_b` \[m^3/s\] and load torque `t_load` \[N m\], eqs. (9)-(11).
     #[inline]
     pub fn rhs(
         &self,

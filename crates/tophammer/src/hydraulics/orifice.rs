@@ -7,8 +7,8 @@
 //! Q(Δp, u) = C u Δp / (2 √p_TR) · (3 − |Δp| / p_TR)              |Δp| < p_TR
 //! ```
 //!
-//! `Δp = p_1 − p_2` is the pressure difference across the orifice [Pa], `u ∈ [0, 1]` the opening,
-//! `C` the flow coefficient [m^3/(s·Pa^0.5)], `p_TR` the transition pressure [Pa]. Flow is
+//! `Δp = p_1 − p_2` is the pressure difference across the orifice \[Pa\], `u ∈ [0, 1]` the opening,
+//! `C` the flow coefficient \[m^3/(s·Pa^0.5)\], `p_TR` the transition pressure \[Pa\]. Flow is
 //! positive from side 1 to side 2.
 //!
 //! Deviation from the paper: eqs. (5) and (7) print the turbulent branch as `|Δp|·√|Δp|·C·u`,
@@ -31,11 +31,11 @@ use crate::error::{all_of, check_param, check_positive, ModelError};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OrificeParams {
-    /// Q_nom: flow through the fully open orifice at the nominal pressure drop [m^3/s], eq. (5).
+    /// Q_nom: flow through the fully open orifice at the nominal pressure drop \[m^3/s\], eq. (5).
     pub nominal_flow_m3_per_s: f64,
-    /// Δp_nom: pressure drop at which `Q_nom` is quoted [Pa], eq. (5).
+    /// Δp_nom: pressure drop at which `Q_nom` is quoted \[Pa\], eq. (5).
     pub nominal_pressure_drop_pa: f64,
-    /// p_TR: laminar/turbulent transition pressure [Pa], eq. (5).
+    /// p_TR: laminar/turbulent transition pressure \[Pa\], eq. (5).
     pub transition_pressure_pa: f64,
 }
 
@@ -85,17 +85,17 @@ impl Orifice {
         })
     }
 
-    /// C: flow coefficient [m^3/(s·Pa^0.5)].
+    /// C: flow coefficient \[m^3/(s·Pa^0.5)\].
     pub fn coefficient(&self) -> f64 {
         self.coefficient
     }
 
-    /// p_TR: transition pressure [Pa].
+    /// p_TR: transition pressure \[Pa\].
     pub fn transition_pressure(&self) -> f64 {
         self.p_tr
     }
 
-    /// Q [m^3/s] from side 1 to side 2 for `dp = p_1 − p_2` [Pa] and opening `u` (clamped to [0, 1]).
+    /// Q \[m^3/s\] from side 1 to side 2 for `dp = p_1 − p_2` \[Pa\] and opening `u` (clamped to \[0, 1\]).
     #[inline]
     pub fn flow(&self, dp: f64, u: f64) -> f64 {
         let cu = self.coefficient * u.clamp(0.0, 1.0);
@@ -109,7 +109,7 @@ impl Orifice {
 
     /// `(dQ/dΔp [m^3/(s·Pa)], dQ/du [m^3/s])` at `dp` and opening `u`: the partial derivatives
     /// of [`Orifice::flow`] for the circuits' analytic Jacobians. `dQ/du = C φ(Δp)` (the flow
-    /// law per unit opening) for `u` in [0, 1], where the callers' openings lie; 0 outside.
+    /// law per unit opening) for `u` in \[0, 1\], where the callers' openings lie; 0 outside.
     #[inline]
     pub fn partials(&self, dp: f64, u: f64) -> (f64, f64) {
         let a = dp.abs();
@@ -130,7 +130,7 @@ impl Orifice {
         (self.coefficient * u.clamp(0.0, 1.0) * slope_per_cu, dq_du)
     }
 
-    /// dQ/dΔp [m^3/(s·Pa)] at `dp` and opening `u`.
+    /// dQ/dΔp \[m^3/(s·Pa)\] at `dp` and opening `u`.
     #[inline]
     pub fn conductance(&self, dp: f64, u: f64) -> f64 {
         let cu = self.coefficient * u.clamp(0.0, 1.0);

@@ -34,9 +34,9 @@ use crate::units::{BAR, LPM};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PressureValveParams {
-    /// p_i: initial opening (cracking) pressure [Pa], section II.B lookup.
+    /// p_i: initial opening (cracking) pressure \[Pa\], section II.B lookup.
     pub opening_pressure_pa: f64,
-    /// p_f: full opening pressure [Pa], section II.B lookup.
+    /// p_f: full opening pressure \[Pa\], section II.B lookup.
     pub full_opening_pressure_pa: f64,
     /// Orifice of the fully open valve, eq. (5).
     pub orifice: OrificeParams,
@@ -92,19 +92,19 @@ impl PressureValve {
         })
     }
 
-    /// u(p): opening [-] at node pressure `p` [Pa] (the dynamic lookup).
+    /// u(p): opening \[-\] at node pressure `p` \[Pa\] (the dynamic lookup).
     #[inline]
     pub fn opening(&self, p: f64) -> f64 {
         ((p - self.params.opening_pressure_pa) * self.inv_span).clamp(0.0, 1.0)
     }
 
-    /// Q [m^3/s] from the node at `p` to the tank at `p_t` [Pa], eq. (5).
+    /// Q \[m^3/s\] from the node at `p` to the tank at `p_t` \[Pa\], eq. (5).
     #[inline]
     pub fn flow(&self, p: f64, p_t: f64) -> f64 {
         self.orifice.flow(p - p_t, self.opening(p))
     }
 
-    /// dQ/dp [m^3/(s·Pa)] of [`PressureValve::flow`]: the orifice's conductance plus its
+    /// dQ/dp \[m^3/(s·Pa)\] of [`PressureValve::flow`]: the orifice's conductance plus its
     /// opening's change, `du/dp = 1/(p_f − p_i)` between the breakpoints, 0 outside.
     #[inline]
     pub fn flow_derivative(&self, p: f64, p_t: f64) -> f64 {

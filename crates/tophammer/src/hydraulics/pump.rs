@@ -10,13 +10,13 @@
 //!
 //! `Q_LS` is the flow taken by the circuit, `Q_H` the relief-valve flow (a
 //! [`PressureValve`] to tank). Deviation from the paper: eq. (2) applies the lead-lag to a
-//! pressure error in Pa and yields a dimensionless angle, so a gain `K_P` [1/Pa] is missing;
-//! we add it and limit ε to [0, 1] (model-notes.md). With a finite gain the control is
+//! pressure error in Pa and yields a dimensionless angle, so a gain `K_P` \[1/Pa\] is missing;
+//! we add it and limit ε to \[0, 1\] (model-notes.md). With a finite gain the control is
 //! proportional: at steady state `p_S = p_RS − ε/K_P` (a droop of at most `1/K_P`).
 //!
 //! # Numerical form
 //!
-//! The lead-lag is split into a direct part and a first-order lag with state `w` [Pa]:
+//! The lead-lag is split into a direct part and a first-order lag with state `w` \[Pa\]:
 //!
 //! ```text
 //! K_P (τ1 s + 1)/(τ2 s + 1) = K_P [ r + (1 − r)/(τ2 s + 1) ],   r = τ1/τ2
@@ -37,21 +37,21 @@ use crate::units::{cm3_per_rev_to_m3_per_rad, RPM};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PumpParams {
-    /// n_P: shaft speed [rad/s], eq. (1).
+    /// n_P: shaft speed \[rad/s\], eq. (1).
     pub speed_rad_per_s: f64,
-    /// V_P: maximum displacement [m^3/rad], eq. (1).
+    /// V_P: maximum displacement \[m^3/rad\], eq. (1).
     pub displacement_m3_per_rad: f64,
-    /// C_P: leakage coefficient [m^3/(s·Pa)], eq. (1).
+    /// C_P: leakage coefficient \[m^3/(s·Pa)\], eq. (1).
     pub leakage_m3_per_s_per_pa: f64,
-    /// K_P: gain from pressure error to pump angle [1/Pa], eq. (2) (missing in the paper).
+    /// K_P: gain from pressure error to pump angle \[1/Pa\], eq. (2) (missing in the paper).
     pub angle_gain_per_pa: f64,
-    /// τ1: lead time constant [s], eq. (2).
+    /// τ1: lead time constant \[s\], eq. (2).
     pub lead_time_constant_s: f64,
-    /// τ2: lag time constant [s], eq. (2).
+    /// τ2: lag time constant \[s\], eq. (2).
     pub lag_time_constant_s: f64,
-    /// V_H: volume of the pressure line [m^3], eq. (3).
+    /// V_H: volume of the pressure line \[m^3\], eq. (3).
     pub supply_volume_m3: f64,
-    /// B_H: bulk modulus of the pressure line [Pa], eq. (3).
+    /// B_H: bulk modulus of the pressure line \[Pa\], eq. (3).
     pub bulk_modulus_pa: f64,
     /// Relief valve giving `Q_H`, eq. (3).
     pub relief: PressureValveParams,
@@ -84,15 +84,15 @@ impl Default for PumpParams {
 /// Rates and flows of the pump and its supply line.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PumpRates {
-    /// dp_S/dt [Pa/s], eq. (3).
+    /// dp_S/dt \[Pa/s\], eq. (3).
     pub dp_s: f64,
-    /// dw/dt [Pa/s], lag state of eq. (2).
+    /// dw/dt \[Pa/s\], lag state of eq. (2).
     pub dw: f64,
-    /// ε: pump angle [-], eq. (2).
+    /// ε: pump angle \[-\], eq. (2).
     pub angle: f64,
-    /// Q_P: pump flow [m^3/s], eq. (1).
+    /// Q_P: pump flow \[m^3/s\], eq. (1).
     pub q_pump: f64,
-    /// Q_H: relief valve flow [m^3/s], eq. (3).
+    /// Q_H: relief valve flow \[m^3/s\], eq. (3).
     pub q_relief: f64,
 }
 
@@ -130,27 +130,27 @@ impl Pump {
         })
     }
 
-    /// ε [-] for supply pressure `p_s`, lag state `w` and requested pressure `p_rs` [Pa], eq. (2).
+    /// ε \[-\] for supply pressure `p_s`, lag state `w` and requested pressure `p_rs` \[Pa\], eq. (2).
     #[inline]
     pub fn angle(&self, p_s: f64, w: f64, p_rs: f64) -> f64 {
         let e = p_rs - p_s;
         (self.params.angle_gain_per_pa * (self.ratio * e + (1.0 - self.ratio) * w)).clamp(0.0, 1.0)
     }
 
-    /// Q_P [m^3/s] at angle ε and supply pressure `p_s`, eq. (1).
+    /// Q_P \[m^3/s\] at angle ε and supply pressure `p_s`, eq. (1).
     #[inline]
     pub fn flow(&self, angle: f64, p_s: f64) -> f64 {
         let p = &self.params;
         p.speed_rad_per_s * p.displacement_m3_per_rad * angle - p.leakage_m3_per_s_per_pa * p_s
     }
 
-    /// Q_H [m^3/s] through the relief valve at `p_s`, tank at `p_t`.
+    /// Q_H \[m^3/s\] through the relief valve at `p_s`, tank at `p_t`.
     #[inline]
     pub fn relief_flow(&self, p_s: f64, p_t: f64) -> f64 {
         self.relief.flow(p_s, p_t)
     }
 
-    /// `(∂Q_net/∂p_S, ∂Q_net/∂w)` [m^3/(s·Pa)] of the net delivery `Q_net = Q_P − Q_H` into the
+    /// `(∂Q_net/∂p_S, ∂Q_net/∂w)` \[m^3/(s·Pa)\] of the net delivery `Q_net = Q_P − Q_H` into the
     /// supply line (eqs. 1-3), for the circuits' analytic Jacobians: the angle's gains
     /// `−K_P r` and `K_P (1 − r)` while ε is inside (0, 1), the leakage and the relief valve.
     /// `ṗ_S = B_H/V_H (Q_net − Q_LS)`, `ẇ = (p_RS − p_S − w)/τ2`.
@@ -173,13 +173,13 @@ impl Pump {
         )
     }
 
-    /// B_H / V_H [Pa/m^3]: the stiffness of the supply line, `∂ṗ_S/∂Q`, eq. (3).
+    /// B_H / V_H \[Pa/m^3\]: the stiffness of the supply line, `∂ṗ_S/∂Q`, eq. (3).
     #[inline]
     pub fn stiffness(&self) -> f64 {
         self.params.bulk_modulus_pa / self.params.supply_volume_m3
     }
 
-    /// Rates of `p_S` and `w` for the circuit's demand `q_ls` [m^3/s] (out of the supply line),
+    /// Rates of `p_S` and `w` for the circuit's demand `q_ls` \[m^3/s\] (out of the supply line),
     /// eqs. (1)-(3).
     #[inline]
     pub fn rhs(&self, p_s: f64, w: f64, p_rs: f64, q_ls: f64, p_t: f64) -> PumpRates {

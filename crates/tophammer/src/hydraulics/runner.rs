@@ -28,17 +28,17 @@ use crate::units::BAR;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CircuitCommands {
-    /// Feed valve command [-] in [−1, 1].
+    /// Feed valve command \[-\] in \[−1, 1\].
     pub feed_valve: Signal,
-    /// Requested supply pressure of the feed pump [Pa].
+    /// Requested supply pressure of the feed pump \[Pa\].
     pub feed_supply_pressure_pa: Signal,
-    /// External force on the feed rod [N], positive resisting extension.
+    /// External force on the feed rod \[N\], positive resisting extension.
     pub feed_external_force_n: Signal,
-    /// Rotation valve command [-] in [−1, 1].
+    /// Rotation valve command \[-\] in \[−1, 1\].
     pub rotation_valve: Signal,
-    /// Requested supply pressure of the rotation pump [Pa].
+    /// Requested supply pressure of the rotation pump \[Pa\].
     pub rotation_supply_pressure_pa: Signal,
-    /// Load torque on the motor shaft [N m], positive resisting rotation.
+    /// Load torque on the motor shaft \[N m\], positive resisting rotation.
     pub rotation_load_torque_nm: Signal,
 }
 
@@ -98,7 +98,7 @@ pub struct CircuitsParams {
     pub feed: FeedCircuitParams,
     /// The rotation circuit.
     pub rotation: RotationCircuitParams,
-    /// Initial cylinder extension [m].
+    /// Initial cylinder extension \[m\].
     pub initial_position_m: f64,
 }
 
@@ -117,9 +117,9 @@ impl Default for CircuitsParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CircuitScenario {
-    /// End time [s].
+    /// End time \[s\].
     pub t_end_s: f64,
-    /// Recording (and exchange) period [s].
+    /// Recording (and exchange) period \[s\].
     pub sample_period_s: f64,
     /// The circuits.
     pub params: CircuitsParams,
@@ -175,7 +175,7 @@ impl CircuitScenario {
 pub struct CircuitRun {
     /// `(name, unit)` of each channel, e.g. `("feed.p_a", "Pa")`.
     pub channels: Vec<(String, String)>,
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub t: Vec<f64>,
     /// One row per sample, values in channel order.
     pub rows: Vec<Vec<f64>>,
@@ -288,8 +288,8 @@ fn push_row(
     ]);
 }
 
-/// Runs the feed and rotation circuits alone from rest (pressures at tank) for `t_end` [s],
-/// recording every `sample_period` [s] (and at t = 0).
+/// Runs the feed and rotation circuits alone from rest (pressures at tank) for `t_end` \[s\],
+/// recording every `sample_period` \[s\] (and at t = 0).
 pub fn run_circuits(
     params: &CircuitsParams,
     commands: &CircuitCommands,

@@ -18,7 +18,7 @@
 //! ```
 //!
 //! Spool dynamics (Simulink "delay then rate limiter"): the commanded position `c ∈ [−1, 1]` is
-//! delayed by `T_d`, then the spool moves toward it at most at rate `R` [1/s].
+//! delayed by `T_d`, then the spool moves toward it at most at rate `R` \[1/s\].
 //!
 //! Anti-cavitation make-up check valves (not in the paper; present on real work sections) feed a
 //! work port from tank when its pressure falls below tank pressure, so a decelerating load cannot
@@ -48,7 +48,7 @@ use crate::units::{BAR, LPM};
 pub struct FlowPathParams {
     /// Fully open path, eq. (7).
     pub orifice: OrificeParams,
-    /// λ: lap in spool units [-], a fraction of the stroke from neutral to fully open
+    /// λ: lap in spool units \[-\], a fraction of the stroke from neutral to fully open
     /// (s from 0 to ±1; > 0 overlap, < 0 underlap), section II.C.
     pub lap: f64,
 }
@@ -68,9 +68,9 @@ impl Default for FlowPathParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DirectionalValveParams {
-    /// T_d: transport delay from command to spool motion [s], section II.C.
+    /// T_d: transport delay from command to spool motion \[s\], section II.C.
     pub delay_s: f64,
-    /// R: spool rate limit [1/s] in spool units (s ∈ [−1, 1]) per second: neutral to fully
+    /// R: spool rate limit \[1/s\] in spool units (s ∈ \[−1, 1\]) per second: neutral to fully
     /// open takes 1/R, one end to the other 2/R, section II.C.
     pub rate_limit_per_s: f64,
     /// Path P→A, eq. (8a).
@@ -106,7 +106,7 @@ impl Default for DirectionalValveParams {
     }
 }
 
-/// All flows of the valve at one instant [m^3/s].
+/// All flows of the valve at one instant \[m^3/s\].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ValveFlows {
     /// P→A path flow.
@@ -131,7 +131,7 @@ pub struct ValveFlows {
     pub q_t: f64,
 }
 
-/// Conductances of the valve's flow paths [m^3/(s·Pa)], for the circuits' analytic Jacobians.
+/// Conductances of the valve's flow paths \[m^3/(s·Pa)\], for the circuits' analytic Jacobians.
 ///
 /// With them: `∂Q_A/∂p_P = g_pa`, `∂Q_A/∂p_A = −g_pa − g_at − g_makeup_a`,
 /// `∂Q_B/∂p_P = g_pb`, `∂Q_B/∂p_B = −g_pb − g_bt − g_makeup_b`, `∂Q_P/∂p_P = g_pa + g_pb`,
@@ -225,7 +225,7 @@ impl DirectionalValve {
         })
     }
 
-    /// Openings `[u_PA, u_AT, u_PB, u_BT]` [-] at spool position `s` (the lap functions).
+    /// Openings `[u_PA, u_AT, u_PB, u_BT]` \[-\] at spool position `s` (the lap functions).
     pub fn openings(&self, s: f64) -> [f64; 4] {
         [
             self.pa.opening(s),
@@ -235,7 +235,7 @@ impl DirectionalValve {
         ]
     }
 
-    /// All flows at spool position `s` and port pressures [Pa], eqs. (7)-(8).
+    /// All flows at spool position `s` and port pressures \[Pa\], eqs. (7)-(8).
     #[inline]
     pub fn flows(&self, s: f64, p_p: f64, p_a: f64, p_b: f64, p_t: f64) -> ValveFlows {
         let q_pa = self.pa.orifice.flow(p_p - p_a, self.pa.opening(s));
@@ -291,16 +291,16 @@ impl DirectionalValve {
 /// Spool dynamics: transport delay, then rate limiter (section II.C).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpoolDynamics {
-    /// T_d [s].
+    /// T_d \[s\].
     pub delay_s: f64,
-    /// R [1/s], in spool units per second.
+    /// R \[1/s\], in spool units per second.
     pub rate_limit_per_s: f64,
 }
 
 /// State of the spool: its position and the commands still inside the delay line.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpoolState {
-    /// s: spool position [-], in [−1, 1].
+    /// s: spool position \[-\], in \[−1, 1\].
     pub position: f64,
     /// Commands `(time issued [s], value [-])`, oldest first; the first entry is in force.
     pub history: VecDeque<(f64, f64)>,
@@ -320,20 +320,20 @@ impl SpoolState {
 /// One segment of spool motion: `s(t) = s0 + slope (t − t0)` for `t ∈ [t0, t1]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpoolSegment {
-    /// Segment start [s].
+    /// Segment start \[s\].
     pub t0: f64,
-    /// Segment end [s].
+    /// Segment end \[s\].
     pub t1: f64,
-    /// Position at `t0` [-].
+    /// Position at `t0` \[-\].
     pub s0: f64,
-    /// ds/dt on the segment [1/s].
+    /// ds/dt on the segment \[1/s\].
     pub slope: f64,
-    /// Position at `t1` [-] (exact, e.g. the target when reached).
+    /// Position at `t1` \[-\] (exact, e.g. the target when reached).
     pub s1: f64,
 }
 
 impl SpoolSegment {
-    /// s(t) [-] on the segment.
+    /// s(t) \[-\] on the segment.
     #[inline]
     pub fn position(&self, t: f64) -> f64 {
         if t >= self.t1 {
@@ -361,7 +361,7 @@ impl SpoolDynamics {
         })
     }
 
-    /// Records command `c` (clamped to [−1, 1]) issued at time `t` (non-decreasing).
+    /// Records command `c` (clamped to \[−1, 1\]) issued at time `t` (non-decreasing).
     pub fn command(&self, st: &mut SpoolState, t: f64, c: f64) {
         let c = if c.is_finite() {
             c.clamp(-1.0, 1.0)

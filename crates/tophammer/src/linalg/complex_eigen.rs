@@ -35,11 +35,11 @@ pub struct ComplexEigen {
     pub vectors: Mat<c64>,
     /// V^-1, from an LU solve `V X = I` (partial pivoting).
     pub inverse: Mat<c64>,
-    /// `||A V - V Lambda||_F / ||A||_F` measured on the result [-] (0 for `A = 0`).
+    /// `||A V - V Lambda||_F / ||A||_F` measured on the result \[-\] (0 for `A = 0`).
     pub residual: f64,
-    /// `||V V^-1 - I||_F` measured on the result [-].
+    /// `||V V^-1 - I||_F` measured on the result \[-\].
     pub inverse_error: f64,
-    /// `||V||_F ||V^-1||_F`, an upper estimate of the 2-norm condition number of V [-].
+    /// `||V||_F ||V^-1||_F`, an upper estimate of the 2-norm condition number of V \[-\].
     pub condition: f64,
 }
 

@@ -5,7 +5,7 @@ use faer::{Mat, MatRef};
 
 use super::dense::{lu_solve, mul, norm_1};
 
-/// theta_m of Higham (2005), Table 2.3: the largest 1-norm of `A` for which the [m/m] Padé
+/// theta_m of Higham (2005), Table 2.3: the largest 1-norm of `A` for which the \[m/m\] Padé
 /// approximant r_m(A) has relative backward error at most the unit roundoff 2^-53.
 const THETA: [(usize, f64); 5] = [
     (3, 1.495585217958292e-2),
@@ -15,7 +15,7 @@ const THETA: [(usize, f64); 5] = [
     (13, 5.371920351148152e0),
 ];
 
-/// Coefficients b_0..b_m of the [m/m] Padé numerator p_m(x) = sum b_j x^j (Higham 2005, eq. 2.5
+/// Coefficients b_0..b_m of the \[m/m\] Padé numerator p_m(x) = sum b_j x^j (Higham 2005, eq. 2.5
 /// scaled to integers; the denominator is q_m(x) = p_m(-x)).
 fn pade_coefficients(m: usize) -> &'static [f64] {
     match m {

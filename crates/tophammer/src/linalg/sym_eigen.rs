@@ -23,15 +23,15 @@ pub const SYMMETRY_TOL: f64 = 1e-12;
 /// The modes of `K phi = w^2 M phi`.
 #[derive(Clone, Debug)]
 pub struct SymEigen {
-    /// w^2: eigenvalues in ascending order [units of K / units of M, rad^2/s^2 for FE matrices].
+    /// w^2: eigenvalues in ascending order \[units of K / units of M, rad^2/s^2 for FE matrices\].
     /// Rigid-body modes give values near zero, possibly slightly negative (rounding).
     pub eigenvalues: Vec<f64>,
     /// Phi: mode shapes as columns, in the order of `eigenvalues`, M-orthonormal
     /// (`Phi^T M Phi = I`, so `Phi^T K Phi = W^2`).
     pub vectors: Mat<f64>,
-    /// `||K Phi - M Phi W^2||_F / (||K||_F ||Phi||_F)` measured on the result [-].
+    /// `||K Phi - M Phi W^2||_F / (||K||_F ||Phi||_F)` measured on the result \[-\].
     pub residual: f64,
-    /// `||Phi^T M Phi - I||_F` measured on the result [-].
+    /// `||Phi^T M Phi - I||_F` measured on the result \[-\].
     pub orthogonality_error: f64,
 }
 

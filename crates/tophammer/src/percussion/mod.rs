@@ -55,9 +55,9 @@ use table::{Interp, TableRules};
 /// What [`Percussion::hold`] evaluates once for steps with the flow and pressure held.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PercussionHold {
-    /// Phase advance per step, `f(Q) dt` [-].
+    /// Phase advance per step, `f(Q) dt` \[-\].
     pub dphi: f64,
-    /// Force amplitude of a blow struck now, `A_F` [N].
+    /// Force amplitude of a blow struck now, `A_F` \[N\].
     pub amplitude_n: f64,
 }
 
@@ -75,11 +75,11 @@ pub struct PercussionParams {
     /// σ(Q): incident stress amplitude, rows `[percussion flow [m^3/s], stress [Pa]]`, Fig. 6.
     /// CSV header units `[m^3/s]`, `[Pa]`.
     pub stress_pa_vs_flow_m3_per_s: Table,
-    /// A_rod: rod cross-section that turns stress into force [m^2], Table I.
+    /// A_rod: rod cross-section that turns stress into force \[m^2\], Table I.
     pub rod_area_m2: f64,
-    /// p_nom: percussion pressure at which the stress table holds [Pa].
+    /// p_nom: percussion pressure at which the stress table holds \[Pa\].
     pub nominal_pressure_pa: f64,
-    /// n: exponent of the amplitude's pressure scaling `(p_perc/p_nom)^n` [-]; 0 = the
+    /// n: exponent of the amplitude's pressure scaling `(p_perc/p_nom)^n` \[-\]; 0 = the
     /// amplitude follows the flow only (paper).
     pub amplitude_pressure_exponent: f64,
 }
@@ -173,16 +173,16 @@ impl PercussionParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PercussionState {
-    /// ϕ: fractional phase of the blow cycle in [0, 1) [-]; a blow starts when it reaches 1.
+    /// ϕ: fractional phase of the blow cycle in [0, 1) \[-\]; a blow starts when it reaches 1.
     pub phase: f64,
     /// Number of blows started.
     pub blows: u64,
-    /// Time since the start of the latest blow at the end of the last step [s]; `None`
+    /// Time since the start of the latest blow at the end of the last step \[s\]; `None`
     /// before the first blow.
     pub time_since_blow_s: Option<f64>,
-    /// Start time of the latest blow [s].
+    /// Start time of the latest blow \[s\].
     pub last_blow_time_s: Option<f64>,
-    /// A_F of the latest blow [N].
+    /// A_F of the latest blow \[N\].
     pub blow_amplitude_n: f64,
 }
 
@@ -204,9 +204,9 @@ impl PercussionState {
 pub struct Percussion {
     /// The parameters it was built from.
     pub params: PercussionParams,
-    /// φ: profile times [s] and normalised forces [-], peak 1.
+    /// φ: profile times \[s\] and normalised forces \[-\], peak 1.
     profile: Interp,
-    /// ∫_0^{t_k} φ dτ at each profile node [s].
+    /// ∫_0^{t_k} φ dτ at each profile node \[s\].
     cumulative: Vec<f64>,
     integral: f64,
     square_integral: f64,
@@ -309,12 +309,12 @@ impl Percussion {
         PercussionState::with_phase(0.0)
     }
 
-    /// T_p: the pulse length, the last profile time [s].
+    /// T_p: the pulse length, the last profile time \[s\].
     pub fn pulse_duration_s(&self) -> f64 {
         *self.profile.x.last().expect("validated")
     }
 
-    /// φ(τ): the normalised profile at `tau` [s] since the blow (0 outside [0, T_p]).
+    /// φ(τ): the normalised profile at `tau` \[s\] since the blow (0 outside \[0, T_p\]).
     pub fn profile_at(&self, tau: f64) -> f64 {
         if !(0.0..=self.pulse_duration_s()).contains(&tau) {
             return 0.0;
@@ -322,22 +322,22 @@ impl Percussion {
         self.profile.eval(tau)
     }
 
-    /// ∫_0^{T_p} φ dτ [s].
+    /// ∫_0^{T_p} φ dτ \[s\].
     pub fn profile_integral_s(&self) -> f64 {
         self.integral
     }
 
-    /// ∫_0^{T_p} φ² dτ [s].
+    /// ∫_0^{T_p} φ² dτ \[s\].
     pub fn profile_square_integral_s(&self) -> f64 {
         self.square_integral
     }
 
-    /// f(Q): impact frequency [Hz] at percussion flow `q_perc` [m^3/s] (Fig. 5 table).
+    /// f(Q): impact frequency \[Hz\] at percussion flow `q_perc` \[m^3/s\] (Fig. 5 table).
     pub fn frequency_hz(&self, q_perc: f64) -> f64 {
         self.frequency.eval(q_perc)
     }
 
-    /// σ(Q) (p/p_nom)^n: incident stress amplitude [Pa] (Fig. 6 table); negative pressure
+    /// σ(Q) (p/p_nom)^n: incident stress amplitude \[Pa\] (Fig. 6 table); negative pressure
     /// counts as zero.
     pub fn stress_pa(&self, q_perc: f64, p_perc: f64) -> f64 {
         let n = self.params.amplitude_pressure_exponent;
@@ -349,24 +349,24 @@ impl Percussion {
         self.stress.eval(q_perc) * scale
     }
 
-    /// A_F = σ A_rod: force amplitude [N] of a blow struck at `q_perc`, `p_perc`.
+    /// A_F = σ A_rod: force amplitude \[N\] of a blow struck at `q_perc`, `p_perc`.
     pub fn amplitude_n(&self, q_perc: f64, p_perc: f64) -> f64 {
         self.stress_pa(q_perc, p_perc) * self.params.rod_area_m2
     }
 
-    /// W = A_F² ∫φ² dτ / Z: incident energy [J] of a blow of amplitude `amplitude_n` [N]
+    /// W = A_F² ∫φ² dτ / Z: incident energy \[J\] of a blow of amplitude `amplitude_n` \[N\]
     /// applied at the free end of a bar of impedance `impedance_n_s_per_m` (`E A / c`).
     pub fn energy_per_blow_j(&self, amplitude_n: f64, impedance_n_s_per_m: f64) -> f64 {
         amplitude_n * amplitude_n * self.square_integral / impedance_n_s_per_m
     }
 
-    /// Incident energy [J] of a blow struck at `q_perc`, `p_perc` into a bar of impedance
+    /// Incident energy \[J\] of a blow struck at `q_perc`, `p_perc` into a bar of impedance
     /// `impedance_n_s_per_m`.
     pub fn incident_energy_j(&self, q_perc: f64, p_perc: f64, impedance_n_s_per_m: f64) -> f64 {
         self.energy_per_blow_j(self.amplitude_n(q_perc, p_perc), impedance_n_s_per_m)
     }
 
-    /// ∫_0^τ φ, for τ clamped to [0, T_p] [s].
+    /// ∫_0^τ φ, for τ clamped to \[0, T_p\] \[s\].
     #[inline]
     fn cumulative_at(&self, tau: f64) -> f64 {
         let x = &self.profile.x;
@@ -383,7 +383,7 @@ impl Percussion {
         self.cumulative[k] + h * (self.profile.y[k] + y_tau) / 2.0
     }
 
-    /// The blow rate and amplitude at flow `q_perc` [m^3/s] and pressure `p_perc` [Pa], for
+    /// The blow rate and amplitude at flow `q_perc` \[m^3/s\] and pressure `p_perc` \[Pa\], for
     /// [`Percussion::force_held`] over steps of `dt` with both held (evaluate once per hold).
     pub fn hold(&self, q_perc: f64, p_perc: f64, dt: f64) -> PercussionHold {
         PercussionHold {
@@ -393,7 +393,7 @@ impl Percussion {
     }
 
     /// Advances the percussion over one string step `[t, t + dt]` with flow `q_perc`
-    /// [m^3/s] and pressure `p_perc` [Pa] held over it; returns the force [N] to hold over the
+    /// \[m^3/s\] and pressure `p_perc` \[Pa\] held over it; returns the force \[N\] to hold over the
     /// step (the mean of the pulse over it). Allocates nothing.
     pub fn force(
         &self,

@@ -170,7 +170,7 @@ impl Recorder {
         }
     }
 
-    /// Adds a group of channels sampled every `period_s` [s].
+    /// Adds a group of channels sampled every `period_s` \[s\].
     ///
     /// `name` names the group's files (`<name>.csv`, `<name>.npz`, `<name>.mat`): it must start
     /// with an ASCII letter, use only ASCII letters, digits, `_` and `-`, and be unique.
@@ -322,7 +322,7 @@ impl Recorder {
         self.groups[group.0].n_samples
     }
 
-    /// True when simulation time `t` [s] has reached the group's next log slot `k·T` (see the
+    /// True when simulation time `t` \[s\] has reached the group's next log slot `k·T` (see the
     /// module doc for the tolerance). Call it every step; when true, compute the values and call
     /// [`Recorder::record`].
     ///
@@ -408,7 +408,7 @@ impl Recorder {
         }
     }
 
-    /// The time column [s] of group `group` (in-memory backend; `None` when streaming or unknown).
+    /// The time column \[s\] of group `group` (in-memory backend; `None` when streaming or unknown).
     pub fn time(&self, group: &str) -> Option<&[f64]> {
         self.memory_column(group, 0)
     }

@@ -95,13 +95,13 @@ pub struct StatusFile {
     /// `running`, `complete`, `partial` or `failed`, with its reason or error.
     #[serde(flatten)]
     pub state: StatusState,
-    /// Layout version ([`FORMAT_VERSION`]).
+    /// Layout version (`FORMAT_VERSION` of the results format, 1 in this version).
     pub format_version: u32,
     /// Version of the tophammer library that wrote the folder.
     pub tophammer_version: String,
-    /// Wall-clock time the folder was created [s since 1970-01-01 UTC].
+    /// Wall-clock time the folder was created \[s since 1970-01-01 UTC\].
     pub started_unix_s: f64,
-    /// Wall-clock time the run was finished [s since 1970-01-01 UTC]; absent while running.
+    /// Wall-clock time the run was finished \[s since 1970-01-01 UTC\]; absent while running.
     pub finished_unix_s: Option<f64>,
     /// What the folder holds.
     pub manifest: Manifest,
@@ -124,13 +124,13 @@ pub struct Manifest {
 pub struct GroupManifest {
     /// Group name (the stem of its files).
     pub name: String,
-    /// Sampling period T [s]; rows sit on the slots k·T (see `tophammer::record`).
+    /// Sampling period T \[s\]; rows sit on the slots k·T (see `tophammer::record`).
     pub period_s: f64,
     /// Rows written.
     pub n_samples: u64,
-    /// Time of the first row [s].
+    /// Time of the first row \[s\].
     pub t_first_s: Option<f64>,
-    /// Time of the last row [s].
+    /// Time of the last row \[s\].
     pub t_last_s: Option<f64>,
     /// The CSV file, if written.
     pub csv: Option<String>,

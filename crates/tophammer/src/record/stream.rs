@@ -12,7 +12,7 @@ use std::fs::File;
 use std::io::{BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 
-/// Buffer of each writer [bytes]: large enough that a row costs a memcpy, small enough that
+/// Buffer of each writer \[bytes\]: large enough that a row costs a memcpy, small enough that
 /// hundreds of channels stay well under 100 MB.
 const BUFFER_BYTES: usize = 64 * 1024;
 
@@ -220,7 +220,7 @@ pub(crate) fn write_npz(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
     Ok(path)
 }
 
-/// Largest data element of one `.mat` variable [bytes]: MATLAB reads level-5 (`-v6`/`-v7`)
+/// Largest data element of one `.mat` variable \[bytes\]: MATLAB reads level-5 (`-v6`/`-v7`)
 /// variables below 2 GiB only (the format's element size is a u32, MATLAB's limit is 2^31 bytes).
 const MAT_MAX_ELEMENT_BYTES: u64 = i32::MAX as u64;
 

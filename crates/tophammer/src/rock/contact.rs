@@ -64,19 +64,19 @@ pub enum BitContact {
 /// The forces of [`BitContact::forces`] at one instant.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ContactForces {
-    /// F_bit: extra axial force on the bit end of the string model [N] (positive into the
+    /// F_bit: extra axial force on the bit end of the string model \[N\] (positive into the
     /// rock; `StringInputs::bit_axial_force_n`).
     pub bit_input_n: f64,
-    /// f_c: force of the rock on the bit [N] (compression positive).
+    /// f_c: force of the rock on the bit \[N\] (compression positive).
     pub rock_force_n: f64,
     /// Whether the linear law is tensile (`f_lin < 0`): poor contact.
     pub tensile: bool,
 }
 
 impl BitContact {
-    /// The forces at bit displacement `u` [m] and velocity `v` [m/s] (positive into the rock),
+    /// The forces at bit displacement `u` \[m\] and velocity `v` \[m/s\] (positive into the rock),
     /// with `(k_m, d_m)` the string model's built-in boundary and `(k, d)` the rock's
-    /// [N/m, N s/m].
+    /// \[N/m, N s/m\].
     #[inline]
     pub fn forces(self, u: f64, v: f64, model: (f64, f64), rock: (f64, f64)) -> ContactForces {
         let f_model = model.0 * u + model.1 * v;
@@ -165,7 +165,7 @@ impl BitEnd {
         }
     }
 
-    /// F_bit: the extra bit-end force to hold over the next step [N], for the rock's `(k, d)`.
+    /// F_bit: the extra bit-end force to hold over the next step \[N\], for the rock's `(k, d)`.
     #[inline]
     pub fn input(&self, rock: (f64, f64)) -> f64 {
         match self.law {
@@ -230,7 +230,7 @@ impl BitEnd {
         self.law.forces(u, v, self.model_kd, rock)
     }
 
-    /// v_b: the bit's velocity at the end of the last step [m/s] (positive into the rock).
+    /// v_b: the bit's velocity at the end of the last step \[m/s\] (positive into the rock).
     #[inline]
     pub fn velocity(&self) -> f64 {
         self.v

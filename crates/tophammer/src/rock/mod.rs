@@ -77,46 +77,46 @@ use crate::units::BAR;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RockModelParams {
-    /// c1: bit-size factor [-], eq. (29).
+    /// c1: bit-size factor \[-\], eq. (29).
     pub c1: f64,
-    /// m1: inertia of the penetration equation [kg], eq. (29).
+    /// m1: inertia of the penetration equation \[kg\], eq. (29).
     pub m1_kg: f64,
-    /// g_p1: percussion-power gain [N/W = s/m], eq. (29).
+    /// g_p1: percussion-power gain \[N/W = s/m\], eq. (29).
     pub g_p1_s_per_m: f64,
-    /// g_f1: feed-pressure gain, an effective area [m^2], eq. (29).
+    /// g_f1: feed-pressure gain, an effective area \[m^2\], eq. (29).
     pub g_f1_m2: f64,
-    /// g_t1: motor-torque gain [N/(N m) = 1/m], eq. (29).
+    /// g_t1: motor-torque gain \[N/(N m) = 1/m\], eq. (29).
     pub g_t1_per_m: f64,
-    /// g_ft: feed-over-torque gain [N / (Pa/(N m)) = N m^3], eq. (29).
+    /// g_ft: feed-over-torque gain \[N / (Pa/(N m)) = N m^3\], eq. (29).
     pub g_ft_n_m3: f64,
-    /// Lower clamp of 1/T_M [1/(N m)], eq. (29).
+    /// Lower clamp of 1/T_M \[1/(N m)\], eq. (29).
     pub inv_torque_min_per_n_m: f64,
-    /// Upper clamp of 1/T_M [1/(N m)], eq. (29).
+    /// Upper clamp of 1/T_M \[1/(N m)\], eq. (29).
     pub inv_torque_max_per_n_m: f64,
-    /// β: b1 of eq. (29) as a multiple of the rock's axial boundary damper d_x [-].
+    /// β: b1 of eq. (29) as a multiple of the rock's axial boundary damper d_x \[-\].
     pub b1_per_boundary_damping: f64,
-    /// A_f: feed area turning Δp_feed into the feed force [m^2] (load coupling only).
+    /// A_f: feed area turning Δp_feed into the feed force \[m^2\] (load coupling only).
     pub feed_force_area_m2: f64,
-    /// a1: rotating inertia [kg m^2], eq. (30).
+    /// a1: rotating inertia \[kg m^2\], eq. (30).
     pub a1_kg_m2: f64,
-    /// a2: lever arm of the rock's tangential force at the bit [m], eq. (30).
+    /// a2: lever arm of the rock's tangential force at the bit \[m\], eq. (30).
     pub a2_m: f64,
-    /// a3: rock's tangential force, constant part [N] (negative resists), eq. (30).
+    /// a3: rock's tangential force, constant part \[N\] (negative resists), eq. (30).
     pub a3_n: f64,
-    /// a4: motor torque to tangential force at the lever arm [1/m], eq. (30).
+    /// a4: motor torque to tangential force at the lever arm \[1/m\], eq. (30).
     pub a4_per_m: f64,
-    /// a5: percussion-pressure coefficient [1/(Pa N)], eq. (30) term `1/(a5 p_perc)`.
+    /// a5: percussion-pressure coefficient \[1/(Pa N)\], eq. (30) term `1/(a5 p_perc)`.
     pub a5_per_pa_n: f64,
-    /// a6: feed-pressure coefficient [m^2] (negative resists), eq. (30).
+    /// a6: feed-pressure coefficient \[m^2\] (negative resists), eq. (30).
     pub a6_m2: f64,
-    /// b2: rotational damping [N m s], eq. (30) term `b2 ω / 2π`.
+    /// b2: rotational damping \[N m s\], eq. (30) term `b2 ω / 2π`.
     pub b2_n_m_s: f64,
-    /// p_min: floor of p_perc in `1/(a5 p_perc)` [Pa], eq. (30).
+    /// p_min: floor of p_perc in `1/(a5 p_perc)` \[Pa\], eq. (30).
     pub percussion_pressure_floor_pa: f64,
-    /// ω_s: speed regularising the rock's torque at standstill in the load function [rad/s].
+    /// ω_s: speed regularising the rock's torque at standstill in the load function \[rad/s\].
     pub rotation_stick_speed_rad_per_s: f64,
     /// μ_t: friction coefficient of the bit's thrust, adding `−μ_t A_f max(0, Δp_feed)` to the
-    /// rock's tangential force of eq. (30) [-] (not in the paper; 0 keeps Table II's eq. 30).
+    /// rock's tangential force of eq. (30) \[-\] (not in the paper; 0 keeps Table II's eq. 30).
     pub thrust_friction_coefficient: f64,
     /// The bit-rock contact law of the drill string's bit end (not in the paper).
     pub bit_contact: BitContact,
@@ -178,13 +178,13 @@ impl Default for RockModelParams {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RockInputs {
-    /// Q_perc: percussion flow [m^3/s].
+    /// Q_perc: percussion flow \[m^3/s\].
     pub q_perc_m3_per_s: f64,
-    /// p_perc: percussion pressure [Pa].
+    /// p_perc: percussion pressure \[Pa\].
     pub p_perc_pa: f64,
-    /// Δp_feed = p_A − p_B of the feed cylinder [Pa].
+    /// Δp_feed = p_A − p_B of the feed cylinder \[Pa\].
     pub feed_dp_pa: f64,
-    /// T_M: rotation motor torque [N m], eq. (10).
+    /// T_M: rotation motor torque \[N m\], eq. (10).
     pub motor_torque_n_m: f64,
 }
 
@@ -192,13 +192,13 @@ pub struct RockInputs {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RockState {
-    /// x_c: penetration [m].
+    /// x_c: penetration \[m\].
     pub penetration_m: f64,
-    /// ẋ_c: penetration rate [m/s] (≥ 0).
+    /// ẋ_c: penetration rate \[m/s\] (≥ 0).
     pub penetration_rate_m_per_s: f64,
-    /// φ: rotation angle of the bit [rad].
+    /// φ: rotation angle of the bit \[rad\].
     pub angle_rad: f64,
-    /// ω: rotation speed of the bit [rad/s] (≥ 0).
+    /// ω: rotation speed of the bit \[rad/s\] (≥ 0).
     pub speed_rad_per_s: f64,
 }
 
@@ -298,18 +298,18 @@ impl RockModel {
         Ok(Self { params })
     }
 
-    /// 1/T̂ = clamp(1/|T_M|, min, max) [1/(N m)] (|T_M| = 0 gives the upper clamp).
+    /// 1/T̂ = clamp(1/|T_M|, min, max) \[1/(N m)\] (|T_M| = 0 gives the upper clamp).
     pub fn inverse_torque_clamped(&self, motor_torque_n_m: f64) -> f64 {
         let p = &self.params;
         (1.0 / motor_torque_n_m.abs()).clamp(p.inv_torque_min_per_n_m, p.inv_torque_max_per_n_m)
     }
 
-    /// b1 = β d_x [N s/m] of the rock under the bit.
+    /// b1 = β d_x \[N s/m\] of the rock under the bit.
     pub fn b1_n_s_per_m(&self, rock: &RockProperties) -> f64 {
         self.params.b1_per_boundary_damping * rock.boundary.d_axial_n_s_per_m
     }
 
-    /// D_x: the bracket of eq. (29) without the damping, the drive force [N].
+    /// D_x: the bracket of eq. (29) without the damping, the drive force \[N\].
     pub fn penetration_drive_n(&self, inp: &RockInputs, rock: &RockProperties) -> f64 {
         let p = &self.params;
         let power = inp.q_perc_m3_per_s * inp.p_perc_pa;
@@ -319,14 +319,14 @@ impl RockModel {
             + p.g_ft_n_m3 * inp.feed_dp_pa * self.inverse_torque_clamped(inp.motor_torque_n_m)
     }
 
-    /// ẍ_c [m/s^2] of eq. (29) at penetration rate `v` [m/s] (unclamped).
+    /// ẍ_c \[m/s^2\] of eq. (29) at penetration rate `v` \[m/s\] (unclamped).
     pub fn penetration_acceleration(&self, v: f64, inp: &RockInputs, rock: &RockProperties) -> f64 {
         let p = &self.params;
         p.c1 / p.m1_kg * (self.penetration_drive_n(inp, rock) - self.b1_n_s_per_m(rock) * v)
     }
 
     /// R = a3 + 1/(a5 p̂) + a6 Δp_feed − μ_t A_f max(0, Δp_feed): the rock's tangential force
-    /// before κ [N], eq. (30) with the thrust friction.
+    /// before κ \[N\], eq. (30) with the thrust friction.
     fn rock_tangential_force_n(&self, inp: &RockInputs) -> f64 {
         let p = &self.params;
         let p_hat = inp.p_perc_pa.max(p.percussion_pressure_floor_pa);
@@ -334,7 +334,7 @@ impl RockModel {
             - p.thrust_friction_coefficient * p.feed_force_area_m2 * inp.feed_dp_pa.max(0.0)
     }
 
-    /// M_r: the torque bracket of eq. (30) [N m].
+    /// M_r: the torque bracket of eq. (30) \[N m\].
     pub fn rotation_drive_n_m(&self, inp: &RockInputs, rock: &RockProperties) -> f64 {
         let p = &self.params;
         p.a2_m
@@ -342,7 +342,7 @@ impl RockModel {
                 + rock.torque_factor * self.rock_tangential_force_n(inp))
     }
 
-    /// ω̇ [rad/s^2] of eq. (30) at speed `omega` [rad/s] (unclamped).
+    /// ω̇ \[rad/s^2\] of eq. (30) at speed `omega` \[rad/s\] (unclamped).
     pub fn rotation_acceleration(
         &self,
         omega: f64,
@@ -354,18 +354,18 @@ impl RockModel {
             / p.a1_kg_m2
     }
 
-    /// ẋ_ss = max(0, D_x/b1): steady penetration rate [m/s] at constant inputs.
+    /// ẋ_ss = max(0, D_x/b1): steady penetration rate \[m/s\] at constant inputs.
     pub fn steady_penetration_rate(&self, inp: &RockInputs, rock: &RockProperties) -> f64 {
         (self.penetration_drive_n(inp, rock) / self.b1_n_s_per_m(rock)).max(0.0)
     }
 
-    /// ω_ss = max(0, 2π M_r/b2): steady rotation speed [rad/s] at constant inputs.
+    /// ω_ss = max(0, 2π M_r/b2): steady rotation speed \[rad/s\] at constant inputs.
     pub fn steady_rotation_speed(&self, inp: &RockInputs, rock: &RockProperties) -> f64 {
         (2.0 * std::f64::consts::PI * self.rotation_drive_n_m(inp, rock) / self.params.b2_n_m_s)
             .max(0.0)
     }
 
-    /// Advances `st` by `dt` [s] with `inp` and `rock` held (exact solution, any `dt`);
+    /// Advances `st` by `dt` \[s\] with `inp` and `rock` held (exact solution, any `dt`);
     /// allocates nothing.
     pub fn step(&self, st: &mut RockState, dt: f64, inp: &RockInputs, rock: &RockProperties) {
         let p = &self.params;
@@ -382,8 +382,8 @@ impl RockModel {
         st.speed_rad_per_s = w;
     }
 
-    /// F_rock = A_f max(0, Δp*(v)): the force [N] the rock opposes to a feed advancing at
-    /// `v` [m/s], positive resisting extension (the sign of the hydraulics' external force).
+    /// F_rock = A_f max(0, Δp*(v)): the force \[N\] the rock opposes to a feed advancing at
+    /// `v` \[m/s\], positive resisting extension (the sign of the hydraulics' external force).
     /// `inp.feed_dp_pa` is not used (it is what this solves for).
     pub fn feed_resisting_force_n(&self, v: f64, inp: &RockInputs, rock: &RockProperties) -> f64 {
         let p = &self.params;
@@ -396,7 +396,7 @@ impl RockModel {
         p.feed_force_area_m2 * dp.max(0.0)
     }
 
-    /// dF_rock/dv [N s/m] where the rock resists (the damping the feed sees, for choosing an
+    /// dF_rock/dv \[N s/m\] where the rock resists (the damping the feed sees, for choosing an
     /// exchange step or an implicit coupling).
     pub fn feed_resisting_force_slope(&self, inp: &RockInputs, rock: &RockProperties) -> f64 {
         let p = &self.params;
@@ -404,8 +404,8 @@ impl RockModel {
         p.feed_force_area_m2 * self.b1_n_s_per_m(rock) / per_pa
     }
 
-    /// T_load(ω): the torque [N m] the rock opposes to the rotation motor at bit speed
-    /// `omega` [rad/s], positive resisting (the sign of the hydraulics' load torque).
+    /// T_load(ω): the torque \[N m\] the rock opposes to the rotation motor at bit speed
+    /// `omega` \[rad/s\], positive resisting (the sign of the hydraulics' load torque).
     /// `inp.motor_torque_n_m` is not used (it is what this solves for).
     pub fn rotation_load_torque_n_m(
         &self,

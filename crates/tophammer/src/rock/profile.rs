@@ -32,26 +32,26 @@ use crate::signal::Signal;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RockLayer {
-    /// Depth where the layer starts [m] (along the hole from the collar).
+    /// Depth where the layer starts \[m\] (along the hole from the collar).
     pub from_m: f64,
-    /// Depth where the layer ends [m].
+    /// Depth where the layer ends \[m\].
     pub to_m: f64,
-    /// k_x: axial bit-rock spring [N/m], Fig. 4.
+    /// k_x: axial bit-rock spring \[N/m\], Fig. 4.
     pub k_axial_n_per_m: f64,
-    /// d_x: axial bit-rock damper [N s/m], Fig. 4; also `b1` of eq. (29).
+    /// d_x: axial bit-rock damper \[N s/m\], Fig. 4; also `b1` of eq. (29).
     pub d_axial_n_s_per_m: f64,
-    /// k_y: lateral spring [N/m]; `None` = Table I value.
+    /// k_y: lateral spring \[N/m\]; `None` = Table I value.
     pub k_lateral_n_per_m: Option<f64>,
-    /// d_y: lateral damper [N s/m]; `None` = Table I value.
+    /// d_y: lateral damper \[N s/m\]; `None` = Table I value.
     pub d_lateral_n_s_per_m: Option<f64>,
-    /// k_R: roll spring [N m/rad]; `None` = Table I value.
+    /// k_R: roll spring \[N m/rad\]; `None` = Table I value.
     pub k_roll_n_m_per_rad: Option<f64>,
-    /// d_R: roll damper [N m s/rad]; `None` = Table I value.
+    /// d_R: roll damper \[N m s/rad\]; `None` = Table I value.
     pub d_roll_n_m_s_per_rad: Option<f64>,
-    /// η: penetration factor [-] scaling the percussion term of eq. (29); 1 = reference rock,
+    /// η: penetration factor \[-\] scaling the percussion term of eq. (29); 1 = reference rock,
     /// lower = harder.
     pub penetration_factor: f64,
-    /// κ: torque factor [-] scaling the rock's resisting terms of eq. (30); 1 = reference.
+    /// κ: torque factor \[-\] scaling the rock's resisting terms of eq. (30); 1 = reference.
     pub torque_factor: f64,
 }
 
@@ -83,9 +83,9 @@ impl Default for RockLayer {
 pub struct RockProperties {
     /// Bit-rock boundary springs and dampers (Fig. 4), time multipliers applied.
     pub boundary: BoundaryParams,
-    /// η: penetration factor [-], eq. (29).
+    /// η: penetration factor \[-\], eq. (29).
     pub penetration_factor: f64,
-    /// κ: torque factor [-], eq. (30).
+    /// κ: torque factor \[-\], eq. (30).
     pub torque_factor: f64,
 }
 
@@ -107,11 +107,11 @@ impl Default for RockProperties {
 pub struct RockProfile {
     /// Layers, contiguous and in increasing depth (`to_m` of one = `from_m` of the next).
     pub layers: Vec<RockLayer>,
-    /// w: width of the smoothstep transition centred on each layer boundary [m]; 0 = a step.
+    /// w: width of the smoothstep transition centred on each layer boundary \[m\]; 0 = a step.
     pub transition_m: f64,
-    /// m_k(t): multiplier on every boundary spring [-] (> 0).
+    /// m_k(t): multiplier on every boundary spring \[-\] (> 0).
     pub k_multiplier: Signal,
-    /// m_d(t): multiplier on every boundary damper [-] (> 0).
+    /// m_d(t): multiplier on every boundary damper \[-\] (> 0).
     pub d_multiplier: Signal,
 }
 
@@ -260,7 +260,7 @@ impl RockProfile {
         self.d_multiplier.resolve_file(base_dir, "d_multiplier")
     }
 
-    /// The rock under the bit at hole depth `depth_m` [m] and time `t` [s]. Allocates nothing;
+    /// The rock under the bit at hole depth `depth_m` \[m\] and time `t` \[s\]. Allocates nothing;
     /// call [`RockProfile::validate`] once before (an empty profile gives the defaults).
     pub fn at(&self, depth_m: f64, t: f64) -> RockProperties {
         let n = self.layers.len();
