@@ -14,8 +14,11 @@
 //! [`pulp::Arch`]) give bit-identical results. No fused multiply-add is used (Rust never
 //! contracts `a * b + c`).
 //!
-//! [`step_observe`] steps and evaluates up to `N` outputs of the new state in the same pass over
-//! the data, which is how the coupled loop reads the bit motion every step.
+//! The kernels are written with pulp's vector operations (`S::f64s`), so that the dispatched
+//! path is vectorised whatever the compiler's auto-vectoriser makes of it. A step fused with
+//! its outputs in one pass over the states was tried and removed: it measured slower
+//! (90.8 ns for a step and two outputs on the paper model) than the step followed by separate
+//! dot products (73 ns): the states are in L1 either way.
 
 use faer::c64;
 
@@ -107,28 +110,94 @@ fn reduce(a: &Lane) -> f64 {
     ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
 }
 
+/// `S::f64s` vectors per [`Lane`] (8 for the scalar path, 2 for AVX2, 1 for AVX-512).
 #[inline(always)]
-fn step_chunk(s: &StepLanes, c: usize, zr: &mut Lane, zi: &mut Lane, u0: f64, u1: f64) {
-    let (ar, ai) = (&s.a_re[c], &s.a_im[c]);
-    let (g0r, g0i) = (&s.g0_re[c], &s.g0_im[c]);
-    let (g1r, g1i) = (&s.g1_re[c], &s.g1_im[c]);
-    for k in 0..LANES {
-        let (xr, xi) = (zr[k], zi[k]);
-        zr[k] = ar[k] * xr - ai[k] * xi + g0r[k] * u0 + g1r[k] * u1;
-        zi[k] = ar[k] * xi + ai[k] * xr + g0i[k] * u0 + g1i[k] * u1;
-    }
+fn per_lane<S: pulp::Simd>() -> usize {
+    LANES / (core::mem::size_of::<S::f64s>() / core::mem::size_of::<f64>())
 }
 
 #[inline(always)]
-fn accumulate(acc: &mut Lane, row: &RowLanes, c: usize, zr: &Lane, zi: &Lane) {
-    let (hr, hi) = (&row.h_re[c], &row.h_im[c]);
-    for k in 0..LANES {
-        acc[k] += hr[k] * zr[k] - hi[k] * zi[k];
+fn vecs<S: pulp::Simd>(v: &[Lane]) -> &[S::f64s] {
+    S::as_simd_f64s(v.as_flattened()).0
+}
+
+#[inline(always)]
+fn vecs_mut<S: pulp::Simd>(v: &mut [Lane]) -> &mut [S::f64s] {
+    S::as_mut_simd_f64s(v.as_flattened_mut()).0
+}
+
+/// The step of vector `i`: `z <- a z + g0 u0 + g1 u1`, in the order
+/// `((ar xr - ai xi) + g0r u0) + g1r u1` and `((ar xi + ai xr) + g0i u0) + g1i u1` (no fused
+/// multiply-add: every path rounds alike).
+#[inline(always)]
+fn step_vec<S: pulp::Simd>(
+    simd: S,
+    s: &StepVecs<'_, S>,
+    i: usize,
+    zr: &mut S::f64s,
+    zi: &mut S::f64s,
+    u: (S::f64s, S::f64s),
+) {
+    let (xr, xi) = (*zr, *zi);
+    let (ar, ai) = (s.ar[i], s.ai[i]);
+    let r = simd.sub_f64s(simd.mul_f64s(ar, xr), simd.mul_f64s(ai, xi));
+    let r = simd.add_f64s(r, simd.mul_f64s(s.g0r[i], u.0));
+    *zr = simd.add_f64s(r, simd.mul_f64s(s.g1r[i], u.1));
+    let m = simd.add_f64s(simd.mul_f64s(ar, xi), simd.mul_f64s(ai, xr));
+    let m = simd.add_f64s(m, simd.mul_f64s(s.g0i[i], u.0));
+    *zi = simd.add_f64s(m, simd.mul_f64s(s.g1i[i], u.1));
+}
+
+/// `acc + (hr zr - hi zi)` for vector `i` of a row.
+#[inline(always)]
+fn acc_vec<S: pulp::Simd>(
+    simd: S,
+    acc: S::f64s,
+    h: (&[S::f64s], &[S::f64s]),
+    i: usize,
+    zr: S::f64s,
+    zi: S::f64s,
+) -> S::f64s {
+    let t = simd.sub_f64s(simd.mul_f64s(h.0[i], zr), simd.mul_f64s(h.1[i], zi));
+    simd.add_f64s(acc, t)
+}
+
+/// The lane accumulators (`per_lane` vectors) summed in the fixed order of [`reduce`].
+#[inline(always)]
+fn reduce_vecs<S: pulp::Simd>(acc: &[S::f64s]) -> f64 {
+    let mut lane = [0.0; LANES];
+    let v = S::as_mut_simd_f64s(&mut lane).0;
+    v.copy_from_slice(&acc[..v.len()]);
+    reduce(&lane)
+}
+
+/// A family's step coefficients as `S::f64s` vectors.
+struct StepVecs<'a, S: pulp::Simd> {
+    ar: &'a [S::f64s],
+    ai: &'a [S::f64s],
+    g0r: &'a [S::f64s],
+    g0i: &'a [S::f64s],
+    g1r: &'a [S::f64s],
+    g1i: &'a [S::f64s],
+}
+
+impl<'a, S: pulp::Simd> StepVecs<'a, S> {
+    #[inline(always)]
+    fn new(s: &'a StepLanes) -> Self {
+        Self {
+            ar: vecs::<S>(&s.a_re),
+            ai: vecs::<S>(&s.a_im),
+            g0r: vecs::<S>(&s.g0_re),
+            g0i: vecs::<S>(&s.g0_im),
+            g1r: vecs::<S>(&s.g1_re),
+            g1i: vecs::<S>(&s.g1_im),
+        }
     }
 }
 
-// Each kernel is a `pulp::WithSimd` operation: its body is monomorphised for each
-// instruction set inside pulp's `#[target_feature]` entry point, where it is vectorised.
+// Each kernel is a `pulp::WithSimd` operation, written with pulp's vector operations so that
+// it is vectorised for the instruction set pulp dispatches to (AVX2 here), with the scalar
+// path (`S::f64s = f64`) doing the same operations lane by lane.
 
 struct StepOp<'a> {
     s: &'a StepLanes,
@@ -140,10 +209,14 @@ struct StepOp<'a> {
 impl pulp::WithSimd for StepOp<'_> {
     type Output = ();
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
         let Self { s, re, im, u } = self;
-        for (c, (zr, zi)) in re.iter_mut().zip(im.iter_mut()).enumerate().take(s.len()) {
-            step_chunk(s, c, zr, zi, u[0], u[1]);
+        let n = s.len() * per_lane::<S>();
+        let c = StepVecs::<S>::new(s);
+        let (zr, zi) = (vecs_mut::<S>(re), vecs_mut::<S>(im));
+        let u = (simd.splat_f64s(u[0]), simd.splat_f64s(u[1]));
+        for (i, (r, m)) in zr.iter_mut().zip(zi.iter_mut()).enumerate().take(n) {
+            step_vec(simd, &c, i, r, m, u);
         }
     }
 }
@@ -163,13 +236,20 @@ struct DotOp<'a> {
 impl pulp::WithSimd for DotOp<'_> {
     type Output = f64;
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> f64 {
         let Self { row, re, im } = self;
-        let mut acc = [0.0; LANES];
-        for (c, (zr, zi)) in re.iter().zip(im).enumerate().take(row.h_re.len()) {
-            accumulate(&mut acc, row, c, zr, zi);
+        let v = per_lane::<S>();
+        let n = row.h_re.len() * v;
+        let h = (vecs::<S>(&row.h_re), vecs::<S>(&row.h_im));
+        let (zr, zi) = (vecs::<S>(re), vecs::<S>(im));
+        let mut acc = [simd.splat_f64s(0.0); LANES];
+        for c in 0..n / v {
+            for (j, a) in acc.iter_mut().enumerate().take(v) {
+                let i = c * v + j;
+                *a = acc_vec(simd, *a, h, i, zr[i], zi[i]);
+            }
         }
-        reduce(&acc)
+        reduce_vecs::<S>(&acc)
     }
 }
 
@@ -177,67 +257,6 @@ impl pulp::WithSimd for DotOp<'_> {
 #[inline]
 pub(crate) fn dot(arch: pulp::Arch, row: &RowLanes, re: &[Lane], im: &[Lane]) -> f64 {
     arch.dispatch(DotOp { row, re, im })
-}
-
-/// Most outputs [`step_observe`] evaluates in its pass.
-pub(crate) const MAX_FUSED: usize = 8;
-
-struct StepObserveOp<'a, 'r> {
-    s: &'a StepLanes,
-    re: &'a mut [Lane],
-    im: &'a mut [Lane],
-    u: [f64; 2],
-    rows: &'a [&'r RowLanes],
-    out: &'a mut [f64],
-}
-
-impl pulp::WithSimd for StepObserveOp<'_, '_> {
-    type Output = ();
-    #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
-        let Self {
-            s,
-            re,
-            im,
-            u,
-            rows,
-            out,
-        } = self;
-        let n = rows.len().min(MAX_FUSED);
-        let mut acc = [[0.0; LANES]; MAX_FUSED];
-        for (c, (zr, zi)) in re.iter_mut().zip(im.iter_mut()).enumerate().take(s.len()) {
-            step_chunk(s, c, zr, zi, u[0], u[1]);
-            for (a, row) in acc.iter_mut().zip(rows).take(n) {
-                accumulate(a, row, c, zr, zi);
-            }
-        }
-        for (o, a) in out.iter_mut().zip(&acc).take(n) {
-            *o = reduce(a);
-        }
-    }
-}
-
-/// One step, then `sum_i Re(h_i z_i)` of the new state for each row `rows[j]` into `out[j]`,
-/// in one pass (`rows.len() <= MAX_FUSED`). Bit-identical to [`step`] followed by [`dot`] for
-/// each row.
-#[inline]
-pub(crate) fn step_observe(
-    arch: pulp::Arch,
-    s: &StepLanes,
-    re: &mut [Lane],
-    im: &mut [Lane],
-    u: [f64; 2],
-    rows: &[&RowLanes],
-    out: &mut [f64],
-) {
-    arch.dispatch(StepObserveOp {
-        s,
-        re,
-        im,
-        u,
-        rows,
-        out,
-    })
 }
 
 #[cfg(test)]
@@ -290,11 +309,6 @@ mod tests {
             }
             let y = dot(arch, &row, &re, &im);
             assert!((y - y_plain).abs() <= 1e-14 * mag, "{y} vs {y_plain}");
-            let (mut re2, mut im2) = to_lanes(&z0);
-            let mut y2 = [0.0; 2];
-            step_observe(arch, &s, &mut re2, &mut im2, u, &[&row, &row], &mut y2);
-            assert_eq!((re2.clone(), im2.clone()), (re.clone(), im.clone()));
-            assert_eq!(y2.map(f64::to_bits), [y.to_bits(); 2]);
             results.push(y.to_bits());
         }
         assert_eq!(results[0], results[1], "scalar and dispatched paths differ");

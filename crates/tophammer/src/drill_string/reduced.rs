@@ -404,9 +404,7 @@ impl ReducedString {
     }
 
     /// [`ReducedString::step`], then outputs `rows` of the new state into `out` (as
-    /// [`ReducedString::output`] with the same inputs, bit for bit). Up to eight outputs of
-    /// one family are evaluated in the same pass over its states as the step; the rest after.
-    /// Allocation-free.
+    /// [`ReducedString::output`] with the same inputs). Allocation-free.
     ///
     /// # Panics
     /// If `out` is shorter than `rows` or a row index is out of range (programmer errors).
@@ -419,52 +417,8 @@ impl ReducedString {
         out: &mut [f64],
     ) {
         assert!(out.len() >= rows.len(), "step_observe: `out` too short");
-        let fam = rows.first().map(|&i| self.rows[i].family);
-        let fused = match fam {
-            Some(fam) if state.moving[fam] => rows
-                .iter()
-                .take(lanes::MAX_FUSED)
-                .take_while(|&&i| self.rows[i].family == fam)
-                .count(),
-            _ => 0,
-        };
-        if fused == 0 {
-            self.step(state, inputs);
-            for (o, &i) in out.iter_mut().zip(rows) {
-                *o = self.output(state, inputs, i);
-            }
-            return;
-        }
-        let fam = fam.expect("rows not empty");
-        for (fi, f) in self.families.iter().enumerate() {
-            let u = inputs.of(f.family);
-            let c = f.chunk_range();
-            if fi == fam {
-                let mut h: [&RowLanes; lanes::MAX_FUSED] =
-                    [&self.rows[rows[0]].h; lanes::MAX_FUSED];
-                for (hj, &i) in h.iter_mut().zip(&rows[..fused]) {
-                    *hj = &self.rows[i].h;
-                }
-                lanes::step_observe(
-                    self.arch,
-                    &f.lanes,
-                    &mut state.re[c.clone()],
-                    &mut state.im[c],
-                    u,
-                    &h[..fused],
-                    out,
-                );
-                for (o, &i) in out.iter_mut().zip(&rows[..fused]) {
-                    let feed = self.rows[i].feed;
-                    // same association as `output`: (dynamic + f0 u0) + f1 u1
-                    *o = *o + feed[0] * u[0] + feed[1] * u[1];
-                }
-                continue;
-            }
-            self.step_family(state, fi, inputs);
-        }
-        state.step += 1;
-        for (o, &i) in out.iter_mut().zip(rows).skip(fused) {
+        self.step(state, inputs);
+        for (o, &i) in out.iter_mut().zip(rows) {
             *o = self.output(state, inputs, i);
         }
     }
