@@ -369,6 +369,9 @@ fn record_fast(
 pub const STRAIN_GROUP: &str = "strain";
 /// See [`STRAIN_GROUP`].
 pub const DRILL_GROUP: &str = "drill";
+/// See [`STRAIN_GROUP`]: one row per blow analysed at gauge 0, at the end of its reflected
+/// window (`stress_wave.rs`); absent without a gauge on the rod.
+pub const BLOWS_GROUP: &str = "blows";
 
 impl Drill {
     /// Builds every model; the percussion force acts on the rod's area
@@ -624,8 +627,25 @@ impl Drill {
         obs_rows.extend_from_slice(&fast_idx);
         obs_rows.push(fast_idx.first().copied().unwrap_or(i_ub));
         let mut obs = vec![0.0; obs_rows.len()];
-        // per-blow wave energies at gauge 0 (stress_wave.rs)
+        // per-blow wave energies at gauge 0 (stress_wave.rs), a row each in the blows group
         let mut waves = BlowWindows::for_gauge(&self.string_model.params, 0).map(BlowAnalyser::new);
+        let g_blows = match waves {
+            Some(_) => {
+                let g = rec.add_group(BLOWS_GROUP, dt)?;
+                for (n, u) in [
+                    ("wave.t_blow", "s"),
+                    ("wave.incident_energy", "J"),
+                    ("wave.reflected_energy", "J"),
+                    ("wave.tension_energy", "J"),
+                    ("wave.reflected_fraction", "-"),
+                    ("wave.tension_fraction", "-"),
+                ] {
+                    rec.add_channel(g, n, u)?;
+                }
+                Some(g)
+            }
+            None => None,
+        };
         // the analysis the controller reads, of the noisy gauge (none without noise: it would
         // equal `waves`); its stream is the sensors' seed's, mixed so it differs from theirs
         let mut sensed = match (ctl.as_ref(), waves.as_ref()) {
@@ -930,7 +950,20 @@ impl Drill {
                     }
                 }
                 if let Some(i) = i_wave {
-                    for w in waves.iter_mut().chain(sensed.iter_mut()) {
+                    if let (Some(w), Some(g)) = (waves.as_mut(), g_blows) {
+                        if let Some(e) = w.push(step, obs[i]) {
+                            let row = [
+                                e.t_blow_s,
+                                e.incident_j,
+                                e.reflected_j,
+                                e.reflected_tension_j,
+                                e.reflected_fraction(),
+                                e.tension_fraction(),
+                            ];
+                            rec.record(g, ts, &row)?;
+                        }
+                    }
+                    if let Some(w) = sensed.as_mut() {
                         w.push(step, obs[i]);
                     }
                 }

@@ -186,3 +186,49 @@ fn the_gauge_noise_and_its_seed_reach_the_stress_wave_controller() {
     assert_ne!(pa, pb, "another seed must give another feed");
     assert_ne!(pa, p0, "the noise must reach the controller");
 }
+
+#[test]
+fn the_blows_group_holds_one_row_per_analysed_blow() {
+    // 0.2 s of the scenario in open loop: one row per blow whose windows closed, written when
+    // its reflected window closes (2 W + lead after the blow, 1.3 ms here), blow times a blow
+    // period apart, fractions the ratios of the energies, and the sums those of the summary
+    // (to rounding: the summary sums the same numbers).
+    let sc = scenario(
+        "stress_wave.toml",
+        &["controller.kind=\"none\"", "drilling.duration_s=0.2"],
+    );
+    let (sum, rec) = run(&sc);
+    let g = tophammer::simulator::BLOWS_GROUP;
+    let t = rec.time(g).unwrap();
+    let col = |c: &str| rec.column(g, c).unwrap();
+    let (tb, ei, er) = (
+        col("wave.t_blow"),
+        col("wave.incident_energy"),
+        col("wave.reflected_energy"),
+    );
+    assert_eq!(t.len() as u64, sum.wave_blows_analysed);
+    assert!(t.len() >= 10, "{} blows", t.len());
+    for i in 0..t.len() {
+        let lag = t[i] - tb[i];
+        assert!(
+            (1.0e-3..1.6e-3).contains(&lag),
+            "row {i}: written {lag} s after its blow"
+        );
+        let f = col("wave.reflected_fraction")[i];
+        assert!(
+            (f - er[i] / ei[i]).abs() <= 1e-12 * f.abs().max(1.0),
+            "row {i}"
+        );
+    }
+    let period = (tb[tb.len() - 1] - tb[0]) / (tb.len() - 1) as f64;
+    assert!(
+        (1.0 / 80.0..1.0 / 40.0).contains(&period),
+        "blow period {period} s"
+    );
+    let mean_ei = ei.iter().sum::<f64>() / ei.len() as f64;
+    assert!(
+        (mean_ei - sum.incident_wave_energy_per_blow_j).abs() < 1e-9 * mean_ei,
+        "{mean_ei} vs {}",
+        sum.incident_wave_energy_per_blow_j
+    );
+}
