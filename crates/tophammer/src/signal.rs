@@ -50,7 +50,7 @@ use std::path::{Path, PathBuf};
 use serde::de::{Deserializer, MapAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_param, ConfigError, ModelError};
+use crate::error::{check_param, ConfigError, ModelError, Problems};
 
 /// A time signal. Read from a bare number (a constant) or a one-key table; written as a
 /// one-key table.
@@ -239,10 +239,15 @@ impl Signal {
             Signal::Steps(s) | Signal::Series(s) => s,
             Signal::CsvFile(_) => &[],
         };
-        for e in values {
-            check_param(&format!("{name} value"), e[1], ok(e[1]), allowed)?;
+        // every bad point, each with its time
+        let mut p = Problems::new();
+        for (i, e) in values.iter().enumerate() {
+            if !ok(e[1]) {
+                let key = format!("{name} value of point {i} (t = {} s)", e[0]);
+                p.check(check_param(&key, e[1], false, allowed));
+            }
         }
-        Ok(())
+        p.finish()
     }
 
     /// Reads a CSV time series for the key `key`: header `t [s]` and one value column in the
@@ -370,6 +375,19 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("-0.2") && e.contains("must be > 0"), "{e}");
+        // every bad point is reported, each with its index and time
+        let e = Signal::Steps(vec![[0.0, 2.0], [0.1, 0.5], [0.2, 3.0], [0.3, -1.5]])
+            .validate_values("v", |v| (-1.0..=1.0).contains(&v), "must be in [-1, 1]")
+            .unwrap_err()
+            .to_string();
+        for part in [
+            "point 0 (t = 0 s)",
+            "point 2 (t = 0.2 s)",
+            "point 3 (t = 0.3 s)",
+        ] {
+            assert!(e.contains(part), "{part} missing: {e}");
+        }
+        assert!(!e.contains("point 1"), "{e}");
         assert!(Signal::CsvFile("a.csv".into()).validate("x").is_err());
     }
 
