@@ -44,6 +44,14 @@
 //! returns its commands, which replace the schedules of `[drilling.commands]` it sets and are
 //! held until its next sample (ZOH). Without a controller the schedules act directly, as
 //! before, bit for bit.
+//!
+//! # Per-blow wave analysis
+//!
+//! While a blow's incident or reflected window is open at gauge 0 (`crate::stress_wave`), the
+//! gauge's strain is evaluated at every string step and fed to a [`BlowAnalyser`]; each
+//! finished blow gives a row of the `blows` group, the `wave.*` channels of the `drill` group,
+//! the summary's wave figures and the controller's `reflected_*_fraction` measurements (of a
+//! second analyser that adds the sensors' strain noise, when they have some).
 
 use std::collections::HashMap;
 use std::sync::Arc;
