@@ -274,36 +274,65 @@ impl Signal {
                 headers.iter().collect::<Vec<_>>().join(",")
             )));
         }
+        // every bad line is reported (up to MAX_REPORTED), not only the first
+        const MAX_REPORTED: usize = 20;
         let mut s: Vec<[f64; 2]> = Vec::new();
+        let mut bad: Vec<String> = Vec::new();
+        let mut n_bad = 0usize;
         for rec in rdr.records() {
-            let rec = rec.map_err(|e| parse_err(e.to_string()))?;
+            let rec = match rec {
+                Ok(r) => r,
+                Err(e) => {
+                    n_bad += 1;
+                    bad.push(e.to_string());
+                    continue;
+                }
+            };
             let line = rec.position().map_or(0, |p| p.line());
-            let num = |j: usize| -> Result<f64, ConfigError> {
+            let num = |j: usize| -> Result<f64, String> {
                 let text = rec[j].trim();
-                let v = text.parse::<f64>().map_err(|e| {
-                    parse_err(format!("line {line}: column {}: `{text}`: {e}", j + 1))
-                })?;
+                let v = text
+                    .parse::<f64>()
+                    .map_err(|e| format!("line {line}: column {}: `{text}`: {e}", j + 1))?;
                 if v.is_finite() {
                     Ok(v)
                 } else {
-                    Err(parse_err(format!(
+                    Err(format!(
                         "line {line}: column {}: `{text}` is not finite (NaN and inf are \
                          refused)",
                         j + 1
-                    )))
+                    ))
                 }
             };
-            let row = [num(0)?, num(1)?];
+            let row = match (num(0), num(1)) {
+                (Ok(t), Ok(v)) => [t, v],
+                (a, b) => {
+                    n_bad += 1;
+                    bad.extend([a.err(), b.err()].into_iter().flatten());
+                    continue;
+                }
+            };
             if let Some(prev) = s.last() {
                 if row[0] <= prev[0] {
-                    return Err(parse_err(format!(
+                    n_bad += 1;
+                    bad.push(format!(
                         "line {line}: t = {} s is not after the previous row's t = {} s \
                          (times must strictly increase: no repeated or unsorted time stamps)",
                         row[0], prev[0]
-                    )));
+                    ));
+                    continue;
                 }
             }
             s.push(row);
+        }
+        if !bad.is_empty() {
+            let more = bad.len().saturating_sub(MAX_REPORTED);
+            bad.truncate(MAX_REPORTED);
+            let mut msg = format!("{n_bad} bad row(s): {}", bad.join("; "));
+            if more > 0 {
+                msg.push_str(&format!("; and {more} more"));
+            }
+            return Err(parse_err(msg));
         }
         if s.is_empty() {
             return Err(parse_err("no data rows: at least one row is needed".into()));
@@ -405,6 +434,24 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("line 2: column 2"), "{e}");
+        // every bad line, not only the first
+        std::fs::write(
+            dir.join("bad3.csv"),
+            "t [s],value [-]\n0,1\n0.1,x\n0.2,NaN\n0.3,2\n0.25,1\n0.4,1\n",
+        )
+        .unwrap();
+        let e = Signal::CsvFile("bad3.csv".into())
+            .resolve_file(&dir, "feed_valve")
+            .unwrap_err()
+            .to_string();
+        for part in [
+            "3 bad row(s)",
+            "line 3: column 2",
+            "line 4: column 2",
+            "line 6: t = 0.25",
+        ] {
+            assert!(e.contains(part), "{part} missing: {e}");
+        }
         std::fs::remove_dir_all(&dir).ok();
     }
 }
