@@ -453,57 +453,19 @@ impl TrBdf2 {
 
 /// In-place LU factorisation with partial pivoting of the row-major `n × n` matrix `a`.
 ///
-/// The circuits' sizes (8 and 9) get their own copies with `n` a constant (about 15 % fewer
-/// instructions); the others use row slices instead of `a[i * n + j]`, which spare the bounds
-/// checks. The operations and their order are those of the textbook index loops in every
-/// copy, so the result is the same bit for bit.
+/// One body on row slices (no bounds checks in the inner loops), inlined with `n` a constant
+/// for the circuits' sizes 8 and 9 so that the compiler specialises it. Separate const-generic
+/// copies were 5 % faster on the circuits alone (0.4 % of a coupled run) and were not kept.
+/// The operations and their order are those of the textbook index loops.
 fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
     match n {
-        8 => lu_factor_fixed::<8>(a, piv),
-        9 => lu_factor_fixed::<9>(a, piv),
+        8 => lu_factor_n(a, piv, 8),
+        9 => lu_factor_n(a, piv, 9),
         _ => lu_factor_n(a, piv, n),
     }
 }
 
-/// [`lu_factor`] for a size known at compile time.
-#[inline(always)]
-fn lu_factor_fixed<const N: usize>(a: &mut [f64], piv: &mut [usize]) -> bool {
-    let a = &mut a[..N * N];
-    let piv = &mut piv[..N];
-    for k in 0..N {
-        let mut p = k;
-        let mut best = a[k * N + k].abs();
-        for i in k + 1..N {
-            let v = a[i * N + k].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if !(best > 0.0 && best.is_finite()) {
-            return false;
-        }
-        piv[k] = p;
-        if p != k {
-            for j in 0..N {
-                a.swap(k * N + j, p * N + j);
-            }
-        }
-        let inv = 1.0 / a[k * N + k];
-        for i in k + 1..N {
-            let l = a[i * N + k] * inv;
-            a[i * N + k] = l;
-            if l != 0.0 {
-                for j in k + 1..N {
-                    a[i * N + j] -= l * a[k * N + j];
-                }
-            }
-        }
-    }
-    true
-}
-
-/// [`lu_factor`] for any `n`.
+/// The body of [`lu_factor`].
 #[inline(always)]
 fn lu_factor_n(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
     debug_assert_eq!(a.len(), n * n);
@@ -543,44 +505,18 @@ fn lu_factor_n(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
 
 /// Solves `LU x = P b` in place.
 ///
-/// The circuits' sizes (8 and 9) get their own copies with `n` a constant, which the compiler
-/// unrolls: a solve took about 800 instructions at n = 9 with the index loops and 300 so
-/// (Newton solves 4-5 times per step). The operations and their order are those of the
-/// textbook index loops in every copy, so the result is the same bit for bit.
+/// As [`lu_factor`]: one body on row slices, inlined with `n` a constant for the sizes 8 and
+/// 9 (Newton solves 4-5 times per step). The operations and their order are those of the
+/// textbook index loops.
 fn lu_solve(a: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
     match n {
-        8 => lu_solve_fixed::<8>(a, piv, b),
-        9 => lu_solve_fixed::<9>(a, piv, b),
+        8 => lu_solve_n(a, piv, 8, b),
+        9 => lu_solve_n(a, piv, 9, b),
         _ => lu_solve_n(a, piv, n, b),
     }
 }
 
-/// [`lu_solve`] for a size known at compile time: the loops unroll and the bounds checks go.
-#[inline(always)]
-fn lu_solve_fixed<const N: usize>(a: &[f64], piv: &[usize], b: &mut [f64]) {
-    let a = &a[..N * N];
-    let piv = &piv[..N];
-    let b: &mut [f64; N] = (&mut b[..N]).try_into().expect("length N");
-    for k in 0..N {
-        b.swap(k, piv[k]);
-    }
-    for i in 0..N {
-        let mut s = b[i];
-        for j in 0..i {
-            s -= a[i * N + j] * b[j];
-        }
-        b[i] = s;
-    }
-    for i in (0..N).rev() {
-        let mut s = b[i];
-        for j in i + 1..N {
-            s -= a[i * N + j] * b[j];
-        }
-        b[i] = s / a[i * N + i];
-    }
-}
-
-/// [`lu_solve`] for any `n`.
+/// The body of [`lu_solve`].
 #[inline(always)]
 fn lu_solve_n(a: &[f64], piv: &[usize], n: usize, b: &mut [f64]) {
     debug_assert_eq!(a.len(), n * n);
