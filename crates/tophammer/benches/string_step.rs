@@ -112,10 +112,10 @@ fn one_ms(bencher: Bencher) {
     });
 }
 
-/// The coupled loop's step: the axial family stepped with the outputs it needs fused into the
-/// same pass (`step_observe`), with 2 rows (bit displacement and velocity: every step) and 4
-/// rows (and the gauge strain and stress: every recorded step at 1 MHz); lateral and roll at
-/// rest (skipped), as in `tophammer run`.
+/// The coupled loop's step (`step_observe`): the axial step, then the outputs it needs, with 0,
+/// 1, 2 rows (bit displacement and velocity: every step) and 4 rows (and the gauge strain and
+/// stress: every recorded step at 1 MHz); lateral and roll at rest (skipped), as in
+/// `tophammer run`.
 #[divan::bench(args = [0, 1, 2, 4], max_time = 2)]
 fn coupled_step_observe(bencher: Bencher, n_rows: usize) {
     let m = paper_model(false);
@@ -143,27 +143,5 @@ fn coupled_step_observe(bencher: Bencher, n_rows: usize) {
     bencher.bench_local(|| {
         s.step_observe(black_box(&mut st), black_box(&u), &rows, &mut out);
         out.first().copied().unwrap_or(0.0)
-    });
-}
-
-/// The same as `coupled_step_observe` with 2 rows, unfused: the step, then two dot products.
-#[divan::bench(max_time = 2)]
-fn coupled_step_then_outputs(bencher: Bencher) {
-    let m = paper_model(false);
-    let s = &m.reduced;
-    let u = StringInputs {
-        drill_axial_force_n: 2e5,
-        bit_axial_force_n: -5e4,
-        ..Default::default()
-    };
-    let iu = s.output_index("string.bit.displacement").expect("output");
-    let iv = s.output_index("string.bit.velocity").expect("output");
-    let mut st = s.zero_state();
-    for _ in 0..100 {
-        s.step(&mut st, &u);
-    }
-    bencher.bench_local(|| {
-        s.step(black_box(&mut st), black_box(&u));
-        s.output(&st, &u, iu) + s.output(&st, &u, iv)
     });
 }
