@@ -10,7 +10,7 @@
 //!
 //! and an output is `y = sum_i Re(h_i z_i)`, summed in eight lane accumulators combined by a
 //! fixed tree, so the order of every floating-point operation is fixed by the source: the
-//! scalar build and the vectorised builds (AVX2, AVX-512, chosen at run time by
+//! scalar build and the vectorised build (AVX2, chosen at run time by
 //! [`pulp::Arch`]) give bit-identical results. No fused multiply-add is used (Rust never
 //! contracts `a * b + c`).
 //!
@@ -110,7 +110,8 @@ fn reduce(a: &Lane) -> f64 {
     ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
 }
 
-/// `S::f64s` vectors per [`Lane`] (8 for the scalar path, 2 for AVX2, 1 for AVX-512).
+/// `S::f64s` vectors per [`Lane`] (8 for the scalar path, 2 for AVX2; pulp's AVX-512 path,
+/// 1, is not enabled: it measured no faster on the project's machines).
 #[inline(always)]
 fn per_lane<S: pulp::Simd>() -> usize {
     LANES / (core::mem::size_of::<S::f64s>() / core::mem::size_of::<f64>())
