@@ -885,9 +885,7 @@ impl Drill {
                 // the row of the current state (the start of the run): the steps below record
                 // the states they reach
                 let n = fast_idx.len();
-                for (v, &i) in fast.iter_mut().zip(&fast_idx) {
-                    *v = string.output(&state.string, &sinputs, i);
-                }
+                string.outputs_of(&state.string, &sinputs, &fast_idx, &mut fast[..n]);
                 let u = string.output(&state.string, &sinputs, i_ub);
                 let v = string.output(&state.string, &sinputs, i_vb);
                 fast[n] = bit.forces_at((u, v), (k_now, d_now)).rock_force_n;
@@ -953,9 +951,8 @@ impl Drill {
                 );
                 if corrected {
                     // the contact law moved the state: the other outputs anew
-                    for (o, &i) in obs[2..n_obs].iter_mut().zip(&obs_rows[2..n_obs]) {
-                        *o = string.output(&state.string, &sinputs, i);
-                    }
+                    let rows = &obs_rows[2..n_obs];
+                    string.outputs_of(&state.string, &sinputs, rows, &mut obs[2..n_obs]);
                 }
                 if let Some(i) = i_wave {
                     if let (Some(w), Some(g)) = (waves.as_mut(), g_blows) {

@@ -12,7 +12,8 @@ mod waves;
 use support::{run, scenario};
 use tophammer::control::ControllerKind;
 use tophammer::drill_string::{DrillStringModel, SegmentParams, StringInputs};
-use tophammer::simulator::DRILL_GROUP;
+use tophammer::record::Recorder;
+use tophammer::simulator::{DrillSummary, DRILL_GROUP};
 use tophammer::stress_wave::{BlowAnalyser, BlowEnergies, BlowWindows};
 use tophammer::units::BAR;
 
@@ -90,68 +91,101 @@ fn stress_wave_control_lowers_the_reflected_energy_at_a_similar_penetration_rate
     // 0.6 s of the stress_wave scenario: two absorbing layers (the second from 8 mm), the bit
     // free to lift off (unilateral contact), feed supply 20 bar. Open loop the string walks back
     // off the rock and most blows reflect as tension (about 0.9 of the incident energy, 1.1 in
-    // all; 32 % of the percussion energy not delivered). The controller raises the supply
+    // all; about 30 % of the percussion energy not delivered). The controller raises the supply
     // pressure while tension comes back (it cycles between about 20 and 70 bar: the
     // compensated pump lowers the pressure only as the cylinder advances) and must lower every
     // reflected-energy figure: the tensile reflection to below half of open loop, the total
     // wave reflection and the undelivered fraction below open loop's, at a penetration rate
     // within -5 %..+20 % of open loop's (the feed term of eq. 29 adds a little), with less
-    // time off the rock, and both runs must reach the second layer.
-    let (open, _) = run(&scenario("stress_wave.toml", &["controller.kind=\"none\""]));
-    let sc = scenario("stress_wave.toml", &[]);
-    assert_eq!(sc.controller.kind, ControllerKind::StressWave);
-    let (closed, r_closed) = run(&sc);
+    // time off the rock, and every run must reach the second layer.
+    // The lift-off sequence is chaotic: a perturbation at rounding level (1e-10 of the rod's
+    // density) moves one run's undelivered fraction by up to 0.05 (0.29 to 0.34 open loop),
+    // its tensile fraction by 0.1. So each loop runs three times, at the nominal density and
+    // at +-1.3e-10 of it, and the means are compared; the undelivered fraction must drop by
+    // 0.01 (the means differ by about 0.03, the single runs by 0.02 to 0.06).
+    let ensemble = |kind: &str| {
+        let runs: Vec<_> = ["7850.0", "7850.000001", "7849.999999"]
+            .iter()
+            .map(|rho| {
+                let sets = [
+                    format!("controller.kind=\"{kind}\""),
+                    format!("drill_string.rod.density_kg_per_m3={rho}"),
+                ];
+                let refs: Vec<&str> = sets.iter().map(String::as_str).collect();
+                let sc = scenario("stress_wave.toml", &refs);
+                run(&sc)
+            })
+            .collect();
+        runs
+    };
+    let mean = |runs: &[(DrillSummary, Recorder)], f: fn(&DrillSummary) -> f64| {
+        runs.iter().map(|(s, _)| f(s)).sum::<f64>() / runs.len() as f64
+    };
+    let open_runs = ensemble("none");
+    let closed_runs = ensemble("stress_wave");
+    assert_eq!(
+        scenario("stress_wave.toml", &[]).controller.kind,
+        ControllerKind::StressWave
+    );
+    let figures = |runs: &[(DrillSummary, Recorder)]| Figures {
+        tension: mean(runs, |s| s.reflected_tension_fraction),
+        wave: mean(runs, |s| s.reflected_wave_fraction),
+        undelivered: mean(runs, |s| s.reflected_energy_fraction),
+        rate: mean(runs, |s| s.penetration_rate_m_per_min),
+        off_rock: mean(runs, |s| s.poor_contact_time_s),
+    };
+    let (open, closed) = (figures(&open_runs), figures(&closed_runs));
     let report = format!(
-        "open loop: tension {:.3}, wave {:.3}, undelivered {:.3}, {:.3} m/min, off the rock {:.3} s; \
-         closed loop: tension {:.3}, wave {:.3}, undelivered {:.3}, {:.3} m/min, off the rock {:.3} s",
-        open.reflected_tension_fraction,
-        open.reflected_wave_fraction,
-        open.reflected_energy_fraction,
-        open.penetration_rate_m_per_min,
-        open.poor_contact_time_s,
-        closed.reflected_tension_fraction,
-        closed.reflected_wave_fraction,
-        closed.reflected_energy_fraction,
-        closed.penetration_rate_m_per_min,
-        closed.poor_contact_time_s,
+        "means of 3 runs: open loop: tension {:.3}, wave {:.3}, undelivered {:.3}, {:.3} m/min, \
+         off the rock {:.3} s; closed loop: tension {:.3}, wave {:.3}, undelivered {:.3}, \
+         {:.3} m/min, off the rock {:.3} s",
+        open.tension,
+        open.wave,
+        open.undelivered,
+        open.rate,
+        open.off_rock,
+        closed.tension,
+        closed.wave,
+        closed.undelivered,
+        closed.rate,
+        closed.off_rock,
     );
     assert!(
-        open.reflected_tension_fraction > 0.5,
+        open.tension > 0.5,
         "open loop must reflect tension to prove anything: {report}"
     );
-    assert!(
-        closed.reflected_tension_fraction < 0.5 * open.reflected_tension_fraction,
-        "{report}"
-    );
-    assert!(
-        closed.reflected_wave_fraction < open.reflected_wave_fraction - 0.2,
-        "{report}"
-    );
-    assert!(
-        closed.reflected_energy_fraction < open.reflected_energy_fraction - 0.02,
-        "{report}"
-    );
-    let ratio = closed.penetration_rate_m_per_min / open.penetration_rate_m_per_min;
+    assert!(closed.tension < 0.5 * open.tension, "{report}");
+    assert!(closed.wave < open.wave - 0.2, "{report}");
+    assert!(closed.undelivered < open.undelivered - 0.01, "{report}");
+    let ratio = closed.rate / open.rate;
     assert!(
         (0.95..1.2).contains(&ratio),
         "penetration ratio {ratio:.3}: {report}"
     );
-    assert!(
-        closed.poor_contact_time_s < open.poor_contact_time_s,
-        "{report}"
-    );
-    for (name, s) in [("open", &open), ("closed", &closed)] {
-        assert!(
-            s.final_depth_m > 0.009 && s.wave_blows_analysed >= 30,
-            "{name} loop: {:.2} mm, {} blows analysed",
-            s.final_depth_m * 1e3,
-            s.wave_blows_analysed
-        );
+    assert!(closed.off_rock < open.off_rock, "{report}");
+    for (name, runs) in [("open", &open_runs), ("closed", &closed_runs)] {
+        for (s, _) in runs.iter() {
+            assert!(
+                s.final_depth_m > 0.009 && s.wave_blows_analysed >= 30,
+                "{name} loop: {:.2} mm, {} blows analysed",
+                s.final_depth_m * 1e3,
+                s.wave_blows_analysed
+            );
+        }
     }
     // the controller acted: the feed supply went above the open loop's 20 bar
-    let ps = r_closed.column(DRILL_GROUP, "feed.p_s").unwrap();
+    let ps = closed_runs[0].1.column(DRILL_GROUP, "feed.p_s").unwrap();
     let peak = ps.iter().cloned().fold(0.0, f64::max);
     assert!(peak > 40.0 * BAR, "peak feed supply {:.1} bar", peak / BAR);
+}
+
+/// Means over an ensemble of runs (`stress_wave_control_lowers_...`).
+struct Figures {
+    tension: f64,
+    wave: f64,
+    undelivered: f64,
+    rate: f64,
+    off_rock: f64,
 }
 
 #[test]

@@ -218,7 +218,8 @@ fn dense_model_refuses_bad_input_with_errors() {
 
 /// `step_observe` (the fused step + outputs the coupled loop uses) against `step` followed by
 /// `output`: the same operations in the same order, so they must agree bit for bit, for every
-/// standard output, with the lateral and roll families at rest (skipped) or loaded.
+/// standard output (but a gauge's stress, `E` times the strain before it in the list), with
+/// the lateral and roll families at rest (skipped) or loaded.
 #[test]
 fn fused_step_and_outputs_equal_step_then_output_bitwise() {
     let model = DrillStringModel::new(&DrillStringParams::default()).expect("paper model");
@@ -236,12 +237,23 @@ fn fused_step_and_outputs_equal_step_then_output_bitwise() {
             s.step_observe(&mut b, &u, &rows, &mut fused);
             for (j, &i) in rows.iter().enumerate() {
                 let y = s.output(&a, &u, i);
-                assert_eq!(
-                    fused[j].to_bits(),
-                    y.to_bits(),
-                    "step {k}, output {} ({all})",
-                    s.outputs()[i].name
-                );
+                let name = &s.outputs()[i].name;
+                if name.ends_with(".stress") {
+                    // E times the strain computed before it: equal to rounding, 1e-12 of the
+                    // blow's stress 2e5 N / 17e-4 m^2 = 1.2e8 Pa (the dot products' sums run
+                    // over terms of that size; `a_gauge_stress_from_its_strain_equals_...`)
+                    assert!(
+                        (fused[j] - y).abs() <= 1e-12 * 1.2e8,
+                        "step {k}, output {name} ({all}): {} against {y}",
+                        fused[j]
+                    );
+                } else {
+                    assert_eq!(
+                        fused[j].to_bits(),
+                        y.to_bits(),
+                        "step {k}, output {name} ({all})"
+                    );
+                }
             }
         }
         assert_eq!(a, b);

@@ -350,3 +350,55 @@ fn boundary_change_on_kept_modes_matches_a_full_rebuild() {
         );
     }
 }
+
+/// `outputs_of` computes a gauge's stress as `E` times its strain when both are asked for (one
+/// dot product fewer): the same value as the stress row's own dot product to rounding (1e-12
+/// of the peak: the two sums of ~100 terms differ in their last bits), `E` times the strain it
+/// returns (to the ulp of `E` as a ratio of two coefficients), and the stress row's own value when the strain is not in the list; a
+/// gauge in the bit agrees too.
+#[test]
+fn a_gauge_stress_from_its_strain_equals_its_own_row() {
+    let mut p = DrillStringParams::default();
+    p.gauge_positions_m = vec![1.55, p.rod.length_m + 0.1 * p.bit.length_m];
+    let model = DrillStringModel::new(&p).unwrap();
+    let s = &model.reduced;
+    let idx = |n: &str| s.output_index(n).unwrap();
+    let (strain, stress) = (idx("string.gauge_0.strain"), idx("string.gauge_0.stress"));
+    let mut st = s.zero_state();
+    let dt = s.dt();
+    let e = p.rod.youngs_modulus_pa;
+    let mut peak = 0.0f64;
+    let mut worst = 0.0f64;
+    for k in 0..400 {
+        let u = inputs_at(k, dt);
+        let mut out = [0.0; 2];
+        s.step_observe(&mut st, &u, &[strain, stress], &mut out);
+        // E times strain, with E as the ratio of the two rows' coefficients (to an ulp)
+        assert!(
+            (out[1] - e * out[0]).abs() <= 4.0 * f64::EPSILON * out[1].abs(),
+            "step {k}: stress {} is not E times strain {}",
+            out[1],
+            out[0]
+        );
+        let own = s.output(&st, &u, stress);
+        peak = peak.max(own.abs());
+        worst = worst.max((own - out[1]).abs());
+        let mut alone = [0.0];
+        s.outputs_of(&st, &u, &[stress], &mut alone);
+        assert_eq!(alone[0], own, "stress alone is its own row");
+    }
+    assert!(peak > 1e7, "the blow reached the gauge: {peak} Pa");
+    assert!(
+        worst <= 1e-12 * peak,
+        "{worst} Pa against a peak of {peak} Pa"
+    );
+    let (s1, t1) = (idx("string.gauge_1.strain"), idx("string.gauge_1.stress"));
+    let mut out = [0.0; 2];
+    s.outputs_of(&st, &StringInputs::default(), &[s1, t1], &mut out);
+    let own = s.output(&st, &StringInputs::default(), t1);
+    assert!(
+        (own - out[1]).abs() <= 1e-12 * peak,
+        "bit gauge: {own} Pa from its row, {} Pa from its strain",
+        out[1]
+    );
+}

@@ -10,9 +10,10 @@
 //!
 //! and an output is `y = sum_i Re(h_i z_i)`, summed in eight lane accumulators combined by a
 //! fixed tree, so the order of every floating-point operation is fixed by the source: the
-//! scalar build and the vectorised build (AVX2, chosen at run time by
-//! [`pulp::Arch`]) give bit-identical results. No fused multiply-add is used (Rust never
-//! contracts `a * b + c`).
+//! scalar build and the vectorised builds (AVX2 or AVX-512, chosen at run time by
+//! [`pulp::Arch`]) give bit-identical results. The kernels use fused multiply-adds (rounded
+//! once; the scalar path's `f64::mul_add` is the same operation), which halve the
+//! floating-point instructions of a step.
 //!
 //! The kernels are written with pulp's vector operations (`S::f64s`), so that the dispatched
 //! path is vectorised whatever the compiler's auto-vectoriser makes of it. A step fused with
@@ -110,8 +111,7 @@ fn reduce(a: &Lane) -> f64 {
     ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
 }
 
-/// `S::f64s` vectors per [`Lane`] (8 for the scalar path, 2 for AVX2; pulp's AVX-512 path,
-/// 1, is not enabled: it measured no faster on the project's machines).
+/// `S::f64s` vectors per [`Lane`] (8 for the scalar path, 2 for AVX2, 1 for AVX-512).
 #[inline(always)]
 fn per_lane<S: pulp::Simd>() -> usize {
     LANES / (core::mem::size_of::<S::f64s>() / core::mem::size_of::<f64>())
@@ -128,10 +128,12 @@ fn vecs_mut<S: pulp::Simd>(v: &mut [Lane]) -> &mut [S::f64s] {
 }
 
 /// The step of vector `i`: `z <- a z + g0 u0 + g1 u1`, in the order
-/// `((ar xr - ai xi) + g0r u0) + g1r u1` and `((ar xi + ai xr) + g0i u0) + g1i u1` (no fused
-/// multiply-add: every path rounds alike).
+/// `fnma(ai, xi, fma(ar, xr, fma(g0r, u0, g1r u1)))` and
+/// `fma(ai, xr, fma(ar, xi, fma(g0i, u0, g1i u1)))` (fused multiply-adds, each rounded once:
+/// the scalar path's `f64::mul_add` rounds alike). With `BIT = false` the bit input `u1` is
+/// zero and its terms are left out (`fma(g0r, u0, 0) = g0r u0`: the same values).
 #[inline(always)]
-fn step_vec<S: pulp::Simd>(
+fn step_vec<S: pulp::Simd, const BIT: bool>(
     simd: S,
     s: &StepVecs<'_, S>,
     i: usize,
@@ -141,26 +143,42 @@ fn step_vec<S: pulp::Simd>(
 ) {
     let (xr, xi) = (*zr, *zi);
     let (ar, ai) = (s.ar[i], s.ai[i]);
-    let r = simd.sub_f64s(simd.mul_f64s(ar, xr), simd.mul_f64s(ai, xi));
-    let r = simd.add_f64s(r, simd.mul_f64s(s.g0r[i], u.0));
-    *zr = simd.add_f64s(r, simd.mul_f64s(s.g1r[i], u.1));
-    let m = simd.add_f64s(simd.mul_f64s(ar, xi), simd.mul_f64s(ai, xr));
-    let m = simd.add_f64s(m, simd.mul_f64s(s.g0i[i], u.0));
-    *zi = simd.add_f64s(m, simd.mul_f64s(s.g1i[i], u.1));
+    let (r, m) = if BIT {
+        (
+            simd.mul_add_f64s(s.g0r[i], u.0, simd.mul_f64s(s.g1r[i], u.1)),
+            simd.mul_add_f64s(s.g0i[i], u.0, simd.mul_f64s(s.g1i[i], u.1)),
+        )
+    } else {
+        (simd.mul_f64s(s.g0r[i], u.0), simd.mul_f64s(s.g0i[i], u.0))
+    };
+    let r = simd.mul_add_f64s(ar, xr, r);
+    *zr = simd.negate_mul_add_f64s(ai, xi, r);
+    let m = simd.mul_add_f64s(ar, xi, m);
+    *zi = simd.mul_add_f64s(ai, xr, m);
 }
 
-/// `acc + (hr zr - hi zi)` for vector `i` of a row.
+/// The accumulators of one lane vector of an output row: the real and the imaginary part's
+/// products, each split over even and odd chunks (four independent chains, so the fused
+/// multiply-adds overlap instead of waiting on one another).
+type Acc<V> = [V; 4];
+
+/// `acc[2p] += hr zr`, `acc[2p + 1] -= hi zi` for vector `i` of a row (`p` the chunk's parity).
 #[inline(always)]
-fn acc_vec<S: pulp::Simd>(
+fn acc_vec<S: pulp::Simd, const P: usize>(
     simd: S,
-    acc: S::f64s,
+    acc: &mut Acc<S::f64s>,
     h: (&[S::f64s], &[S::f64s]),
     i: usize,
-    zr: S::f64s,
-    zi: S::f64s,
-) -> S::f64s {
-    let t = simd.sub_f64s(simd.mul_f64s(h.0[i], zr), simd.mul_f64s(h.1[i], zi));
-    simd.add_f64s(acc, t)
+    z: (&[S::f64s], &[S::f64s]),
+) {
+    acc[2 * P] = simd.mul_add_f64s(h.0[i], z.0[i], acc[2 * P]);
+    acc[2 * P + 1] = simd.negate_mul_add_f64s(h.1[i], z.1[i], acc[2 * P + 1]);
+}
+
+/// The four chains of a lane vector combined, `(re0 + re1) + (im0 + im1)`.
+#[inline(always)]
+fn combine<S: pulp::Simd>(simd: S, a: &Acc<S::f64s>) -> S::f64s {
+    simd.add_f64s(simd.add_f64s(a[0], a[2]), simd.add_f64s(a[1], a[3]))
 }
 
 /// The lane accumulators (`per_lane` vectors) summed in the fixed order of [`reduce`].
@@ -215,9 +233,13 @@ impl pulp::WithSimd for StepOp<'_> {
         let n = s.len() * per_lane::<S>();
         let c = StepVecs::<S>::new(s);
         let (zr, zi) = (vecs_mut::<S>(re), vecs_mut::<S>(im));
+        let bit = u[1] != 0.0;
         let u = (simd.splat_f64s(u[0]), simd.splat_f64s(u[1]));
-        for (i, (r, m)) in zr.iter_mut().zip(zi.iter_mut()).enumerate().take(n) {
-            step_vec(simd, &c, i, r, m, u);
+        let states = zr.iter_mut().zip(zi.iter_mut()).enumerate().take(n);
+        if bit {
+            states.for_each(|(i, (r, m))| step_vec::<S, true>(simd, &c, i, r, m, u));
+        } else {
+            states.for_each(|(i, (r, m))| step_vec::<S, false>(simd, &c, i, r, m, u));
         }
     }
 }
@@ -234,23 +256,36 @@ struct DotOp<'a> {
     im: &'a [Lane],
 }
 
+/// `sum_i Re(h_i z_i)` over the padded states `z` (the body of [`DotOp`] and [`DotsOp`]).
+#[inline(always)]
+fn dot_body<S: pulp::Simd>(simd: S, row: &RowLanes, re: &[Lane], im: &[Lane]) -> f64 {
+    let v = per_lane::<S>();
+    let n = row.h_re.len();
+    let h = (vecs::<S>(&row.h_re), vecs::<S>(&row.h_im));
+    let z = (vecs::<S>(re), vecs::<S>(im));
+    let zero = simd.splat_f64s(0.0);
+    let mut out = [zero; LANES];
+    for (j, o) in out.iter_mut().enumerate().take(v) {
+        let mut acc: Acc<S::f64s> = [zero; 4];
+        let mut c = 0;
+        while c + 1 < n {
+            acc_vec::<S, 0>(simd, &mut acc, h, c * v + j, z);
+            acc_vec::<S, 1>(simd, &mut acc, h, (c + 1) * v + j, z);
+            c += 2;
+        }
+        if c < n {
+            acc_vec::<S, 0>(simd, &mut acc, h, c * v + j, z);
+        }
+        *o = combine(simd, &acc);
+    }
+    reduce_vecs::<S>(&out)
+}
+
 impl pulp::WithSimd for DotOp<'_> {
     type Output = f64;
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) -> f64 {
-        let Self { row, re, im } = self;
-        let v = per_lane::<S>();
-        let n = row.h_re.len() * v;
-        let h = (vecs::<S>(&row.h_re), vecs::<S>(&row.h_im));
-        let (zr, zi) = (vecs::<S>(re), vecs::<S>(im));
-        let mut acc = [simd.splat_f64s(0.0); LANES];
-        for c in 0..n / v {
-            for (j, a) in acc.iter_mut().enumerate().take(v) {
-                let i = c * v + j;
-                *a = acc_vec(simd, *a, h, i, zr[i], zi[i]);
-            }
-        }
-        reduce_vecs::<S>(&acc)
+        dot_body(simd, self.row, self.re, self.im)
     }
 }
 
@@ -258,6 +293,42 @@ impl pulp::WithSimd for DotOp<'_> {
 #[inline]
 pub(crate) fn dot(arch: pulp::Arch, row: &RowLanes, re: &[Lane], im: &[Lane]) -> f64 {
     arch.dispatch(DotOp { row, re, im })
+}
+
+struct DotsOp<'a, F> {
+    rows: F,
+    re: &'a [Lane],
+    im: &'a [Lane],
+    out: &'a mut [f64],
+}
+
+impl<'a, F> pulp::WithSimd for DotsOp<'a, F>
+where
+    F: Fn(usize) -> Option<(&'a RowLanes, std::ops::Range<usize>)>,
+{
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let Self { rows, re, im, out } = self;
+        for (k, o) in out.iter_mut().enumerate() {
+            if let Some((row, c)) = rows(k) {
+                *o = dot_body(simd, row, &re[c.clone()], &im[c]);
+            }
+        }
+    }
+}
+
+/// [`dot`] of several rows in one dispatch: `out[k]` is the dot product of `rows(k)`, a row
+/// and the chunks of its family in `(re, im)`, or left as it is where `rows(k)` is `None`.
+#[inline]
+pub(crate) fn dots<'a>(
+    arch: pulp::Arch,
+    rows: impl Fn(usize) -> Option<(&'a RowLanes, std::ops::Range<usize>)>,
+    re: &'a [Lane],
+    im: &'a [Lane],
+    out: &'a mut [f64],
+) {
+    arch.dispatch(DotsOp { rows, re, im, out })
 }
 
 #[cfg(test)]
@@ -287,20 +358,33 @@ mod tests {
             .collect();
         let h = sample(m, 0.4);
         let z0 = sample(m, 0.5);
-        let u = [2.5, -1.25];
+        // with a bit input, and without (the kernel leaves its terms out)
+        for u in [[2.5, -1.25], [2.5, 0.0]] {
+            check_kernels(&a, &g, &h, &z0, u);
+        }
+    }
 
-        let mut plain = z0.clone();
+    fn check_kernels(a: &[c64], g: &[[c64; 2]], h: &[c64], z0: &[c64], u: [f64; 2]) {
+        let m = a.len();
+
+        // the kernel's order of fused multiply-adds (`step_vec`)
+        let mut plain = z0.to_vec();
         for i in 0..m {
-            plain[i] = a[i] * plain[i] + g[i][0] * u[0] + g[i][1] * u[1];
+            let (x, a, g0, g1) = (plain[i], a[i], g[i][0], g[i][1]);
+            let re = g0.re.mul_add(u[0], g1.re * u[1]);
+            let re = (-a.im).mul_add(x.im, a.re.mul_add(x.re, re));
+            let im = g0.im.mul_add(u[0], g1.im * u[1]);
+            let im = a.im.mul_add(x.re, a.re.mul_add(x.im, im));
+            plain[i] = c64::new(re, im);
         }
         let y_plain: f64 = h.iter().zip(&plain).map(|(h, z)| (h * z).re).sum();
         let mag: f64 = h.iter().zip(&plain).map(|(h, z)| (h * z).norm()).sum();
 
-        let s = StepLanes::new(&a, &g);
-        let row = RowLanes::new(&h);
+        let s = StepLanes::new(a, g);
+        let row = RowLanes::new(h);
         let mut results = Vec::new();
         for arch in [pulp::Arch::Scalar, pulp::Arch::new()] {
-            let (mut re, mut im) = to_lanes(&z0);
+            let (mut re, mut im) = to_lanes(z0);
             step(arch, &s, &mut re, &mut im, u);
             for i in 0..m {
                 assert_eq!(get(&re, &im, i), plain[i], "state {i}");

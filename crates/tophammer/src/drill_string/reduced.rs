@@ -159,6 +159,31 @@ struct OutputRow {
     h: RowLanes,
     /// Static-correction feedthrough on the family's two inputs.
     feed: [f64; 2],
+    /// `Some((j, c))`: this output is `c` times the earlier output `j` (a gauge's stress is `E`
+    /// times its strain), so a list of outputs that holds both needs one dot product.
+    multiple_of: Option<(usize, f64)>,
+}
+
+/// `Some(c)` if output `b` is `c` times output `a` (same family, same DOF, coefficients in
+/// one ratio to 1e-14): the ratio of their first coefficients.
+fn multiple_of(a: &OutputDef, b: &OutputDef) -> Option<f64> {
+    let first = a.displacement.first().or(a.velocity.first())?;
+    let second = b.displacement.first().or(b.velocity.first())?;
+    if a.family != b.family
+        || a.displacement.len() != b.displacement.len()
+        || a.velocity.len() != b.velocity.len()
+        || first.1 == 0.0
+    {
+        return None;
+    }
+    let c = second.1 / first.1;
+    let pairs = a.displacement.iter().zip(&b.displacement);
+    let same = pairs
+        .chain(a.velocity.iter().zip(&b.velocity))
+        .all(|(x, y)| {
+            x.0 == y.0 && (y.1 - c * x.1).abs() <= 1e-14 * y.1.abs().max(c.abs() * x.1.abs())
+        });
+    same.then_some(c)
 }
 
 /// The reduced drill-string model, ready to step.
@@ -404,7 +429,9 @@ impl ReducedString {
     }
 
     /// [`ReducedString::step`], then outputs `rows` of the new state into `out` (as
-    /// [`ReducedString::output`] with the same inputs). Allocation-free.
+    /// [`ReducedString::output`] with the same inputs, to rounding: an output that is a
+    /// multiple of one earlier in `rows`, a gauge's stress after its strain, is that multiple
+    /// of its value). Allocation-free.
     ///
     /// # Panics
     /// If `out` is shorter than `rows` or a row index is out of range (programmer errors).
@@ -418,8 +445,48 @@ impl ReducedString {
     ) {
         assert!(out.len() >= rows.len(), "step_observe: `out` too short");
         self.step(state, inputs);
-        for (o, &i) in out.iter_mut().zip(rows) {
-            *o = self.output(state, inputs, i);
+        self.outputs_of(state, inputs, rows, out);
+    }
+
+    /// Outputs `rows` of `state` into `out`, each as [`ReducedString::output`], but an output
+    /// that is a multiple of one earlier in `rows` is that multiple of its value (one dot
+    /// product fewer). Allocation-free.
+    ///
+    /// # Panics
+    /// If `out` is shorter than `rows` or a row index is out of range (programmer errors).
+    #[inline]
+    pub fn outputs_of(
+        &self,
+        state: &StringState,
+        inputs: &StringInputs,
+        rows: &[usize],
+        out: &mut [f64],
+    ) {
+        assert!(out.len() >= rows.len(), "outputs_of: `out` too short");
+        let out = &mut out[..rows.len()];
+        // the position in `rows` of the output each is a multiple of, if that comes earlier
+        let earlier = |k: usize| {
+            let (j, c) = self.rows[rows[k]].multiple_of?;
+            rows[..k].iter().position(|&r| r == j).map(|p| (p, c))
+        };
+        lanes::dots(
+            self.arch,
+            |k| match earlier(k) {
+                Some(_) => None,
+                None => {
+                    let row = &self.rows[rows[k]];
+                    Some((&row.h, self.families[row.family].chunk_range()))
+                }
+            },
+            &state.re,
+            &state.im,
+            out,
+        );
+        for k in 0..rows.len() {
+            out[k] = match earlier(k) {
+                Some((p, c)) => c * out[p],
+                None => self.with_feed(out[k], rows[k], inputs),
+            };
         }
     }
 
@@ -470,10 +537,16 @@ impl ReducedString {
                 s * f.weight[i]
             })
             .collect();
+        let multiple = self
+            .outputs
+            .iter()
+            .enumerate()
+            .find_map(|(j, o)| multiple_of(o, &def).map(|c| (j, c)));
         self.rows.push(OutputRow {
             family: fi,
             h: RowLanes::new(&h),
             feed,
+            multiple_of: multiple,
         });
         self.outputs.push(def);
         Ok(self.outputs.len() - 1)
@@ -486,8 +559,20 @@ impl ReducedString {
         let row = &self.rows[i];
         let f = &self.families[row.family];
         let c = f.chunk_range();
-        let [u0, u1] = inputs.of(f.family);
         let dynamic = lanes::dot(self.arch, &row.h, &state.re[c.clone()], &state.im[c]);
+        self.with_feed(dynamic, i, inputs)
+    }
+
+    /// Output `i` from its modal part `dynamic`: plus the static correction's feedthrough of
+    /// the inputs.
+    #[inline(always)]
+    fn with_feed(&self, dynamic: f64, i: usize, inputs: &StringInputs) -> f64 {
+        let row = &self.rows[i];
+        if row.feed == [0.0, 0.0] {
+            // a velocity has no static correction
+            return dynamic;
+        }
+        let [u0, u1] = inputs.of(self.families[row.family].family);
         dynamic + row.feed[0] * u0 + row.feed[1] * u1
     }
 
