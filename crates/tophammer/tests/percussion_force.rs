@@ -480,3 +480,59 @@ fn parameters_parse_from_toml_and_refuse_unknown_keys() {
     );
     assert!(toml::from_str::<PercussionParams>("rod_area = 1.0").is_err());
 }
+
+/// The blow times against the phase accumulator's closed form: from phase `ϕ0` at `t = 0`
+/// with rate `f`, blow `n` starts where `ϕ0 + f t` reaches the `n`-th integer above or at
+/// `ϕ0` (so `ϕ0 = 0` strikes at once). Start phases in [0, 1), rates from 1 Hz to a blow per
+/// step, steps of 1 us; a state set outside [0, 1) (its field is public) is folded back.
+/// Tolerance: 1e-9 s on each start (the accumulator's round-off over 2e5 additions of
+/// `f dt`, about 1e-11 each, relative to the 1 us step).
+#[test]
+fn blow_starts_follow_the_phase_accumulator_closed_form() {
+    let perc = Percussion::new(PercussionParams::default()).unwrap();
+    let (q, p) = (80.0 * LPM, 180.0 * BAR);
+    for (phi0, dphi) in [
+        (0.0, 60.0 * DT),
+        (0.25, 60.0 * DT),
+        (0.999_999, 1e-6),
+        (0.5, 0.37),
+        (0.0, 1.0),
+        (1.75, 60.0 * DT),
+        (-0.25, 60.0 * DT),
+    ] {
+        let mut st = PercussionState::with_phase(phi0);
+        let hold = tophammer::percussion::PercussionHold {
+            dphi,
+            amplitude_n: perc.amplitude_n(q, p),
+        };
+        let mut starts = Vec::new();
+        for k in 0..200_000 {
+            let before = st.blows;
+            perc.force_held(&mut st, k as f64 * DT, DT, &hold);
+            if st.blows > before {
+                starts.push(st.last_blow_time_s.unwrap());
+            }
+            assert!(
+                (0.0..1.0).contains(&st.phase),
+                "phase {} ({phi0}, {dphi})",
+                st.phase
+            );
+        }
+        let first = phi0.ceil() - phi0; // phase to the first integer at or above ϕ0
+        let expected: Vec<f64> = (0..)
+            .map(|n| (first + n as f64) / dphi * DT)
+            .take_while(|&t| t < 200_000.0 * DT * (1.0 - 1e-12))
+            .collect();
+        assert_eq!(
+            starts.len(),
+            expected.len(),
+            "blows from ϕ0 = {phi0}, f dt = {dphi}"
+        );
+        for (i, (a, b)) in starts.iter().zip(&expected).enumerate() {
+            assert!(
+                (a - b).abs() < 1e-9,
+                "blow {i} from ϕ0 = {phi0}: {a} s, {b} s"
+            );
+        }
+    }
+}

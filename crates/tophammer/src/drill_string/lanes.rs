@@ -295,38 +295,38 @@ pub(crate) fn dot(arch: pulp::Arch, row: &RowLanes, re: &[Lane], im: &[Lane]) ->
     arch.dispatch(DotOp { row, re, im })
 }
 
-struct DotsOp<'a, F> {
-    rows: F,
+/// A row to evaluate with [`dots`]: its coefficients and the chunks of its family.
+pub(crate) type DotRow<'a> = Option<(&'a RowLanes, std::ops::Range<usize>)>;
+
+struct DotsOp<'a> {
+    rows: &'a [DotRow<'a>],
     re: &'a [Lane],
     im: &'a [Lane],
     out: &'a mut [f64],
 }
 
-impl<'a, F> pulp::WithSimd for DotsOp<'a, F>
-where
-    F: Fn(usize) -> Option<(&'a RowLanes, std::ops::Range<usize>)>,
-{
+impl pulp::WithSimd for DotsOp<'_> {
     type Output = ();
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) {
         let Self { rows, re, im, out } = self;
-        for (k, o) in out.iter_mut().enumerate() {
-            if let Some((row, c)) = rows(k) {
-                *o = dot_body(simd, row, &re[c.clone()], &im[c]);
+        for (o, r) in out.iter_mut().zip(rows) {
+            if let Some((row, c)) = r {
+                *o = dot_body(simd, row, &re[c.clone()], &im[c.clone()]);
             }
         }
     }
 }
 
-/// [`dot`] of several rows in one dispatch: `out[k]` is the dot product of `rows(k)`, a row
-/// and the chunks of its family in `(re, im)`, or left as it is where `rows(k)` is `None`.
+/// [`dot`] of several rows in one dispatch: `out[k]` is the dot product of `rows[k]`, a row
+/// and the chunks of its family in `(re, im)`, or left as it is where `rows[k]` is `None`.
 #[inline]
-pub(crate) fn dots<'a>(
+pub(crate) fn dots(
     arch: pulp::Arch,
-    rows: impl Fn(usize) -> Option<(&'a RowLanes, std::ops::Range<usize>)>,
-    re: &'a [Lane],
-    im: &'a [Lane],
-    out: &'a mut [f64],
+    rows: &[DotRow<'_>],
+    re: &[Lane],
+    im: &[Lane],
+    out: &mut [f64],
 ) {
     arch.dispatch(DotsOp { rows, re, im, out })
 }

@@ -463,27 +463,31 @@ impl ReducedString {
         out: &mut [f64],
     ) {
         assert!(out.len() >= rows.len(), "outputs_of: `out` too short");
-        let out = &mut out[..rows.len()];
-        // the position in `rows` of the output each is a multiple of, if that comes earlier
-        let earlier = |k: usize| {
-            let (j, c) = self.rows[rows[k]].multiple_of?;
-            rows[..k].iter().position(|&r| r == j).map(|p| (p, c))
-        };
-        lanes::dots(
-            self.arch,
-            |k| match earlier(k) {
-                Some(_) => None,
-                None => {
-                    let row = &self.rows[rows[k]];
-                    Some((&row.h, self.families[row.family].chunk_range()))
-                }
-            },
-            &state.re,
-            &state.im,
-            out,
-        );
-        for k in 0..rows.len() {
-            out[k] = match earlier(k) {
+        /// Rows evaluated in one dispatch (more go one by one).
+        const MAX: usize = 8;
+        if rows.len() > MAX {
+            for (o, &i) in out.iter_mut().zip(rows) {
+                *o = self.output(state, inputs, i);
+            }
+            return;
+        }
+        // per row: the position in `rows` and factor of the output it is a multiple of, if
+        // that comes earlier; else its coefficients for the dot product
+        let mut multiple = [None; MAX];
+        let mut refs: [lanes::DotRow<'_>; MAX] = Default::default();
+        for (k, &i) in rows.iter().enumerate() {
+            let row = &self.rows[i];
+            multiple[k] = row
+                .multiple_of
+                .and_then(|(j, c)| rows[..k].iter().position(|&r| r == j).map(|p| (p, c)));
+            if multiple[k].is_none() {
+                refs[k] = Some((&row.h, self.families[row.family].chunk_range()));
+            }
+        }
+        let n = rows.len();
+        lanes::dots(self.arch, &refs[..n], &state.re, &state.im, &mut out[..n]);
+        for k in 0..n {
+            out[k] = match multiple[k] {
                 Some((p, c)) => c * out[p],
                 None => self.with_feed(out[k], rows[k], inputs),
             };

@@ -422,7 +422,9 @@ impl Percussion {
         // blows starting in the step: the integers n with ϕ0 ≤ n < ϕ0 + f dt
         let dphi = h.dphi;
         let phi1 = st.phase + dphi;
-        if dphi > 0.0 {
+        // with ϕ0 in (0, 1) no blow starts unless ϕ0 + f dt reaches 1 (the test saves the
+        // rounding calls of the steps between blows; the same values)
+        if dphi > 0.0 && !(st.phase > 0.0 && phi1 < 1.0) {
             let mut n = st.phase.ceil();
             while n < phi1 {
                 let s = (n - st.phase) / dphi; // fraction of the step before the blow
@@ -436,7 +438,11 @@ impl Percussion {
                 n += 1.0;
             }
         }
-        st.phase = phi1 - phi1.floor();
+        st.phase = if (0.0..1.0).contains(&phi1) {
+            phi1
+        } else {
+            phi1 - phi1.floor()
+        };
         impulse / dt
     }
 }
