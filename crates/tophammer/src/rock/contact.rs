@@ -169,6 +169,9 @@ impl BitEnd {
     #[inline]
     pub fn input(&self, rock: (f64, f64)) -> f64 {
         match self.law {
+            // on the model's own rock the law's force is the model's: nothing to add (the
+            // same 0 as the subtraction below gives, without its arithmetic at every step)
+            BitContact::Linear if rock == self.model_kd => 0.0,
             BitContact::Linear => {
                 self.law
                     .forces(self.u, self.v, self.model_kd, rock)
