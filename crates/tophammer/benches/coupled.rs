@@ -4,7 +4,8 @@
 //! Run: `cargo bench -p tophammer --bench coupled`. Each sample builds nothing: the models are
 //! built once, then `Drill::run` drills `SIMULATED_S` from rest into a fresh results folder
 //! that streams NPZ only (CSV and MAT off: the text formatting of a 1 MHz CSV is measured by
-//! the `record` benchmark). RTF = `SIMULATED_S / (time per run)`; one core.
+//! the `record` benchmark). RTF = `SIMULATED_S / (time per run)`, printed by divan as the
+//! throughput in `Mitem/s` (one item per simulated microsecond); one core.
 
 use std::path::PathBuf;
 
@@ -45,16 +46,20 @@ fn paper_run(bencher: Bencher, strain_period_s: f64) {
         npz: true,
         mat: false,
     };
-    bencher.bench_local(|| {
-        let mut dir = ResultsDir::create_with(&out, true, formats.clone()).expect("results");
-        let mut state = drill.initial_state().expect("state");
-        let sum = drill
-            .run(&mut state, dir.recorder(), None, |_| {})
-            .expect("run");
-        dir.write_summary(&sum).expect("summary");
-        dir.finish(tophammer::record::RunStatus::Complete)
-            .expect("finish");
-        sum
-    });
+    // one item per simulated microsecond (a string step): divan's "Mitem/s" is the RTF
+    let steps = (SIMULATED_S / 1e-6).round() as u64;
+    bencher
+        .counter(divan::counter::ItemsCount::new(steps))
+        .bench_local(|| {
+            let mut dir = ResultsDir::create_with(&out, true, formats.clone()).expect("results");
+            let mut state = drill.initial_state().expect("state");
+            let sum = drill
+                .run(&mut state, dir.recorder(), None, |_| {})
+                .expect("run");
+            dir.write_summary(&sum).expect("summary");
+            dir.finish(tophammer::record::RunStatus::Complete)
+                .expect("finish");
+            sum
+        });
     let _ = std::fs::remove_dir_all(&out);
 }
