@@ -103,8 +103,8 @@ fn stress_wave_control_lowers_the_reflected_energy_at_a_similar_penetration_rate
     // its tensile fraction by 0.1. So each loop runs three times, at the nominal density and
     // at +-1.3e-10 of it, and the means are compared; the undelivered fraction must drop by
     // 0.01 (the means differ by about 0.03, the single runs by 0.02 to 0.06).
-    let ensemble = |kind: &str| {
-        let runs: Vec<_> = ["7850.0", "7850.000001", "7849.999999"]
+    let ensemble = |kind: &str| -> Vec<_> {
+        ["7850.0", "7850.000001", "7849.999999"]
             .iter()
             .map(|rho| {
                 let sets = [
@@ -115,8 +115,7 @@ fn stress_wave_control_lowers_the_reflected_energy_at_a_similar_penetration_rate
                 let sc = scenario("stress_wave.toml", &refs);
                 run(&sc)
             })
-            .collect();
-        runs
+            .collect()
     };
     let mean = |runs: &[(DrillSummary, Recorder)], f: fn(&DrillSummary) -> f64| {
         runs.iter().map(|(s, _)| f(s)).sum::<f64>() / runs.len() as f64

@@ -443,14 +443,14 @@ impl ReducedString {
         rows: &[usize],
         out: &mut [f64],
     ) {
-        assert!(out.len() >= rows.len(), "step_observe: `out` too short");
         self.step(state, inputs);
         self.outputs_of(state, inputs, rows, out);
     }
 
-    /// Outputs `rows` of `state` into `out`, each as [`ReducedString::output`], but an output
-    /// that is a multiple of one earlier in `rows` is that multiple of its value (one dot
-    /// product fewer). Allocation-free.
+    /// Outputs `rows` of `state` into `out`, each as [`ReducedString::output`], but in a list
+    /// of up to 8 rows (one dispatch) an output that is a multiple of one earlier in `rows` is
+    /// that multiple of its value (one dot product fewer); longer lists are evaluated row by
+    /// row. Allocation-free.
     ///
     /// # Panics
     /// If `out` is shorter than `rows` or a row index is out of range (programmer errors).
