@@ -145,3 +145,46 @@ fn coupled_step_observe(bencher: Bencher, n_rows: usize) {
         out.first().copied().unwrap_or(0.0)
     });
 }
+
+/// A quiet span of the coupled loop, 100 steps with the bit displacement and velocity after
+/// each (no bit force: the string on the model's own rock): `stepped` steps and evaluates the
+/// two rows (`step_observe`), `held` evaluates them from the tables of held steps
+/// (`HeldSteps::span_dynamic`, then `complete` per step) and advances the state once.
+#[divan::bench(args = ["stepped", "held"], max_time = 2)]
+fn quiet_span_100(bencher: Bencher, how: &str) {
+    let m = paper_model(false);
+    let s = &m.reduced;
+    let rows = [
+        s.output_index("string.bit.displacement").expect("output"),
+        s.output_index("string.bit.velocity").expect("output"),
+    ];
+    let held = s.held_steps(&rows, 100);
+    let u = StringInputs {
+        drill_axial_force_n: 2e4,
+        ..Default::default()
+    };
+    let mut st = s.zero_state();
+    for _ in 0..100 {
+        s.step(&mut st, &load());
+    }
+    let mut out = [0.0; 2];
+    bencher.bench_local(|| {
+        let mut acc = 0.0;
+        if how == "held" {
+            let mut span = [[0.0; 2]; 100];
+            held.span_dynamic(s, &st, &mut span);
+            for (k, [du, dv]) in span.iter().enumerate() {
+                let ub = held.complete(s, 0, k + 1, *du, &u, &[]);
+                let vb = held.complete(s, 1, k + 1, *dv, &u, &[]);
+                acc += ub * vb;
+            }
+            held.advance(s, &mut st, 100, &u, &[]);
+        } else {
+            for _ in 0..100 {
+                s.step_observe(&mut st, &u, &rows, &mut out);
+                acc += out[0] * out[1];
+            }
+        }
+        black_box(acc)
+    });
+}

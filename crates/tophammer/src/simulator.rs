@@ -20,7 +20,11 @@
 //!    and held over the interval (ZOH);
 //! 4. the feed and rotation circuits advance over `H` (TR-BDF2, adaptive inside `H`);
 //! 5. the drill string takes `H / dt` exact steps; at each, the drill-end force is the
-//!    percussion force plus the feed force `F_rock` transmitted through the string.
+//!    percussion force plus the feed force `F_rock` transmitted through the string. Quiet
+//!    spans (no percussion force, no wave window open, the linear contact law) are evaluated
+//!    from tables of held steps ([`HeldSteps`]: each step's bit motion and recorded outputs by
+//!    dot products, the state advanced once per span), with the same results to rounding
+//!    ([`Drill::with_held_steps`]).
 //!
 //! The hold in step 3 is explicit: the rock's damping on the feed, `dF_rock/dv` (about
 //! 6.4e6 N s/m with the defaults), against the feed's moving mass limits `H` for stability to
@@ -62,15 +66,18 @@ pub use crate::control::Controller;
 use crate::control::{
     Commands, ControllerConfig, ControllerKind, Measurements, SensorParams, Sensors,
 };
-use crate::drill_string::{DrillStringModel, ReducedString, StringInputs, StringState};
+use crate::drill_string::{DrillStringModel, HeldSteps, ReducedString, StringInputs, StringState};
 use crate::error::{check_param, check_positive, ModelError, Problems, SimError};
 use crate::hydraulics::circuits::{
     FeedCircuit, FeedInputs, FeedState, RotationCircuit, RotationInputs, RotationState,
 };
 use crate::hydraulics::runner::CircuitsParams;
-use crate::percussion::{Percussion, PercussionParams, PercussionState};
+use crate::percussion::{Percussion, PercussionHold, PercussionParams, PercussionState};
 use crate::record::{GroupId, Recorder, StopFlag};
-use crate::rock::{BitEnd, RockInputs, RockModel, RockModelParams, RockProfile, RockProperties};
+use crate::rock::{
+    BitContact, BitEnd, ContactForces, RockInputs, RockModel, RockModelParams, RockProfile,
+    RockProperties,
+};
 use crate::signal::Signal;
 use crate::stress_wave::{BlowAnalyser, BlowWindows};
 use crate::units::{BAR, LPM};
@@ -266,6 +273,9 @@ pub struct DrillSummary {
     pub controller_samples: u64,
     /// Re-projections of the string for new boundary values.
     pub boundary_updates: u64,
+    /// String steps of quiet spans evaluated from tables of held steps
+    /// ([`Drill::with_held_steps`]) instead of stepped one by one.
+    pub held_steps: u64,
     /// Whether the run was stopped before its end.
     pub interrupted: bool,
 }
@@ -279,6 +289,8 @@ pub struct Drill {
     profile: RockProfile,
     params: DrillingParams,
     controller: ControllerConfig,
+    /// Whether quiet spans of the string are evaluated from tables ([`Drill::with_held_steps`]).
+    held_steps: bool,
 }
 
 /// A controller in the loop, its sensors and its held commands.
@@ -373,6 +385,89 @@ fn record_fast(
     rec.record(g, t, fast)
 }
 
+/// The longest quiet span evaluated from one table of held steps (`HeldSteps`), in string
+/// steps: 128 steps of the paper's model are about 0.4 MB of tables per output row set.
+const HELD_STEPS_MAX: u64 = 128;
+/// The longest quiet span with a bit force from the boundary's remainder: its outputs at step
+/// `k` of the span add `k` products, and the span's end `k` vector updates of the state, so
+/// spans of about 32 steps cost least.
+const HELD_REMAINDER_MAX: u64 = 32;
+
+/// The work done on the rock over the string steps: the trapezoid of the boundary power
+/// `f_c v_b`.
+#[derive(Debug, Default)]
+struct RockWork {
+    energy_j: f64,
+    /// The power at the end of the last step \[W\].
+    p_last: f64,
+}
+
+impl RockWork {
+    /// Adds a step that ended with the contact forces `cf` and bit velocity `v`, and its time
+    /// to the summary's poor-contact time if the boundary force was tensile; returns the
+    /// rock's force on the bit.
+    #[inline]
+    fn step(&mut self, cf: &ContactForces, v: f64, dt: f64, sum: &mut DrillSummary) -> f64 {
+        let fb = cf.rock_force_n;
+        let p = fb * v;
+        if cf.tensile {
+            sum.poor_contact_time_s += dt;
+        }
+        self.energy_j += 0.5 * (p + self.p_last) * dt;
+        self.p_last = p;
+        fb
+    }
+}
+
+/// A candidate quiet span of the string inside one exchange interval: no percussion force,
+/// no wave window open, the linear contact law (so the bit force is the boundary's remainder,
+/// linear in the bit's motion), the drill-end force the held feed force.
+struct QuietSpan {
+    /// Steps left in the interval (and in the tables).
+    max: usize,
+    f_rock: f64,
+}
+
+impl QuietSpan {
+    /// The number of quiet steps from `state` on, if at least two: the percussion, stepped on
+    /// a copy of its state, gives no force and no window of `waves` wants the gauge's
+    /// strain; with the percussion's state after those steps (the same as stepping it).
+    fn len(
+        &self,
+        h: &HeldSteps,
+        string: &ReducedString,
+        state: &DrillState,
+        percussion: &Percussion,
+        hold: &PercussionHold,
+        waves: [Option<&BlowAnalyser>; 2],
+    ) -> Option<(usize, PercussionState)> {
+        let held_in = StringInputs {
+            drill_axial_force_n: self.f_rock,
+            ..Default::default()
+        };
+        if self.max < 2 || !h.applies(string, &state.string, &held_in) {
+            return None;
+        }
+        let dt = string.dt();
+        let step0 = state.string.step;
+        let mut pc = state.percussion.clone();
+        let mut m = 0;
+        while m < self.max {
+            let step = step0 + m as u64;
+            if waves.iter().flatten().any(|w| w.wants(step)) {
+                break;
+            }
+            let mut trial = pc.clone();
+            if percussion.force_held(&mut trial, step as f64 * dt, dt, hold) != 0.0 {
+                break;
+            }
+            pc = trial;
+            m += 1;
+        }
+        (m >= 2).then_some((m, pc))
+    }
+}
+
 /// Names of the recording groups of [`Drill::run`].
 pub const STRAIN_GROUP: &str = "strain";
 /// See [`STRAIN_GROUP`].
@@ -404,6 +499,7 @@ impl Drill {
             profile,
             params,
             controller: ControllerConfig::default(),
+            held_steps: true,
         };
         let h_max = drill.exchange_stability_limit();
         check_param(
@@ -443,6 +539,16 @@ impl Drill {
         }
         self.controller = cfg;
         Ok(self)
+    }
+
+    /// Whether [`Drill::run`] evaluates quiet spans of the string (no blow, no wave window open,
+    /// the linear contact law: most of a run) from tables of the step's powers
+    /// ([`HeldSteps`]: the outputs of each step by one dot product, the state advanced once per
+    /// span) instead of stepping it (`true`, the default, is 2 to 3 times faster). Both give the
+    /// same results to rounding (`tests/drilling.rs`); `false` is for checking that.
+    pub fn with_held_steps(mut self, on: bool) -> Self {
+        self.held_steps = on;
+        self
     }
 
     fn check_periods(&self, controller_s: f64, sensors: &SensorParams) -> Result<(), ModelError> {
@@ -626,7 +732,8 @@ impl Drill {
         let mut fast = vec![0.0; fast_idx.len() + 2];
 
         let mut sum = DrillSummary::default();
-        let (mut w_perc, mut w_rock, mut p_rock_prev) = (0.0, 0.0, 0.0);
+        let mut w_perc = 0.0;
+        let mut rock_work = RockWork::default();
         let mut x_prev = 0.0;
         // whether x_prev holds the drill-end displacement of the current state
         let mut x_valid = false;
@@ -671,6 +778,18 @@ impl Drill {
         let mut sinputs = StringInputs::default();
         // the bit end under the contact law (rock/contact.rs)
         let mut bit = BitEnd::new(self.rock.params.bit_contact, &string);
+        // quiet spans (no blow, no wave window, the linear law): the steps' outputs from
+        // tables of the step's powers, the state advanced once (`HeldSteps`)
+        let mut held_rows = vec![i_ub, i_vb];
+        held_rows.extend_from_slice(&fast_idx);
+        let n_held = n_sub.min(HELD_STEPS_MAX) as usize;
+        let linear = self.held_steps && bit.law() == BitContact::Linear;
+        let held_for =
+            |m: &ReducedString| (linear && n_held >= 2).then(|| m.held_steps(&held_rows, n_held));
+        let mut held: Option<HeldSteps> = held_for(&string);
+        // the bit forces of a quiet span's steps (the remainder of the boundary)
+        let mut held_bit = vec![0.0; n_held];
+        let mut held_dyn = vec![[0.0; 2]; n_held];
         let mut k_ex = 0u64;
         // inputs of the last interval (the circuits' outputs depend on them)
         let mut fin_last = FeedInputs::default();
@@ -721,6 +840,7 @@ impl Drill {
                 state.string = next.transfer_state(&string, &state.string);
                 string = next;
                 bit.set_model(&string);
+                held = held_for(&string);
                 sum.boundary_updates += 1;
             }
 
@@ -875,10 +995,9 @@ impl Drill {
             feed.advance(&mut state.feed, t_next, &fin)?;
             rot.advance(&mut state.rotation, t_next, &rin_h)?;
 
-            // 5. string and percussion. Each step evaluates, in the step's own pass over the
-            // axial states, the bit motion and boundary force (energy accounting), the
-            // drill-end displacement while the percussion force acts, and the recorded
-            // channels when a row is due.
+            // 5. string and percussion. Each step evaluates the bit motion and boundary force
+            // (energy accounting), the drill-end displacement while the percussion force acts,
+            // and the recorded channels when a row is due; quiet spans from the held steps.
             let hold = self.percussion.hold(q_perc, p_perc, dt);
             let ts = string.time(&state.string);
             if rec.due(g_fast, ts) {
@@ -892,7 +1011,77 @@ impl Drill {
                 fast[n + 1] = f_perc_last;
                 record_fast(rec, g_fast, ts, &fast, &mut sum.peak_gauge_stress_pa)?;
             }
-            for _ in 0..n_sub {
+            let mut j = 0;
+            while j < n_sub {
+                if let Some(h) = held.as_ref() {
+                    // on the model's own rock the bit force is zero (BitEnd::input)
+                    let b = string.boundary();
+                    let model_rock = (k_now, d_now) == (b.k_axial_n_per_m, b.d_axial_n_s_per_m);
+                    // a span with the boundary's remainder costs a product per earlier step of
+                    // the span at each step: shorter spans
+                    let longest = if model_rock {
+                        HELD_STEPS_MAX
+                    } else {
+                        HELD_REMAINDER_MAX
+                    };
+                    let quiet = QuietSpan {
+                        max: (n_sub - j).min(h.max_steps() as u64).min(longest) as usize,
+                        f_rock,
+                    };
+                    let span = quiet.len(
+                        h,
+                        &string,
+                        state,
+                        &self.percussion,
+                        &hold,
+                        [waves.as_ref(), sensed.as_ref()],
+                    );
+                    if let Some((m, pc)) = span {
+                        state.percussion = pc;
+                        let bits = &mut held_bit[..m];
+                        bits[0] = bit.input((k_now, d_now));
+                        let held_in = StringInputs {
+                            drill_axial_force_n: 0.0 + f_rock,
+                            ..Default::default()
+                        };
+                        let step0 = state.string.step;
+                        // the bit's motion after each step: modal parts in one pass
+                        let dynamic = &mut held_dyn[..m];
+                        h.span_dynamic(&string, &state.string, dynamic);
+                        for k in 1..=m {
+                            let ts = (step0 + k as u64) as f64 * dt;
+                            let b: &[f64] = if model_rock { &[] } else { &bits[..k] };
+                            let uv = h.complete2(&string, k, dynamic[k - 1], &held_in, b);
+                            let cf = bit.observe((uv[0], uv[1]), (k_now, d_now));
+                            let fb = rock_work.step(&cf, bit.velocity(), dt, &mut sum);
+                            if rec.due(g_fast, ts) {
+                                let n = fast_idx.len();
+                                let rows = 2..2 + n;
+                                let st = &state.string;
+                                h.outputs_after(&string, st, k, &held_in, b, rows, &mut fast[..n]);
+                                fast[n] = fb;
+                                fast[n + 1] = 0.0;
+                                record_fast(rec, g_fast, ts, &fast, &mut sum.peak_gauge_stress_pa)?;
+                            }
+                            // the bit force of the next step: the remainder at this one's end
+                            if k < m && !model_rock {
+                                bits[k] = cf.bit_input_n;
+                            }
+                        }
+                        let b: &[f64] = if model_rock { &[] } else { &bits[..m] };
+                        h.advance(&string, &mut state.string, m, &held_in, b);
+                        sinputs = StringInputs {
+                            bit_axial_force_n: if model_rock { 0.0 } else { bits[m - 1] },
+                            ..held_in
+                        };
+                        f_perc_last = 0.0;
+                        x_valid = false;
+                        j += m as u64;
+                        sum.held_steps += m as u64;
+                        continue;
+                    }
+                }
+                j += 1;
                 let ts = string.time(&state.string);
                 let f_perc = self
                     .percussion
@@ -979,13 +1168,7 @@ impl Drill {
                 } else {
                     x_valid = false;
                 }
-                let fb = cf.rock_force_n;
-                let p_rock = fb * bit.velocity();
-                if cf.tensile {
-                    sum.poor_contact_time_s += dt;
-                }
-                w_rock += 0.5 * (p_rock + p_rock_prev) * dt;
-                p_rock_prev = p_rock;
+                let fb = rock_work.step(&cf, bit.velocity(), dt, &mut sum);
                 if due {
                     let n = fast_idx.len();
                     fast[..n].copy_from_slice(&obs[i_rec..i_rec + n]);
@@ -1015,6 +1198,7 @@ impl Drill {
         }
         sum.blows = state.percussion.blows - blows0;
         sum.percussion_energy_j = w_perc;
+        let w_rock = rock_work.energy_j;
         sum.rock_energy_j = w_rock;
         sum.energy_per_blow_j = if sum.blows > 0 {
             w_perc / sum.blows as f64

@@ -402,3 +402,102 @@ fn a_gauge_stress_from_its_strain_equals_its_own_row() {
         out[1]
     );
 }
+
+/// `HeldSteps` (outputs and state after `k` steps from tables of the step's powers) against
+/// `k` sequential steps, on the paper's model in the middle of a blow's ringing: held drill
+/// and bit forces, and a bit force that varies from step to step (as the coupled loop's
+/// boundary remainder does). Tolerance: the tables' powers `a^k` and sums are formed by `k`
+/// products where stepping rounds `k` times too, so the two differ by rounding only, a few
+/// ulps per step: 1e-12 of the largest magnitude of the row (or state) over the run (about
+/// 100 steps of 1e-16 each, with margin for cancellation in the sums of ~100 terms).
+#[test]
+fn held_steps_agree_with_sequential_steps() {
+    let model = DrillStringModel::new(&DrillStringParams::default()).unwrap();
+    let s = &model.reduced;
+    let idx = |n: &str| s.output_index(n).unwrap();
+    let rows = [
+        idx("string.bit.displacement"),
+        idx("string.bit.velocity"),
+        idx("string.gauge_0.strain"),
+        idx("string.gauge_0.stress"),
+        idx("string.drill_end.displacement"),
+    ];
+    let n = 100;
+    let held = s.held_steps(&rows, n);
+    assert_eq!(held.max_steps(), n);
+    // a state ringing after a blow
+    let mut z0 = s.zero_state();
+    for k in 0..300 {
+        s.step(&mut z0, &inputs_at(k, s.dt()));
+    }
+    let held_in = StringInputs {
+        drill_axial_force_n: 2.0e4,
+        bit_axial_force_n: -3.0e3,
+        ..Default::default()
+    };
+    assert!(held.applies(s, &z0, &held_in));
+    assert!(!held.applies(
+        s,
+        &z0,
+        &StringInputs {
+            bit_lateral_force_n: 1.0,
+            ..held_in
+        }
+    ));
+    let varying: Vec<f64> = (0..n).map(|j| 5.0e3 * (0.37 * j as f64).sin()).collect();
+    for bit in [&[][..], &varying[..]] {
+        let mut st = z0.clone();
+        let mut peak = vec![0.0f64; rows.len()];
+        let mut worst = vec![0.0f64; rows.len()];
+        let mut out = vec![0.0; rows.len()];
+        for k in 1..=n {
+            let mut u = held_in;
+            if !bit.is_empty() {
+                u.bit_axial_force_n += bit[k - 1];
+            }
+            s.step(&mut st, &u);
+            let b = if bit.is_empty() { bit } else { &bit[..k] };
+            held.outputs_after(s, &z0, k, &held_in, b, 0..rows.len(), &mut out);
+            // the first two rows through the span's modal parts: the same values
+            let mut span = vec![[0.0; 2]; k];
+            held.span_dynamic(s, &z0, &mut span);
+            for r in 0..2 {
+                let y = held.complete(s, r, k, span[k - 1][r], &held_in, b);
+                assert_eq!(y, out[r], "row {r} after {k} steps through the span");
+            }
+            let both = held.complete2(s, k, span[k - 1], &held_in, b);
+            assert_eq!(both, [out[0], out[1]], "both rows after {k} steps");
+            // a later range alone: the stress still E times the strain
+            let mut tail = [0.0; 2];
+            held.outputs_after(s, &z0, k, &held_in, b, 2..4, &mut tail);
+            assert_eq!(tail, [out[2], out[3]], "rows 2..4 alone after {k} steps");
+            for (r, &i) in rows.iter().enumerate() {
+                let y = s.output(&st, &u, i);
+                peak[r] = peak[r].max(y.abs());
+                worst[r] = worst[r].max((y - out[r]).abs());
+            }
+            // the state after k steps
+            let mut jumped = z0.clone();
+            held.advance(s, &mut jumped, k, &held_in, b);
+            assert_eq!(jumped.step, st.step);
+            let (zs, zj) = (s.modal_state(&st), s.modal_state(&jumped));
+            let big = zs.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            let err = zs
+                .iter()
+                .zip(&zj)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
+            assert!(err <= 1e-12 * big, "state after {k} steps: {err} of {big}");
+        }
+        for r in 0..rows.len() {
+            assert!(peak[r] > 0.0);
+            assert!(
+                worst[r] <= 1e-12 * peak[r],
+                "row {r} (varying bit force: {}): {} against a peak of {}",
+                !bit.is_empty(),
+                worst[r],
+                peak[r]
+            );
+        }
+    }
+}

@@ -251,17 +251,17 @@ pub(crate) fn step(arch: pulp::Arch, s: &StepLanes, re: &mut [Lane], im: &mut [L
 }
 
 struct DotOp<'a> {
-    row: &'a RowLanes,
+    row: HSlices<'a>,
     re: &'a [Lane],
     im: &'a [Lane],
 }
 
 /// `sum_i Re(h_i z_i)` over the padded states `z` (the body of [`DotOp`] and [`DotsOp`]).
 #[inline(always)]
-fn dot_body<S: pulp::Simd>(simd: S, row: &RowLanes, re: &[Lane], im: &[Lane]) -> f64 {
+fn dot_body<S: pulp::Simd>(simd: S, row: HSlices<'_>, re: &[Lane], im: &[Lane]) -> f64 {
     let v = per_lane::<S>();
-    let n = row.h_re.len();
-    let h = (vecs::<S>(&row.h_re), vecs::<S>(&row.h_im));
+    let n = row.0.len();
+    let h = (vecs::<S>(row.0), vecs::<S>(row.1));
     let z = (vecs::<S>(re), vecs::<S>(im));
     let zero = simd.splat_f64s(0.0);
     let mut out = [zero; LANES];
@@ -281,6 +281,48 @@ fn dot_body<S: pulp::Simd>(simd: S, row: &RowLanes, re: &[Lane], im: &[Lane]) ->
     reduce_vecs::<S>(&out)
 }
 
+/// The real and imaginary coefficient chunks of an output row.
+pub(crate) type HSlices<'a> = (&'a [Lane], &'a [Lane]);
+
+impl RowLanes {
+    pub(crate) fn slices(&self) -> HSlices<'_> {
+        (&self.h_re, &self.h_im)
+    }
+}
+
+/// [`dot_body`] of two rows over the same states, their operations interleaved (eight
+/// independent chains instead of four, each state vector loaded once): each result has the
+/// bits of [`dot_body`] of its row.
+#[inline(always)]
+fn dot_body2<S: pulp::Simd>(simd: S, rows: [HSlices<'_>; 2], re: &[Lane], im: &[Lane]) -> [f64; 2] {
+    let v = per_lane::<S>();
+    let n = rows[0].0.len();
+    debug_assert_eq!(n, rows[1].0.len());
+    let ha = (vecs::<S>(rows[0].0), vecs::<S>(rows[0].1));
+    let hb = (vecs::<S>(rows[1].0), vecs::<S>(rows[1].1));
+    let z = (vecs::<S>(re), vecs::<S>(im));
+    let zero = simd.splat_f64s(0.0);
+    let (mut out_a, mut out_b) = ([zero; LANES], [zero; LANES]);
+    for j in 0..v {
+        let (mut acc_a, mut acc_b): (Acc<S::f64s>, Acc<S::f64s>) = ([zero; 4], [zero; 4]);
+        let mut c = 0;
+        while c + 1 < n {
+            acc_vec::<S, 0>(simd, &mut acc_a, ha, c * v + j, z);
+            acc_vec::<S, 0>(simd, &mut acc_b, hb, c * v + j, z);
+            acc_vec::<S, 1>(simd, &mut acc_a, ha, (c + 1) * v + j, z);
+            acc_vec::<S, 1>(simd, &mut acc_b, hb, (c + 1) * v + j, z);
+            c += 2;
+        }
+        if c < n {
+            acc_vec::<S, 0>(simd, &mut acc_a, ha, c * v + j, z);
+            acc_vec::<S, 0>(simd, &mut acc_b, hb, c * v + j, z);
+        }
+        out_a[j] = combine(simd, &acc_a);
+        out_b[j] = combine(simd, &acc_b);
+    }
+    [reduce_vecs::<S>(&out_a), reduce_vecs::<S>(&out_b)]
+}
+
 impl pulp::WithSimd for DotOp<'_> {
     type Output = f64;
     #[inline(always)]
@@ -291,12 +333,12 @@ impl pulp::WithSimd for DotOp<'_> {
 
 /// `sum_i Re(h_i z_i)` over a family's states.
 #[inline]
-pub(crate) fn dot(arch: pulp::Arch, row: &RowLanes, re: &[Lane], im: &[Lane]) -> f64 {
+pub(crate) fn dot(arch: pulp::Arch, row: HSlices<'_>, re: &[Lane], im: &[Lane]) -> f64 {
     arch.dispatch(DotOp { row, re, im })
 }
 
 /// A row to evaluate with [`dots`]: its coefficients and the chunks of its family.
-pub(crate) type DotRow<'a> = Option<(&'a RowLanes, std::ops::Range<usize>)>;
+pub(crate) type DotRow<'a> = Option<(HSlices<'a>, std::ops::Range<usize>)>;
 
 struct DotsOp<'a> {
     rows: &'a [DotRow<'a>],
@@ -310,10 +352,26 @@ impl pulp::WithSimd for DotsOp<'_> {
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) {
         let Self { rows, re, im, out } = self;
-        for (o, r) in out.iter_mut().zip(rows) {
-            if let Some((row, c)) = r {
-                *o = dot_body(simd, row, &re[c.clone()], &im[c.clone()]);
+        // rows of the same family in pairs (one pass over their states), the rest alone
+        let mut pending: Option<(usize, HSlices<'_>, &std::ops::Range<usize>)> = None;
+        for (k, r) in rows.iter().enumerate().take(out.len()) {
+            let Some((row, c)) = r else { continue };
+            match pending.take() {
+                Some((p, prow, pc)) if pc == c => {
+                    let (zr, zi) = (&re[c.clone()], &im[c.clone()]);
+                    let [a, b] = dot_body2(simd, [prow, *row], zr, zi);
+                    out[p] = a;
+                    out[k] = b;
+                }
+                Some((p, prow, pc)) => {
+                    out[p] = dot_body(simd, prow, &re[pc.clone()], &im[pc.clone()]);
+                    pending = Some((k, *row, c));
+                }
+                None => pending = Some((k, *row, c)),
             }
+        }
+        if let Some((p, prow, pc)) = pending {
+            out[p] = dot_body(simd, prow, &re[pc.clone()], &im[pc.clone()]);
         }
     }
 }
@@ -329,6 +387,151 @@ pub(crate) fn dots(
     out: &mut [f64],
 ) {
     arch.dispatch(DotsOp { rows, re, im, out })
+}
+
+struct SpanOp<'a> {
+    rows: [&'a [Lane]; 2],
+    re: &'a [Lane],
+    im: &'a [Lane],
+    out: &'a mut [[f64; 2]],
+}
+
+impl pulp::WithSimd for SpanOp<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let Self { rows, re, im, out } = self;
+        let n = re.len();
+        for (k, o) in out.iter_mut().enumerate() {
+            let (a, b) = (
+                &rows[0][2 * n * k..2 * n * (k + 1)],
+                &rows[1][2 * n * k..2 * n * (k + 1)],
+            );
+            *o = dot_body2(simd, [a.split_at(n), b.split_at(n)], re, im);
+        }
+    }
+}
+
+/// Two rows at each of `out.len()` consecutive entries of their tables, over the same states
+/// `(re, im)` of `n` chunks: `out[k][r]` is the dot product of entry `k` of `rows[r]` (its
+/// real chunks at `2 n k..2 n k + n`, then its imaginary ones), with the bits of [`dot`].
+#[inline]
+pub(crate) fn span_dots(
+    arch: pulp::Arch,
+    rows: [&[Lane]; 2],
+    re: &[Lane],
+    im: &[Lane],
+    out: &mut [[f64; 2]],
+) {
+    arch.dispatch(SpanOp { rows, re, im, out })
+}
+
+struct RealDotOp<'a, const R: usize> {
+    a: [&'a [f64]; R],
+    b: &'a [f64],
+}
+
+impl<const R: usize> pulp::WithSimd for RealDotOp<'_, R> {
+    type Output = [f64; R];
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> [f64; R] {
+        let v = per_lane::<S>();
+        let zero = simd.splat_f64s(0.0);
+        let mut acc = [[zero; LANES]; R];
+        let mut lane = |r: usize, x: &[f64], y: &[f64]| {
+            let (x, y) = (S::as_simd_f64s(x).0, S::as_simd_f64s(y).0);
+            for j in 0..v {
+                acc[r][j] = simd.mul_add_f64s(x[j], y[j], acc[r][j]);
+            }
+        };
+        let full = self.b.len() / LANES * LANES;
+        for c in (0..full).step_by(LANES) {
+            let y = &self.b[c..c + LANES];
+            for r in 0..R {
+                lane(r, &self.a[r][c..c + LANES], y);
+            }
+        }
+        if full < self.b.len() {
+            // the last, partial chunk zero-padded: fma(0, 0, acc) = acc
+            let mut y = [0.0; LANES];
+            y[..self.b.len() - full].copy_from_slice(&self.b[full..]);
+            for r in 0..R {
+                let mut x = [0.0; LANES];
+                x[..self.b.len() - full].copy_from_slice(&self.a[r][full..]);
+                lane(r, &x, &y);
+            }
+        }
+        std::array::from_fn(|r| {
+            let mut sum = [0.0; LANES];
+            S::as_mut_simd_f64s(&mut sum)
+                .0
+                .copy_from_slice(&acc[r][..v]);
+            reduce(&sum)
+        })
+    }
+}
+
+/// `sum_j a_j b_j` of two real slices of equal length, summed in eight lane accumulators
+/// (lane `j % 8`) combined by the fixed tree of [`reduce`]: the same bits on every dispatch
+/// path.
+#[inline]
+pub(crate) fn dot_real(arch: pulp::Arch, a: &[f64], b: &[f64]) -> f64 {
+    debug_assert_eq!(a.len(), b.len());
+    arch.dispatch(RealDotOp { a: [a], b })[0]
+}
+
+/// [`dot_real`] of two slices with the same `b`, in one pass (each result has the bits of its
+/// own [`dot_real`]).
+#[inline]
+pub(crate) fn dot_real2(arch: pulp::Arch, a: [&[f64]; 2], b: &[f64]) -> [f64; 2] {
+    debug_assert!(a[0].len() == b.len() && a[1].len() == b.len());
+    arch.dispatch(RealDotOp { a, b })
+}
+
+struct AxpysOp<'a> {
+    gains: &'a [RowLanes],
+    b: &'a [f64],
+    re: &'a mut [Lane],
+    im: &'a mut [Lane],
+}
+
+impl pulp::WithSimd for AxpysOp<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let Self { gains, b, re, im } = self;
+        let k = b.len();
+        let (zr, zi) = (vecs_mut::<S>(re), vecs_mut::<S>(im));
+        for (i, (r, m)) in zr.iter_mut().zip(zi.iter_mut()).enumerate() {
+            let (mut xr, mut xi) = (*r, *m);
+            for (j, &bj) in b.iter().enumerate() {
+                if bj == 0.0 {
+                    continue;
+                }
+                let g = &gains[k - 1 - j];
+                let bv = simd.splat_f64s(bj);
+                xr = simd.mul_add_f64s(vecs::<S>(&g.h_re)[i], bv, xr);
+                xi = simd.mul_add_f64s(vecs::<S>(&g.h_im)[i], bv, xi);
+            }
+            *r = xr;
+            *m = xi;
+        }
+    }
+}
+
+/// `z += sum_j gains[k - 1 - j] b[j]` over a family's states (`k = b.len()`, complex gains,
+/// real `b`; zero `b[j]` skipped), in one pass: per state the fused multiply-adds of
+/// [`axpy`] for `j = 0, 1, ...` in turn, so the same bits as those calls one after another.
+#[inline]
+pub(crate) fn axpys(
+    arch: pulp::Arch,
+    gains: &[RowLanes],
+    b: &[f64],
+    re: &mut [Lane],
+    im: &mut [Lane],
+) {
+    debug_assert!(b.len() <= gains.len());
+    arch.dispatch(AxpysOp { gains, b, re, im })
 }
 
 #[cfg(test)]
@@ -364,6 +567,64 @@ mod tests {
         }
     }
 
+    /// `dot_real` against the plain sum (to rounding: 1e-14 of the sum of magnitudes) for
+    /// lengths around the chunk size, the same bits on the scalar and the dispatched path,
+    /// `dot_real2` as two `dot_real`s, and `axpys` exactly as its fused multiply-adds in turn.
+    #[test]
+    fn real_dot_and_axpy_match_plain_arithmetic_on_every_path() {
+        for n in [0, 1, 7, 8, 9, 17, 100] {
+            let a: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3 + 0.2).cos()).collect();
+            let plain: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            let mag: f64 = a.iter().zip(&b).map(|(x, y)| (x * y).abs()).sum();
+            let s = dot_real(pulp::Arch::Scalar, &a, &b);
+            let d = dot_real(pulp::Arch::new(), &a, &b);
+            assert_eq!(s.to_bits(), d.to_bits(), "length {n}: paths differ");
+            assert!(
+                (s - plain).abs() <= 1e-14 * mag,
+                "length {n}: {s} vs {plain}"
+            );
+        }
+        let (a, a2, b): (Vec<f64>, Vec<f64>, Vec<f64>) = (0..21)
+            .map(|i| {
+                let x = i as f64;
+                ((0.3 * x).sin(), (0.9 * x).cos(), (1.1 * x + 0.4).sin())
+            })
+            .fold(
+                (vec![], vec![], vec![]),
+                |(mut p, mut q, mut r), (x, y, z)| {
+                    p.push(x);
+                    q.push(y);
+                    r.push(z);
+                    (p, q, r)
+                },
+            );
+        for arch in [pulp::Arch::Scalar, pulp::Arch::new()] {
+            let two = dot_real2(arch, [&a, &a2], &b);
+            assert_eq!(two[0].to_bits(), dot_real(arch, &a, &b).to_bits());
+            assert_eq!(two[1].to_bits(), dot_real(arch, &a2, &b).to_bits());
+        }
+        let z0 = sample(19, 0.7);
+        // axpys: per state the fused multiply-adds in turn, zero forces skipped
+        let gains: Vec<Vec<c64>> = (0..3).map(|i| sample(19, 0.2 * i as f64)).collect();
+        let rows: Vec<RowLanes> = gains.iter().map(|g| RowLanes::new(g)).collect();
+        let forces = [1.5, 0.0, -0.75];
+        for arch in [pulp::Arch::Scalar, pulp::Arch::new()] {
+            let (mut re, mut im) = to_lanes(&z0);
+            axpys(arch, &rows, &forces, &mut re, &mut im);
+            for i in 0..19 {
+                let mut want = z0[i];
+                for (j, &f) in forces.iter().enumerate() {
+                    if f != 0.0 {
+                        let g = gains[forces.len() - 1 - j][i];
+                        want = c64::new(g.re.mul_add(f, want.re), g.im.mul_add(f, want.im));
+                    }
+                }
+                assert_eq!(get(&re, &im, i), want, "state {i}");
+            }
+        }
+    }
+
     fn check_kernels(a: &[c64], g: &[[c64; 2]], h: &[c64], z0: &[c64], u: [f64; 2]) {
         let m = a.len();
 
@@ -392,7 +653,7 @@ mod tests {
             for i in m..chunks(m) * LANES {
                 assert_eq!(get(&re, &im, i), c64::new(0.0, 0.0), "padding {i}");
             }
-            let y = dot(arch, &row, &re, &im);
+            let y = dot(arch, row.slices(), &re, &im);
             assert!((y - y_plain).abs() <= 1e-14 * mag, "{y} vs {y_plain}");
             results.push(y.to_bits());
         }

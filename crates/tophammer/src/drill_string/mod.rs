@@ -35,7 +35,7 @@ pub use params::{
     BoundaryParams, DrillStringParams, Family, ModeSelection, ModesParams, RayleighParams,
     SegmentParams,
 };
-pub use reduced::{EnergyTerms, OutputDef, ReducedString, StringInputs, StringState};
+pub use reduced::{EnergyTerms, HeldSteps, OutputDef, ReducedString, StringInputs, StringState};
 
 use crate::error::ModelError;
 

@@ -36,6 +36,9 @@ use std::sync::Arc;
 
 use faer::{c64, Mat};
 
+mod held;
+pub use held::HeldSteps;
+
 use super::assembly::AssembledString;
 use super::lanes::{self, Lane, RowLanes, StepLanes};
 use super::modal::StringModes;
@@ -481,7 +484,7 @@ impl ReducedString {
                 .multiple_of
                 .and_then(|(j, c)| rows[..k].iter().position(|&r| r == j).map(|p| (p, c)));
             if multiple[k].is_none() {
-                refs[k] = Some((&row.h, self.families[row.family].chunk_range()));
+                refs[k] = Some((row.h.slices(), self.families[row.family].chunk_range()));
             }
         }
         let n = rows.len();
@@ -563,7 +566,12 @@ impl ReducedString {
         let row = &self.rows[i];
         let f = &self.families[row.family];
         let c = f.chunk_range();
-        let dynamic = lanes::dot(self.arch, &row.h, &state.re[c.clone()], &state.im[c]);
+        let dynamic = lanes::dot(
+            self.arch,
+            row.h.slices(),
+            &state.re[c.clone()],
+            &state.im[c],
+        );
         self.with_feed(dynamic, i, inputs)
     }
 

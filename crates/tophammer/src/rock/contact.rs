@@ -221,9 +221,21 @@ impl BitEnd {
             }
             None => (u, v),
         };
+        (self.observe((u, v), rock), corrected)
+    }
+
+    /// Takes `(u, v)` as the bit's motion at the end of a step that needed no correction (any
+    /// step of the linear law; [`BitEnd::after_step`] calls it) and returns the forces there.
+    #[inline]
+    pub fn observe(&mut self, (u, v): (f64, f64), rock: (f64, f64)) -> ContactForces {
         self.u = u;
         self.v = v;
-        (self.forces_at((u, v), rock), corrected)
+        self.forces_at((u, v), rock)
+    }
+
+    /// The contact law.
+    pub fn law(&self) -> BitContact {
+        self.law
     }
 
     /// The forces at bit displacement and velocity `(u, v)` under the law, with the string

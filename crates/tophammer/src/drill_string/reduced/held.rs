@@ -1,0 +1,376 @@
+//! Many steps at the cost of one: the outputs after `k` steps and the state after them, from
+//! tables of the step's powers, for inputs held over the steps (and an optional bit-end force
+//! that varies from step to step).
+//!
+//! # Theory
+//!
+//! With the modal step `z[k+1] = a z[k] + g0 u0 + g1 u1[k]` (complex-diagonal `a`, see the
+//! parent module) and `u0`, and the held part of `u1`, constant, the state after `k` steps is
+//! the closed form
+//!
+//! ```text
+//! z[k] = a^k z[0] + S_k (g0 u0 + g1 u1) + sum_{j<k} a^(k-1-j) g1 b[j],   S_k = sum_{i<k} a^i
+//! ```
+//!
+//! with `b[j]` the extra bit-end force over step `j + 1`, and an output `y = Re(h . z) + f . u`
+//! (`f` the static correction's feedthrough of the step's inputs) after `k` steps is
+//!
+//! ```text
+//! y[k] = Re((h a^k) . z[0]) + sum_c Re(h . S_k g_c) u_c + sum_{i<k} M_i b[k-1-i] + f . u[k],
+//! M_i = Re(h . a^i g1)                     (the Markov parameters of the bit force)
+//! ```
+//!
+//! The rows `h a^k`, the forced gains and `M_i` are tabulated once per model for `k` up to
+//! [`HeldSteps::max_steps`], so an output after `k` steps costs one dot product over the modal
+//! states (and `k` products for a varying bit force) instead of `k` steps. The powers are
+//! formed by repeated multiplication, so they differ from `k` sequential steps only by
+//! rounding (a few ulps per step: tested against stepping).
+//!
+//! The tables cover one family, the family of the rows; the other families must be at rest
+//! with zero inputs ([`HeldSteps::applies`]).
+
+use std::ops::Range;
+
+use faer::c64;
+
+use super::super::lanes::{self, Lane, RowLanes, StepLanes};
+use super::{ReducedString, StringInputs, StringState};
+
+/// Tables for evaluating held steps of one family of a [`ReducedString`] (see the module
+/// documentation). Built by [`ReducedString::held_steps`]; immutable and allocation-free to
+/// use.
+#[derive(Debug, Clone)]
+pub struct HeldSteps {
+    /// Index of the family in the model.
+    family: usize,
+    chunks: Range<usize>,
+    n: usize,
+    /// The output indices, in the order of the `out` of [`HeldSteps::outputs_after`].
+    rows: Vec<usize>,
+    /// Per row: `Some((p, c))` if it is `c` times row `p < row` (a gauge's stress).
+    multiple: Vec<Option<(usize, f64)>>,
+    /// Per row, `h a^k` for `k = 1..=n`: entry `k - 1` holds the real chunks, then the
+    /// imaginary ones (`2 * n_chunks` lanes per entry, contiguous over `k`).
+    powers: Vec<Vec<Lane>>,
+    /// `Re(h . S_k g_c)` for the two inputs, same index.
+    forced: Vec<[f64; 2]>,
+    /// `M_i` reversed: row `r`'s `M_i` at `r * n + (n - 1 - i)`.
+    markov_rev: Vec<f64>,
+    /// The jump to step `k`: `a^k`, `S_k g0`, `S_k g1` at `k - 1`.
+    jumps: Vec<StepLanes>,
+    /// `a^i g1` for `i = 0..n`.
+    bit_gains: Vec<RowLanes>,
+}
+
+impl ReducedString {
+    /// The tables of [`HeldSteps`] for outputs `rows` (indices of
+    /// [`ReducedString::outputs`], all of one family) and up to `n` steps. Allocates
+    /// (about `n` times 2 kB per row on the paper's model).
+    ///
+    /// # Panics
+    /// If `rows` is empty, names outputs of different families or an index out of range, or
+    /// `n` is 0 (programmer errors).
+    pub fn held_steps(&self, rows: &[usize], n: usize) -> HeldSteps {
+        assert!(!rows.is_empty() && n > 0, "held_steps: no rows or no steps");
+        let fi = self.rows[rows[0]].family;
+        assert!(
+            rows.iter().all(|&i| self.rows[i].family == fi),
+            "held_steps: the rows must be of one family"
+        );
+        let f = &self.families[fi];
+        let ls = &f.lanes;
+        let m = f.m();
+        let pick = |re: &[lanes::Lane], im: &[lanes::Lane]| -> Vec<c64> {
+            (0..m).map(|i| lanes::get(re, im, i)).collect()
+        };
+        let a = pick(&ls.a_re, &ls.a_im);
+        let g0 = pick(&ls.g0_re, &ls.g0_im);
+        let g1 = pick(&ls.g1_re, &ls.g1_im);
+        let hs: Vec<Vec<c64>> = rows
+            .iter()
+            .map(|&i| pick(&self.rows[i].h.h_re, &self.rows[i].h.h_im))
+            .collect();
+        let multiple = rows
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| {
+                self.rows[i]
+                    .multiple_of
+                    .and_then(|(j, c)| rows[..k].iter().position(|&r| r == j).map(|p| (p, c)))
+            })
+            .collect();
+        let nr = rows.len();
+        let re_dot =
+            |h: &[c64], v: &[c64]| -> f64 { h.iter().zip(v).map(|(x, y)| (x * y).re).sum() };
+        let nch = f.lanes.len();
+        let mut powers = vec![Vec::with_capacity(2 * nch * n); nr];
+        let mut forced = Vec::with_capacity(n * nr);
+        let mut jumps = Vec::with_capacity(n);
+        let mut bit_gains = Vec::with_capacity(n);
+        let mut markov = vec![vec![0.0; n]; nr];
+        // a^k and S_k, k = 0 first
+        let mut ak = vec![c64::new(1.0, 0.0); m];
+        let mut sk = vec![c64::new(0.0, 0.0); m];
+        for k in 1..=n {
+            // a^(k-1) g1 and M_(k-1) before stepping the powers on
+            let gk: Vec<c64> = ak.iter().zip(&g1).map(|(p, g)| p * g).collect();
+            for (r, h) in hs.iter().enumerate() {
+                markov[r][k - 1] = re_dot(h, &gk);
+            }
+            bit_gains.push(RowLanes::new(&gk));
+            for i in 0..m {
+                sk[i] += ak[i];
+                ak[i] *= a[i];
+            }
+            let sg0: Vec<c64> = sk.iter().zip(&g0).map(|(s, g)| s * g).collect();
+            let sg1: Vec<c64> = sk.iter().zip(&g1).map(|(s, g)| s * g).collect();
+            for (h, table) in hs.iter().zip(powers.iter_mut()) {
+                let hp: Vec<c64> = h.iter().zip(&ak).map(|(x, p)| x * p).collect();
+                let (re, im) = lanes::to_lanes(&hp);
+                table.extend(re);
+                table.extend(im);
+                forced.push([re_dot(h, &sg0), re_dot(h, &sg1)]);
+            }
+            let g: Vec<[c64; 2]> = sg0.iter().zip(&sg1).map(|(&x, &y)| [x, y]).collect();
+            jumps.push(StepLanes::new(&ak, &g));
+        }
+        let markov_rev = markov
+            .iter()
+            .flat_map(|mr| mr.iter().rev().copied())
+            .collect();
+        HeldSteps {
+            family: fi,
+            chunks: f.chunk_range(),
+            n,
+            rows: rows.to_vec(),
+            multiple,
+            powers,
+            forced,
+            markov_rev,
+            jumps,
+            bit_gains,
+        }
+    }
+}
+
+impl HeldSteps {
+    /// The largest number of steps the tables cover.
+    pub fn max_steps(&self) -> usize {
+        self.n
+    }
+
+    /// The output indices, in the order of [`HeldSteps::outputs_after`]'s `out`.
+    pub fn rows(&self) -> &[usize] {
+        &self.rows
+    }
+
+    /// Whether `state` and `inputs` are within what the tables evaluate: every other family
+    /// at rest with zero inputs.
+    pub fn applies(
+        &self,
+        string: &ReducedString,
+        state: &StringState,
+        inputs: &StringInputs,
+    ) -> bool {
+        string.families.iter().enumerate().all(|(fi, f)| {
+            fi == self.family || (!state.moving[fi] && inputs.of(f.family) == [0.0, 0.0])
+        })
+    }
+
+    /// Rows `rows` (positions in [`HeldSteps::rows`]) after `k` steps from `state`
+    /// (`1 <= k <= max_steps`) into `out` (of the same length), with `inputs` held over every
+    /// step and, if `bit` is not empty (then `bit.len() == k`), the extra bit-end force
+    /// `bit[j]` over step `j + 1`; each as [`ReducedString::output`] of the stepped state with
+    /// the last step's inputs (to rounding; a row that is a multiple of an earlier one in
+    /// `rows` is that multiple of its value). Allocation-free.
+    ///
+    /// # Panics
+    /// If `k` or `rows` is out of range, `out` has another length than `rows`, or `bit` has
+    /// another non-zero length (programmer errors).
+    // the state, the step count, the held and the varying inputs, and the rows: each is needed
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn outputs_after(
+        &self,
+        string: &ReducedString,
+        state: &StringState,
+        k: usize,
+        inputs: &StringInputs,
+        bit: &[f64],
+        rows: Range<usize>,
+        out: &mut [f64],
+    ) {
+        assert!(rows.end <= self.rows.len() && out.len() == rows.len());
+        /// Rows evaluated in one dispatch.
+        const MAX: usize = 8;
+        let first = rows.start;
+        // `Some((p, c))` for a multiple of row `first + p`
+        let multiple =
+            |r: usize| self.multiple[r].and_then(|(p, c)| (p >= first).then_some((p - first, c)));
+        let mut refs: [lanes::DotRow<'_>; MAX] = Default::default();
+        for (i, slot) in refs.iter_mut().enumerate().take(out.len().min(MAX)) {
+            if multiple(first + i).is_none() {
+                *slot = Some((self.entry(first + i, k), self.chunks.clone()));
+            }
+        }
+        let head = out.len().min(MAX);
+        lanes::dots(
+            string.arch,
+            &refs[..head],
+            &state.re,
+            &state.im,
+            &mut out[..head],
+        );
+        for i in 0..out.len() {
+            let r = first + i;
+            out[i] = match multiple(r) {
+                Some((p, c)) => c * out[p],
+                None => {
+                    let dynamic = if i < MAX {
+                        out[i]
+                    } else {
+                        let c = self.chunks.clone();
+                        let h = self.entry(r, k);
+                        lanes::dot(string.arch, h, &state.re[c.clone()], &state.im[c])
+                    };
+                    self.complete(string, r, k, dynamic, inputs, bit)
+                }
+            };
+        }
+    }
+
+    /// The modal part `Re((h a^k) . z[0])` of the first two rows after each of `k = 1..=m`
+    /// steps from `state` (`m = out.len() <= max_steps`), into `out[k - 1]`, in one pass per
+    /// step over the states; [`HeldSteps::complete`] adds the inputs' terms. Allocation-free.
+    ///
+    /// # Panics
+    /// If `m` is out of range or there are fewer than two rows or one of them is a multiple
+    /// of the other (programmer errors).
+    #[inline]
+    pub fn span_dynamic(&self, string: &ReducedString, state: &StringState, out: &mut [[f64; 2]]) {
+        assert!(out.len() <= self.n && self.rows.len() >= 2 && self.multiple[1].is_none());
+        let c = self.chunks.clone();
+        let tables = [self.powers[0].as_slice(), self.powers[1].as_slice()];
+        lanes::span_dots(string.arch, tables, &state.re[c.clone()], &state.im[c], out);
+    }
+
+    /// Row `r` after `k` steps from its modal part `dynamic` (as [`HeldSteps::span_dynamic`]
+    /// gives it): plus the held inputs' forced response, the varying bit forces' (`bit`, as in
+    /// [`HeldSteps::outputs_after`]) and the feedthrough of the last step's inputs.
+    ///
+    /// # Panics
+    /// If `k` is out of range or `bit` has another non-zero length (programmer errors).
+    #[inline]
+    pub fn complete(
+        &self,
+        string: &ReducedString,
+        r: usize,
+        k: usize,
+        dynamic: f64,
+        inputs: &StringInputs,
+        bit: &[f64],
+    ) -> f64 {
+        assert!((1..=self.n).contains(&k));
+        assert!(bit.is_empty() || bit.len() == k, "`bit` must hold k forces");
+        let conv = bit
+            .last()
+            .map(|&b| (lanes::dot_real(string.arch, self.markov(r, k), bit), b));
+        self.finish(string, r, k, dynamic, inputs, conv)
+    }
+
+    /// [`HeldSteps::complete`] of the first two rows (the bit forces' products in one pass).
+    #[inline]
+    pub fn complete2(
+        &self,
+        string: &ReducedString,
+        k: usize,
+        dynamic: [f64; 2],
+        inputs: &StringInputs,
+        bit: &[f64],
+    ) -> [f64; 2] {
+        assert!((1..=self.n).contains(&k) && self.rows.len() >= 2);
+        assert!(bit.is_empty() || bit.len() == k, "`bit` must hold k forces");
+        let conv = bit.last().map(|&b| {
+            let m = [self.markov(0, k), self.markov(1, k)];
+            (lanes::dot_real2(string.arch, m, bit), b)
+        });
+        std::array::from_fn(|r| {
+            let c = conv.map(|(c, b)| (c[r], b));
+            self.finish(string, r, k, dynamic[r], inputs, c)
+        })
+    }
+
+    /// Row `r`'s `M_(k-1), ..., M_0`, against `b[0..k]`.
+    #[inline]
+    fn markov(&self, r: usize, k: usize) -> &[f64] {
+        &self.markov_rev[r * self.n + self.n - k..(r + 1) * self.n]
+    }
+
+    /// Row `r` after `k` steps from its modal part, with `conv` the bit forces' products and
+    /// the last bit force, if any.
+    #[inline(always)]
+    fn finish(
+        &self,
+        string: &ReducedString,
+        r: usize,
+        k: usize,
+        dynamic: f64,
+        inputs: &StringInputs,
+        conv: Option<(f64, f64)>,
+    ) -> f64 {
+        let u = inputs.of(string.families[self.family].family);
+        let [f0, f1] = self.forced[(k - 1) * self.rows.len() + r];
+        let mut y = dynamic + f0 * u[0] + f1 * u[1];
+        let mut u1 = u[1];
+        if let Some((c, b)) = conv {
+            y += c;
+            u1 += b;
+        }
+        let feed = string.rows[self.rows[r]].feed;
+        if feed != [0.0, 0.0] {
+            y += feed[0] * u[0] + feed[1] * u1;
+        }
+        y
+    }
+
+    /// Entry `k` of row `r`'s table of powers.
+    #[inline]
+    fn entry(&self, r: usize, k: usize) -> lanes::HSlices<'_> {
+        assert!((1..=self.n).contains(&k));
+        let nch = self.chunks.len();
+        let at = &self.powers[r][2 * nch * (k - 1)..2 * nch * k];
+        at.split_at(nch)
+    }
+
+    /// Advances `state` by `k` steps (`1 <= k <= max_steps`) with `inputs` held and the extra
+    /// bit-end forces `bit` as in [`HeldSteps::outputs_after`]. Allocation-free.
+    ///
+    /// # Panics
+    /// As [`HeldSteps::outputs_after`].
+    #[inline]
+    pub fn advance(
+        &self,
+        string: &ReducedString,
+        state: &mut StringState,
+        k: usize,
+        inputs: &StringInputs,
+        bit: &[f64],
+    ) {
+        assert!((1..=self.n).contains(&k));
+        assert!(
+            bit.is_empty() || bit.len() == k,
+            "advance: `bit` must hold k forces"
+        );
+        let u = inputs.of(string.families[self.family].family);
+        let c = self.chunks.clone();
+        let (re, im) = (&mut state.re[c.clone()], &mut state.im[c]);
+        lanes::step(string.arch, &self.jumps[k - 1], re, im, u);
+        if !bit.is_empty() {
+            lanes::axpys(string.arch, &self.bit_gains[..k], bit, re, im);
+        }
+        if u != [0.0, 0.0] || bit.iter().any(|&b| b != 0.0) {
+            state.moving[self.family] = true;
+        }
+        state.step += k as u64;
+    }
+}
