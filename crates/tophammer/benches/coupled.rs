@@ -39,7 +39,17 @@ const STRAIN_PERIODS: [f64; 2] = [1e-6, 1e-5];
 /// `1 s / time`.
 #[divan::bench(args = STRAIN_PERIODS, sample_count = 5, sample_size = 1)]
 fn paper_run(bencher: Bencher, strain_period_s: f64) {
-    let drill = paper_drill(strain_period_s);
+    run_bench(bencher, paper_drill(strain_period_s));
+}
+
+/// The same runs with every string step stepped (`Drill::with_held_steps(false)`: no tables
+/// for the quiet spans), side by side with `paper_run`.
+#[divan::bench(args = STRAIN_PERIODS, sample_count = 5, sample_size = 1)]
+fn paper_run_every_step(bencher: Bencher, strain_period_s: f64) {
+    run_bench(bencher, paper_drill(strain_period_s).with_held_steps(false));
+}
+
+fn run_bench(bencher: Bencher, drill: Drill) {
     let out = std::env::temp_dir().join(format!("tophammer-bench-coupled-{}", std::process::id()));
     let formats = OutputFormats {
         csv: false,

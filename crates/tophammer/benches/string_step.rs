@@ -149,7 +149,7 @@ fn coupled_step_observe(bencher: Bencher, n_rows: usize) {
 /// A quiet span of the coupled loop, 100 steps with the bit displacement and velocity after
 /// each (no bit force: the string on the model's own rock): `stepped` steps and evaluates the
 /// two rows (`step_observe`), `held` evaluates them from the tables of held steps
-/// (`HeldSteps::span_dynamic`, then `complete` per step) and advances the state once.
+/// (`HeldSteps::span_dynamic`, then `complete2` per step) and advances the state once.
 #[divan::bench(args = ["stepped", "held"], max_time = 2)]
 fn quiet_span_100(bencher: Bencher, how: &str) {
     let m = paper_model(false);
@@ -171,11 +171,10 @@ fn quiet_span_100(bencher: Bencher, how: &str) {
     bencher.bench_local(|| {
         let mut acc = 0.0;
         if how == "held" {
-            let mut span = [[0.0; 2]; 100];
-            held.span_dynamic(s, &st, &mut span);
-            for (k, [du, dv]) in span.iter().enumerate() {
-                let ub = held.complete(s, 0, k + 1, *du, &u, &[]);
-                let vb = held.complete(s, 1, k + 1, *dv, &u, &[]);
+            let mut span = [0.0; 200];
+            held.span_dynamic(s, &st, 2, &mut span);
+            for (k, d) in span.chunks_exact(2).enumerate() {
+                let [ub, vb] = held.complete2(s, k + 1, [d[0], d[1]], &u, &[]);
                 acc += ub * vb;
             }
             held.advance(s, &mut st, 100, &u, &[]);

@@ -789,7 +789,15 @@ impl Drill {
         let mut held: Option<HeldSteps> = held_for(&string);
         // the bit forces of a quiet span's steps (the remainder of the boundary)
         let mut held_bit = vec![0.0; n_held];
-        let mut held_dyn = vec![[0.0; 2]; n_held];
+        // the modal parts of the rows a span evaluates at every step: the bit's motion, and
+        // the recorded rows too when every step is recorded (the gauge at 1 MHz)
+        let every_step = p.strain_period_s <= dt * (1.0 + 1e-9);
+        let span_rows = if every_step && held_rows.len() <= 8 {
+            held_rows.len()
+        } else {
+            2
+        };
+        let mut held_dyn = vec![0.0; n_held * span_rows];
         let mut k_ex = 0u64;
         // inputs of the last interval (the circuits' outputs depend on them)
         let mut fin_last = FeedInputs::default();
@@ -1046,19 +1054,26 @@ impl Drill {
                         };
                         let step0 = state.string.step;
                         // the bit's motion after each step: modal parts in one pass
-                        let dynamic = &mut held_dyn[..m];
-                        h.span_dynamic(&string, &state.string, dynamic);
+                        let nr = span_rows;
+                        let dynamic = &mut held_dyn[..m * nr];
+                        h.span_dynamic(&string, &state.string, nr, dynamic);
                         for k in 1..=m {
                             let ts = (step0 + k as u64) as f64 * dt;
                             let b: &[f64] = if model_rock { &[] } else { &bits[..k] };
-                            let uv = h.complete2(&string, k, dynamic[k - 1], &held_in, b);
+                            let d = &dynamic[(k - 1) * nr..k * nr];
+                            let uv = h.complete2(&string, k, [d[0], d[1]], &held_in, b);
                             let cf = bit.observe((uv[0], uv[1]), (k_now, d_now));
                             let fb = rock_work.step(&cf, bit.velocity(), dt, &mut sum);
                             if rec.due(g_fast, ts) {
                                 let n = fast_idx.len();
-                                let rows = 2..2 + n;
-                                let st = &state.string;
-                                h.outputs_after(&string, st, k, &held_in, b, rows, &mut fast[..n]);
+                                if nr == 2 + n {
+                                    h.span_complete(&string, k, d, &held_in, b, &mut fast[..n]);
+                                } else {
+                                    let rows = 2..2 + n;
+                                    let st = &state.string;
+                                    let out = &mut fast[..n];
+                                    h.outputs_after(&string, st, k, &held_in, b, rows, out);
+                                }
                                 fast[n] = fb;
                                 fast[n + 1] = 0.0;
                                 record_fast(rec, g_fast, ts, &fast, &mut sum.peak_gauge_stress_pa)?;

@@ -458,15 +458,20 @@ fn held_steps_agree_with_sequential_steps() {
             s.step(&mut st, &u);
             let b = if bit.is_empty() { bit } else { &bit[..k] };
             held.outputs_after(s, &z0, k, &held_in, b, 0..rows.len(), &mut out);
-            // the first two rows through the span's modal parts: the same values
-            let mut span = vec![[0.0; 2]; k];
-            held.span_dynamic(s, &z0, &mut span);
+            // the rows through the span's modal parts: the same values
+            let nr = rows.len();
+            let mut span = vec![0.0; k * nr];
+            held.span_dynamic(s, &z0, nr, &mut span);
+            let d = &span[(k - 1) * nr..];
             for r in 0..2 {
-                let y = held.complete(s, r, k, span[k - 1][r], &held_in, b);
+                let y = held.complete(s, r, k, d[r], &held_in, b);
                 assert_eq!(y, out[r], "row {r} after {k} steps through the span");
             }
-            let both = held.complete2(s, k, span[k - 1], &held_in, b);
+            let both = held.complete2(s, k, [d[0], d[1]], &held_in, b);
             assert_eq!(both, [out[0], out[1]], "both rows after {k} steps");
+            let mut rest = [0.0; 3];
+            held.span_complete(s, k, d, &held_in, b, &mut rest);
+            assert_eq!(rest, [out[2], out[3], out[4]], "rows 2.. after {k} steps");
             // a later range alone: the stress still E times the strain
             let mut tail = [0.0; 2];
             held.outputs_after(s, &z0, k, &held_in, b, 2..4, &mut tail);

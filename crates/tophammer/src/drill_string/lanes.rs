@@ -390,10 +390,10 @@ pub(crate) fn dots(
 }
 
 struct SpanOp<'a> {
-    rows: [&'a [Lane]; 2],
+    rows: &'a [Option<&'a [Lane]>],
     re: &'a [Lane],
     im: &'a [Lane],
-    out: &'a mut [[f64; 2]],
+    out: &'a mut [f64],
 }
 
 impl pulp::WithSimd for SpanOp<'_> {
@@ -401,28 +401,51 @@ impl pulp::WithSimd for SpanOp<'_> {
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) {
         let Self { rows, re, im, out } = self;
-        let n = re.len();
-        for (k, o) in out.iter_mut().enumerate() {
-            let (a, b) = (
-                &rows[0][2 * n * k..2 * n * (k + 1)],
-                &rows[1][2 * n * k..2 * n * (k + 1)],
-            );
-            *o = dot_body2(simd, [a.split_at(n), b.split_at(n)], re, im);
+        let (n, nr) = (re.len(), rows.len());
+        // the rows in pairs of consecutive ones (one pass over the states each), planned once
+        let mut jobs = [(0, None); 8];
+        let mut n_jobs = 0;
+        let mut i = 0;
+        while i < nr {
+            if rows[i].is_some() {
+                let pair = i + 1 < nr && rows[i + 1].is_some();
+                jobs[n_jobs] = (i, pair.then_some(i + 1));
+                n_jobs += 1;
+                i += if pair { 2 } else { 1 };
+            } else {
+                i += 1;
+            }
+        }
+        let jobs = &jobs[..n_jobs];
+        for (k, o) in out.chunks_exact_mut(nr).enumerate() {
+            let entry = |r: usize| -> HSlices<'_> {
+                let t = rows[r].unwrap_or_default();
+                t[2 * n * k..2 * n * (k + 1)].split_at(n)
+            };
+            for &(a, b) in jobs {
+                match b {
+                    Some(b) => [o[a], o[b]] = dot_body2(simd, [entry(a), entry(b)], re, im),
+                    None => o[a] = dot_body(simd, entry(a), re, im),
+                }
+            }
         }
     }
 }
 
-/// Two rows at each of `out.len()` consecutive entries of their tables, over the same states
-/// `(re, im)` of `n` chunks: `out[k][r]` is the dot product of entry `k` of `rows[r]` (its
-/// real chunks at `2 n k..2 n k + n`, then its imaginary ones), with the bits of [`dot`].
+/// Rows at each of `m = out.len() / rows.len()` consecutive entries of their tables, over the
+/// same states `(re, im)` of `n` chunks: `out[k * rows.len() + r]` is the dot product of entry
+/// `k` of `rows[r]` (its real chunks at `2 n k..2 n k + n`, then its imaginary ones), with the
+/// bits of [`dot`]; rows given as `None` are left as they are. Consecutive rows go in pairs
+/// (one pass over the states each).
 #[inline]
 pub(crate) fn span_dots(
     arch: pulp::Arch,
-    rows: [&[Lane]; 2],
+    rows: &[Option<&[Lane]>],
     re: &[Lane],
     im: &[Lane],
-    out: &mut [[f64; 2]],
+    out: &mut [f64],
 ) {
+    debug_assert!(!rows.is_empty() && rows.len() <= 8 && out.len() % rows.len() == 0);
     arch.dispatch(SpanOp { rows, re, im, out })
 }
 
@@ -571,7 +594,7 @@ mod tests {
     /// lengths around the chunk size, the same bits on the scalar and the dispatched path,
     /// `dot_real2` as two `dot_real`s, and `axpys` exactly as its fused multiply-adds in turn.
     #[test]
-    fn real_dot_and_axpy_match_plain_arithmetic_on_every_path() {
+    fn real_dots_and_axpys_match_plain_arithmetic_on_every_path() {
         for n in [0, 1, 7, 8, 9, 17, 100] {
             let a: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
             let b: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3 + 0.2).cos()).collect();
@@ -622,6 +645,62 @@ mod tests {
                 }
                 assert_eq!(get(&re, &im, i), want, "state {i}");
             }
+        }
+    }
+
+    /// `dots` (rows of one family in pairs, one pass over the states each) and `span_dots`
+    /// give each row the bits of its own `dot`, on every path, with rows left out (`None`)
+    /// and an odd count.
+    #[test]
+    fn paired_dots_give_each_row_its_own_bits() {
+        let m = 19;
+        let z0 = sample(m, 0.5);
+        let (re, im) = to_lanes(&z0);
+        let hs: Vec<RowLanes> = (0..5)
+            .map(|i| RowLanes::new(&sample(m, 0.1 * i as f64)))
+            .collect();
+        let c = 0..chunks(m);
+        // a table of two entries per row: the row, then the row of the next
+        let tables: Vec<Vec<Lane>> = (0..5)
+            .map(|i| {
+                let next = &hs[(i + 1) % 5];
+                [&hs[i].h_re, &hs[i].h_im, &next.h_re, &next.h_im]
+                    .into_iter()
+                    .flat_map(|v| v.iter().copied())
+                    .collect()
+            })
+            .collect();
+        for arch in [pulp::Arch::Scalar, pulp::Arch::new()] {
+            let own: Vec<f64> = hs.iter().map(|h| dot(arch, h.slices(), &re, &im)).collect();
+            let rows: Vec<DotRow<'_>> = vec![
+                Some((hs[0].slices(), c.clone())),
+                Some((hs[1].slices(), c.clone())),
+                None,
+                Some((hs[2].slices(), c.clone())),
+                Some((hs[3].slices(), c.clone())),
+                Some((hs[4].slices(), c.clone())),
+            ];
+            let mut out = [f64::NAN; 6];
+            dots(arch, &rows, &re, &im, &mut out);
+            for (k, want) in [(0, 0), (1, 1), (3, 2), (4, 3), (5, 4)] {
+                assert_eq!(out[k].to_bits(), own[want].to_bits(), "row {k}");
+            }
+            assert!(out[2].is_nan(), "a row left out is left as it was");
+            let t: Vec<Option<&[Lane]>> = vec![
+                Some(&tables[0]),
+                None,
+                Some(&tables[2]),
+                Some(&tables[3]),
+                Some(&tables[4]),
+            ];
+            let mut span = [f64::NAN; 10];
+            span_dots(arch, &t, &re, &im, &mut span);
+            for (k, r) in [(0, 0), (2, 2), (3, 3), (4, 4)] {
+                assert_eq!(span[k].to_bits(), own[r].to_bits(), "entry 0 of row {r}");
+                let next = own[(r + 1) % 5].to_bits();
+                assert_eq!(span[5 + k].to_bits(), next, "entry 1 of row {r}");
+            }
+            assert!(span[1].is_nan() && span[6].is_nan(), "a row left out");
         }
     }
 

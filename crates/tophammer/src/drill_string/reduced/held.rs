@@ -239,19 +239,62 @@ impl HeldSteps {
         }
     }
 
-    /// The modal part `Re((h a^k) . z[0])` of the first two rows after each of `k = 1..=m`
-    /// steps from `state` (`m = out.len() <= max_steps`), into `out[k - 1]`, in one pass per
-    /// step over the states; [`HeldSteps::complete`] adds the inputs' terms. Allocation-free.
+    /// The modal parts `Re((h a^k) . z[0])` of the first `n_rows` rows (at most 8) after each
+    /// of `k = 1..=m` steps from `state` (`m = out.len() / n_rows <= max_steps`), into
+    /// `out[(k - 1) * n_rows + r]` (rows that are multiples of earlier ones are left as they
+    /// are), in one pass per step over the states; [`HeldSteps::complete`],
+    /// [`HeldSteps::complete2`] and [`HeldSteps::span_complete`] add the inputs' terms.
+    /// Allocation-free.
     ///
     /// # Panics
-    /// If `m` is out of range or there are fewer than two rows or one of them is a multiple
-    /// of the other (programmer errors).
+    /// If `n_rows` or `m` is out of range or `out.len()` is not a multiple of `n_rows`
+    /// (programmer errors).
     #[inline]
-    pub fn span_dynamic(&self, string: &ReducedString, state: &StringState, out: &mut [[f64; 2]]) {
-        assert!(out.len() <= self.n && self.rows.len() >= 2 && self.multiple[1].is_none());
+    pub fn span_dynamic(
+        &self,
+        string: &ReducedString,
+        state: &StringState,
+        n_rows: usize,
+        out: &mut [f64],
+    ) {
+        assert!((1..=self.rows.len().min(8)).contains(&n_rows));
+        assert!(out.len() % n_rows == 0 && out.len() / n_rows <= self.n);
+        let mut tables: [Option<&[Lane]>; 8] = [None; 8];
+        for (r, t) in tables.iter_mut().enumerate().take(n_rows) {
+            if self.multiple[r].is_none() {
+                *t = Some(&self.powers[r]);
+            }
+        }
         let c = self.chunks.clone();
-        let tables = [self.powers[0].as_slice(), self.powers[1].as_slice()];
-        lanes::span_dots(string.arch, tables, &state.re[c.clone()], &state.im[c], out);
+        let (re, im) = (&state.re[c.clone()], &state.im[c]);
+        lanes::span_dots(string.arch, &tables[..n_rows], re, im, out);
+    }
+
+    /// The last `out.len()` of the rows whose modal parts after `k` steps are `dynamic` (one
+    /// step's entries of [`HeldSteps::span_dynamic`], rows `0..dynamic.len()`), completed as
+    /// [`HeldSteps::complete`] (a multiple of an earlier row among them is that multiple of
+    /// its value).
+    ///
+    /// # Panics
+    /// As [`HeldSteps::complete`], or if `out` is longer than `dynamic` (programmer errors).
+    #[inline]
+    pub fn span_complete(
+        &self,
+        string: &ReducedString,
+        k: usize,
+        dynamic: &[f64],
+        inputs: &StringInputs,
+        bit: &[f64],
+        out: &mut [f64],
+    ) {
+        let first = dynamic.len() - out.len();
+        for i in 0..out.len() {
+            let r = first + i;
+            out[i] = match self.multiple[r] {
+                Some((p, c)) if p >= first => c * out[p - first],
+                _ => self.complete(string, r, k, dynamic[r], inputs, bit),
+            };
+        }
     }
 
     /// Row `r` after `k` steps from its modal part `dynamic` (as [`HeldSteps::span_dynamic`]
