@@ -387,8 +387,10 @@ impl Recorder {
         g.t_first_s.get_or_insert(t);
         g.t_last_s = Some(t);
         // Slot index of t (rounded onto a slot within the tolerance), then the next one.
-        let k = ((t + slot_tolerance(g.period_s, t)) / g.period_s).floor();
-        let after = if k >= 0.0 { k as u64 + 1 } else { 0 };
+        // (for x >= 0 the truncating cast is floor(x), without the library call `floor` is on
+        // the x86-64 baseline; a slot before the first is none)
+        let x = (t + slot_tolerance(g.period_s, t)) / g.period_s;
+        let after = if x >= 0.0 { x as u64 + 1 } else { 0 };
         g.next_slot = g.next_slot.max(after);
         Ok(())
     }
