@@ -475,96 +475,105 @@ fn the_coupled_loop_applies_the_contact_law_at_every_step() {
 /// The quiet spans evaluated from tables of held steps (`HeldSteps`, the default) against
 /// stepping the string at every step, over the paper scenario's first 0.45 s: 27 blows, the
 /// boundary damping first that of the string model (no bit force) and from 0.3 s varying
-/// (the boundary's remainder as a bit force that changes at every step), the gauge at 1 MHz.
+/// (the boundary's remainder as a bit force that changes at every step). Twice: one gauge at
+/// 1 MHz (every row from the span's pass over the states), and five gauges at 500 kHz (the
+/// recorded rows evaluated when due, more than one dispatch holds).
 /// The two differ only by rounding (the tables' powers against repeated steps: about 1e-14
 /// per span, growing slowly over 4500 spans), so every recorded value must agree to 1e-9 of
 /// its channel's peak and the summaries to 1e-9; the poor-contact time counts steps with a
 /// tensile boundary force, which rounding can flip only at a zero crossing: a few steps.
 #[test]
 fn held_steps_in_quiet_spans_agree_with_stepping_the_string() {
-    let mut sc = paper();
-    sc.drilling.duration_s = 0.45;
-    sc.drilling.strain_period_s = 1e-6;
-    let go = |held: bool| {
-        let d = drill(&sc).with_held_steps(held);
-        let mut st = d.initial_state().unwrap();
-        let mut rec = Recorder::in_memory();
-        let s = d.run(&mut st, &mut rec, None, |_| {}).unwrap();
-        (s, rec)
-    };
-    let (a, ra) = go(true);
-    let (b, rb) = go(false);
-    assert_eq!(a.blows, b.blows);
-    assert!(a.blows >= 25, "{} blows", a.blows);
-    // most steps are quiet: between blows, outside the gauge's wave windows
-    assert_eq!(b.held_steps, 0);
-    assert!(
-        a.held_steps > 350_000,
-        "{} of 450 000 steps held",
-        a.held_steps
-    );
-    for ch in [
-        "string.gauge_0.strain",
-        "string.gauge_0.stress",
-        "string.bit.boundary_force",
-        "percussion.force",
-    ] {
-        let (x, y) = (
-            ra.column(STRAIN_GROUP, ch).unwrap(),
-            rb.column(STRAIN_GROUP, ch).unwrap(),
-        );
-        assert_eq!(x.len(), y.len(), "{ch}: rows");
-        assert_eq!(x.len(), 450_001, "{ch}: one row per microsecond");
-        let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let diff = x
-            .iter()
-            .zip(y)
-            .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+    for (period, gauges) in [(1e-6, vec![1.55]), (2e-6, vec![1.55, 0.5, 1.0, 2.0, 2.5])] {
+        let mut sc = paper();
+        sc.drilling.duration_s = 0.45;
+        sc.drilling.strain_period_s = period;
+        sc.drill_string.gauge_positions_m = gauges.clone();
+        let go = |held: bool| {
+            let d = drill(&sc).with_held_steps(held);
+            let mut st = d.initial_state().unwrap();
+            let mut rec = Recorder::in_memory();
+            let s = d.run(&mut st, &mut rec, None, |_| {}).unwrap();
+            (s, rec)
+        };
+        let (a, ra) = go(true);
+        let (b, rb) = go(false);
+        assert_eq!(a.blows, b.blows);
+        assert!(a.blows >= 25, "{} blows", a.blows);
+        // most steps are quiet: between blows, outside the gauge's wave windows
+        assert_eq!(b.held_steps, 0);
         assert!(
-            peak > 0.0 && diff <= 1e-9 * peak,
-            "{ch}: {diff:e} of {peak:e}"
+            a.held_steps > 350_000,
+            "{} of 450 000 steps held",
+            a.held_steps
         );
+        let mut channels = vec![
+            "string.bit.boundary_force".to_string(),
+            "percussion.force".to_string(),
+        ];
+        for i in 0..gauges.len() {
+            channels.push(format!("string.gauge_{i}.strain"));
+            channels.push(format!("string.gauge_{i}.stress"));
+        }
+        let rows = (0.45 / period).round() as usize + 1;
+        for ch in &channels {
+            let (x, y) = (
+                ra.column(STRAIN_GROUP, ch).unwrap(),
+                rb.column(STRAIN_GROUP, ch).unwrap(),
+            );
+            assert_eq!(x.len(), y.len(), "{ch}: rows");
+            assert_eq!(x.len(), rows, "{ch}: one row per {period} s");
+            let peak = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let diff = x
+                .iter()
+                .zip(y)
+                .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+            assert!(
+                peak > 0.0 && diff <= 1e-9 * peak,
+                "{ch}: {diff:e} of {peak:e}"
+            );
+        }
+        assert_eq!(
+            ra.time(STRAIN_GROUP).unwrap(),
+            rb.time(STRAIN_GROUP).unwrap()
+        );
+        let rel = |x: f64, y: f64| (x - y).abs() <= 1e-9 * y.abs().max(1e-300);
+        for (name, x, y) in [
+            ("rock energy", a.rock_energy_j, b.rock_energy_j),
+            (
+                "percussion energy",
+                a.percussion_energy_j,
+                b.percussion_energy_j,
+            ),
+            ("depth", a.final_depth_m, b.final_depth_m),
+            (
+                "peak stress",
+                a.peak_gauge_stress_pa,
+                b.peak_gauge_stress_pa,
+            ),
+            (
+                "reflected wave",
+                a.reflected_wave_fraction,
+                b.reflected_wave_fraction,
+            ),
+        ] {
+            assert!(rel(x, y), "{name}: {x} with held steps, {y} stepped");
+        }
+        assert!(
+            b.poor_contact_time_s > 1e-3,
+            "the bit force is tensile at times"
+        );
+        assert!(
+            (a.poor_contact_time_s - b.poor_contact_time_s).abs() <= 5e-6,
+            "poor contact {} vs {} s",
+            a.poor_contact_time_s,
+            b.poor_contact_time_s
+        );
+        // the drill group (hydraulics) does not see the string: identical
+        let (x, y) = (
+            ra.column(DRILL_GROUP, "feed.p_a").unwrap(),
+            rb.column(DRILL_GROUP, "feed.p_a").unwrap(),
+        );
+        assert_eq!(x, y);
     }
-    assert_eq!(
-        ra.time(STRAIN_GROUP).unwrap(),
-        rb.time(STRAIN_GROUP).unwrap()
-    );
-    let rel = |x: f64, y: f64| (x - y).abs() <= 1e-9 * y.abs().max(1e-300);
-    for (name, x, y) in [
-        ("rock energy", a.rock_energy_j, b.rock_energy_j),
-        (
-            "percussion energy",
-            a.percussion_energy_j,
-            b.percussion_energy_j,
-        ),
-        ("depth", a.final_depth_m, b.final_depth_m),
-        (
-            "peak stress",
-            a.peak_gauge_stress_pa,
-            b.peak_gauge_stress_pa,
-        ),
-        (
-            "reflected wave",
-            a.reflected_wave_fraction,
-            b.reflected_wave_fraction,
-        ),
-    ] {
-        assert!(rel(x, y), "{name}: {x} with held steps, {y} stepped");
-    }
-    assert!(
-        b.poor_contact_time_s > 1e-3,
-        "the bit force is tensile at times"
-    );
-    assert!(
-        (a.poor_contact_time_s - b.poor_contact_time_s).abs() <= 5e-6,
-        "poor contact {} vs {} s",
-        a.poor_contact_time_s,
-        b.poor_contact_time_s
-    );
-    // the drill group (hydraulics) does not see the string: identical
-    let (x, y) = (
-        ra.column(DRILL_GROUP, "feed.p_a").unwrap(),
-        rb.column(DRILL_GROUP, "feed.p_a").unwrap(),
-    );
-    assert_eq!(x, y);
 }
