@@ -425,7 +425,8 @@ impl RockWork {
 struct QuietSpan {
     /// Steps left in the interval (and in the tables).
     max: usize,
-    f_rock: f64,
+    /// The inputs held over the span: the feed force at the drill end.
+    inputs: StringInputs,
 }
 
 impl QuietSpan {
@@ -441,11 +442,7 @@ impl QuietSpan {
         hold: &PercussionHold,
         waves: [Option<&BlowAnalyser>; 2],
     ) -> Option<(usize, PercussionState)> {
-        let held_in = StringInputs {
-            drill_axial_force_n: self.f_rock,
-            ..Default::default()
-        };
-        if self.max < 2 || !h.applies(string, &state.string, &held_in) {
+        if self.max < 2 || !h.applies(string, &state.string, &self.inputs) {
             return None;
         }
         let dt = string.dt();
@@ -1023,8 +1020,7 @@ impl Drill {
             while j < n_sub {
                 if let Some(h) = held.as_ref() {
                     // on the model's own rock the bit force is zero (BitEnd::input)
-                    let b = string.boundary();
-                    let model_rock = (k_now, d_now) == (b.k_axial_n_per_m, b.d_axial_n_s_per_m);
+                    let model_rock = bit.on_model_rock((k_now, d_now));
                     // a span with the boundary's remainder costs a product per earlier step of
                     // the span at each step: shorter spans
                     let longest = if model_rock {
@@ -1034,7 +1030,11 @@ impl Drill {
                     };
                     let quiet = QuietSpan {
                         max: (n_sub - j).min(h.max_steps() as u64).min(longest) as usize,
-                        f_rock,
+                        // as the stepped path's `f_perc + f_rock` with no percussion force
+                        inputs: StringInputs {
+                            drill_axial_force_n: 0.0 + f_rock,
+                            ..Default::default()
+                        },
                     };
                     let span = quiet.len(
                         h,
@@ -1048,10 +1048,7 @@ impl Drill {
                         state.percussion = pc;
                         let bits = &mut held_bit[..m];
                         bits[0] = bit.input((k_now, d_now));
-                        let held_in = StringInputs {
-                            drill_axial_force_n: 0.0 + f_rock,
-                            ..Default::default()
-                        };
+                        let held_in = quiet.inputs;
                         let step0 = state.string.step;
                         // the bit's motion after each step: modal parts in one pass
                         let nr = span_rows;

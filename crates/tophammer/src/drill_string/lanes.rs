@@ -256,31 +256,6 @@ struct DotOp<'a> {
     im: &'a [Lane],
 }
 
-/// `sum_i Re(h_i z_i)` over the padded states `z` (the body of [`DotOp`] and [`DotsOp`]).
-#[inline(always)]
-fn dot_body<S: pulp::Simd>(simd: S, row: HSlices<'_>, re: &[Lane], im: &[Lane]) -> f64 {
-    let v = per_lane::<S>();
-    let n = row.0.len();
-    let h = (vecs::<S>(row.0), vecs::<S>(row.1));
-    let z = (vecs::<S>(re), vecs::<S>(im));
-    let zero = simd.splat_f64s(0.0);
-    let mut out = [zero; LANES];
-    for (j, o) in out.iter_mut().enumerate().take(v) {
-        let mut acc: Acc<S::f64s> = [zero; 4];
-        let mut c = 0;
-        while c + 1 < n {
-            acc_vec::<S, 0>(simd, &mut acc, h, c * v + j, z);
-            acc_vec::<S, 1>(simd, &mut acc, h, (c + 1) * v + j, z);
-            c += 2;
-        }
-        if c < n {
-            acc_vec::<S, 0>(simd, &mut acc, h, c * v + j, z);
-        }
-        *o = combine(simd, &acc);
-    }
-    reduce_vecs::<S>(&out)
-}
-
 /// The real and imaginary coefficient chunks of an output row.
 pub(crate) type HSlices<'a> = (&'a [Lane], &'a [Lane]);
 
@@ -290,37 +265,51 @@ impl RowLanes {
     }
 }
 
-/// [`dot_body`] of two rows over the same states, their operations interleaved (eight
-/// independent chains instead of four, each state vector loaded once): each result has the
-/// bits of [`dot_body`] of its row.
+/// `sum_i Re(h_i z_i)` of each of `R` rows over the same padded states `z`, their operations
+/// interleaved (each state vector loaded once, `4 R` independent chains). Per row the order of
+/// every operation is fixed and does not depend on `R`: four chains (real and imaginary
+/// parts, even and odd chunks) per lane vector, combined, then the lanes summed by
+/// [`reduce`]; so each row has the same bits alone or with others.
 #[inline(always)]
-fn dot_body2<S: pulp::Simd>(simd: S, rows: [HSlices<'_>; 2], re: &[Lane], im: &[Lane]) -> [f64; 2] {
+fn dot_rows<S: pulp::Simd, const R: usize>(
+    simd: S,
+    rows: [HSlices<'_>; R],
+    re: &[Lane],
+    im: &[Lane],
+) -> [f64; R] {
     let v = per_lane::<S>();
     let n = rows[0].0.len();
-    debug_assert_eq!(n, rows[1].0.len());
-    let ha = (vecs::<S>(rows[0].0), vecs::<S>(rows[0].1));
-    let hb = (vecs::<S>(rows[1].0), vecs::<S>(rows[1].1));
+    debug_assert!(rows.iter().all(|r| r.0.len() == n));
+    let h = rows.map(|r| (vecs::<S>(r.0), vecs::<S>(r.1)));
     let z = (vecs::<S>(re), vecs::<S>(im));
     let zero = simd.splat_f64s(0.0);
-    let (mut out_a, mut out_b) = ([zero; LANES], [zero; LANES]);
+    let mut out = [[zero; LANES]; R];
     for j in 0..v {
-        let (mut acc_a, mut acc_b): (Acc<S::f64s>, Acc<S::f64s>) = ([zero; 4], [zero; 4]);
+        let mut acc: [Acc<S::f64s>; R] = [[zero; 4]; R];
         let mut c = 0;
         while c + 1 < n {
-            acc_vec::<S, 0>(simd, &mut acc_a, ha, c * v + j, z);
-            acc_vec::<S, 0>(simd, &mut acc_b, hb, c * v + j, z);
-            acc_vec::<S, 1>(simd, &mut acc_a, ha, (c + 1) * v + j, z);
-            acc_vec::<S, 1>(simd, &mut acc_b, hb, (c + 1) * v + j, z);
+            for r in 0..R {
+                acc_vec::<S, 0>(simd, &mut acc[r], h[r], c * v + j, z);
+                acc_vec::<S, 1>(simd, &mut acc[r], h[r], (c + 1) * v + j, z);
+            }
             c += 2;
         }
         if c < n {
-            acc_vec::<S, 0>(simd, &mut acc_a, ha, c * v + j, z);
-            acc_vec::<S, 0>(simd, &mut acc_b, hb, c * v + j, z);
+            for r in 0..R {
+                acc_vec::<S, 0>(simd, &mut acc[r], h[r], c * v + j, z);
+            }
         }
-        out_a[j] = combine(simd, &acc_a);
-        out_b[j] = combine(simd, &acc_b);
+        for r in 0..R {
+            out[r][j] = combine(simd, &acc[r]);
+        }
     }
-    [reduce_vecs::<S>(&out_a), reduce_vecs::<S>(&out_b)]
+    out.map(|o| reduce_vecs::<S>(&o))
+}
+
+/// `sum_i Re(h_i z_i)` over the padded states `z` (the body of [`DotOp`] and [`DotsOp`]).
+#[inline(always)]
+fn dot_body<S: pulp::Simd>(simd: S, row: HSlices<'_>, re: &[Lane], im: &[Lane]) -> f64 {
+    dot_rows(simd, [row], re, im)[0]
 }
 
 impl pulp::WithSimd for DotOp<'_> {
@@ -359,7 +348,7 @@ impl pulp::WithSimd for DotsOp<'_> {
             match pending.take() {
                 Some((p, prow, pc)) if pc == c => {
                     let (zr, zi) = (&re[c.clone()], &im[c.clone()]);
-                    let [a, b] = dot_body2(simd, [prow, *row], zr, zi);
+                    let [a, b] = dot_rows(simd, [prow, *row], zr, zi);
                     out[p] = a;
                     out[k] = b;
                 }
@@ -424,7 +413,7 @@ impl pulp::WithSimd for SpanOp<'_> {
             };
             for &(a, b) in jobs {
                 match b {
-                    Some(b) => [o[a], o[b]] = dot_body2(simd, [entry(a), entry(b)], re, im),
+                    Some(b) => [o[a], o[b]] = dot_rows(simd, [entry(a), entry(b)], re, im),
                     None => o[a] = dot_body(simd, entry(a), re, im),
                 }
             }

@@ -480,9 +480,7 @@ impl ReducedString {
         let mut refs: [lanes::DotRow<'_>; MAX] = Default::default();
         for (k, &i) in rows.iter().enumerate() {
             let row = &self.rows[i];
-            multiple[k] = row
-                .multiple_of
-                .and_then(|(j, c)| rows[..k].iter().position(|&r| r == j).map(|p| (p, c)));
+            multiple[k] = self.multiple_in(rows, k);
             if multiple[k].is_none() {
                 refs[k] = Some((row.h.slices(), self.families[row.family].chunk_range()));
             }
@@ -495,6 +493,13 @@ impl ReducedString {
                 None => self.with_feed(out[k], rows[k], inputs),
             };
         }
+    }
+
+    /// `Some((p, c))` if output `rows[k]` is `c` times output `rows[p]`, `p < k` (a gauge's
+    /// stress after its strain).
+    fn multiple_in(&self, rows: &[usize], k: usize) -> Option<(usize, f64)> {
+        let (j, c) = self.rows[rows[k]].multiple_of?;
+        rows[..k].iter().position(|&r| r == j).map(|p| (p, c))
     }
 
     /// `state += delta * other` for a state `other` of this model (the superposition of a

@@ -171,7 +171,7 @@ impl BitEnd {
         match self.law {
             // on the model's own rock the law's force is the model's: nothing to add (the
             // same 0 as the subtraction below gives, without its arithmetic at every step)
-            BitContact::Linear if rock == self.model_kd => 0.0,
+            BitContact::Linear if self.on_model_rock(rock) => 0.0,
             BitContact::Linear => {
                 self.law
                     .forces(self.u, self.v, self.model_kd, rock)
@@ -179,6 +179,13 @@ impl BitEnd {
             }
             BitContact::Unilateral => self.force,
         }
+    }
+
+    /// Whether the rock's `(k, d)` are the string model's own boundary, so that the linear law
+    /// adds no bit force.
+    #[inline]
+    pub fn on_model_rock(&self, rock: (f64, f64)) -> bool {
+        rock == self.model_kd
     }
 
     /// After `string` stepped `state` with `inputs` (whose `bit_axial_force_n` was

@@ -90,19 +90,11 @@ impl ReducedString {
             .iter()
             .map(|&i| pick(&self.rows[i].h.h_re, &self.rows[i].h.h_im))
             .collect();
-        let multiple = rows
-            .iter()
-            .enumerate()
-            .map(|(k, &i)| {
-                self.rows[i]
-                    .multiple_of
-                    .and_then(|(j, c)| rows[..k].iter().position(|&r| r == j).map(|p| (p, c)))
-            })
-            .collect();
+        let multiple = (0..rows.len()).map(|k| self.multiple_in(rows, k)).collect();
         let nr = rows.len();
         let re_dot =
             |h: &[c64], v: &[c64]| -> f64 { h.iter().zip(v).map(|(x, y)| (x * y).re).sum() };
-        let nch = f.lanes.len();
+        let nch = ls.len();
         let mut powers = vec![Vec::with_capacity(2 * nch * n); nr];
         let mut forced = Vec::with_capacity(n * nr);
         let mut jumps = Vec::with_capacity(n);
