@@ -471,7 +471,7 @@ fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
 
 /// Builds the drill string and the coupled drill of a scenario.
 fn build_drill(a: &ScenarioArgs, sc: &Scenario) -> Result<Drill> {
-    Drill::from_scenario(sc)
+    sc.drill()
         .with_context(|| format!("{}: building the drill", a.scenario.display()))
 }
 
@@ -479,7 +479,6 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
     let sc = load(a)?;
     let name = sc.display_name(&a.scenario);
     let drill = build_drill(a, &sc)?;
-    let mut state = drill.initial_state()?;
     let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
     let stop = ctrl_c_flag();
     let duration = sc.drilling.duration_s;
@@ -496,14 +495,16 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
         b
     };
     let mut last = 0u64;
-    let result = drill.run(&mut state, dir.recorder(), Some(&stop), |t| {
-        let pos = (1000.0 * t / duration) as u64;
-        if pos > last {
-            last = pos;
-            bar.set_position(pos);
-            bar.set_message(format!("{t:.3} s"));
-        }
-    });
+    let result = sc
+        .run_on(&drill, dir.recorder(), None, Some(&stop), |t| {
+            let pos = (1000.0 * t / duration) as u64;
+            if pos > last {
+                last = pos;
+                bar.set_position(pos);
+                bar.set_message(format!("{t:.3} s"));
+            }
+        })
+        .map(|(s, _)| s);
     bar.finish_and_clear();
     let out = o.out.clone();
     let summary = finish_run(
@@ -676,10 +677,11 @@ fn sweep(
             .par_iter()
             .enumerate()
             .map(|(i, (sc, drill))| -> Result<serde_json::Value> {
-                let mut state = drill.initial_state()?;
                 let dir_path = out.join(format!("run_{:04}", i + 1));
                 let mut dir = ResultsDir::create_with(&dir_path, false, sc.output.clone())?;
-                let result = drill.run(&mut state, dir.recorder(), Some(&stop), |_| {});
+                let result = sc
+                    .run_on(drill, dir.recorder(), None, Some(&stop), |_| {})
+                    .map(|(s, _)| s);
                 let summary =
                     finish_run(dir, result, |s| (s.interrupted, s.simulated_s), |_| Ok(()))?;
                 Ok(serde_json::to_value(&summary)?)

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use divan::Bencher;
 use tophammer::record::{OutputFormats, ResultsDir};
 use tophammer::scenario::Scenario;
-use tophammer::simulator::Drill;
+use tophammer::simulator::{Drill, DrillingParams};
 
 fn main() {
     divan::main();
@@ -22,14 +22,14 @@ fn main() {
 /// bit-boundary damping varying from 0.3 s on (re-projections of the string included).
 const SIMULATED_S: f64 = 1.0;
 
-fn paper_drill(strain_period_s: f64) -> Drill {
+fn paper_drill(strain_period_s: f64) -> (Drill, DrillingParams) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml");
     let sets = [
         format!("drilling.strain_period_s={strain_period_s:e}"),
         format!("drilling.duration_s={SIMULATED_S}"),
     ];
     let sc = Scenario::load(&path, &sets).expect("paper scenario");
-    Drill::from_scenario(&sc).expect("drill")
+    (sc.drill().expect("drill"), sc.drilling)
 }
 
 /// Gauge recording periods: 1 MHz and 100 kHz [s].
@@ -46,10 +46,11 @@ fn paper_run(bencher: Bencher, strain_period_s: f64) {
 /// for the quiet spans), side by side with `paper_run`.
 #[divan::bench(args = STRAIN_PERIODS, sample_count = 5, sample_size = 1)]
 fn paper_run_every_step(bencher: Bencher, strain_period_s: f64) {
-    run_bench(bencher, paper_drill(strain_period_s).with_held_steps(false));
+    let (drill, plan) = paper_drill(strain_period_s);
+    run_bench(bencher, (drill.with_held_steps(false), plan));
 }
 
-fn run_bench(bencher: Bencher, drill: Drill) {
+fn run_bench(bencher: Bencher, (drill, plan): (Drill, DrillingParams)) {
     let out = std::env::temp_dir().join(format!("tophammer-bench-coupled-{}", std::process::id()));
     let formats = OutputFormats {
         csv: false,
@@ -64,7 +65,7 @@ fn run_bench(bencher: Bencher, drill: Drill) {
             let mut dir = ResultsDir::create_with(&out, true, formats.clone()).expect("results");
             let mut state = drill.initial_state().expect("state");
             let sum = drill
-                .run(&mut state, dir.recorder(), None, |_| {})
+                .run(&mut state, &plan, dir.recorder(), None, |_| {})
                 .expect("run");
             dir.write_summary(&sum).expect("summary");
             dir.finish(tophammer::record::RunStatus::Complete)

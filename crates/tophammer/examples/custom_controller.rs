@@ -6,11 +6,9 @@
 //! `tests/control_example.rs` runs this controller through the library; `cargo test` also
 //! builds this file as an example, and `cargo run --example custom_controller` runs it.
 
-use tophammer::control::{Commands, Controller, Measurements, SensorParams};
-use tophammer::drill_string::DrillStringModel;
+use tophammer::control::{Commands, Controller, Measurements};
 use tophammer::record::Recorder;
 use tophammer::scenario::Scenario;
-use tophammer::simulator::Drill;
 
 /// Feeds to the depth `target_m` and holds it there.
 pub struct DepthStop {
@@ -40,22 +38,13 @@ pub fn drill_to(target_m: f64, duration_s: f64) -> Result<f64, Box<dyn std::erro
     let mut sc = Scenario::load(&path, &[])?;
     sc.drilling.duration_s = duration_s;
     sc.drilling.strain_period_s = 1e-4;
-    let drill = Drill::new(
-        DrillStringModel::new(&sc.drill_string)?,
-        sc.circuits.params.clone(),
-        sc.percussion.clone(),
-        sc.rock.clone(),
-        sc.rock_profile.clone(),
-        sc.drilling.clone(),
-    )?;
-    let mut state = drill.initial_state()?;
     let mut rec = Recorder::in_memory();
     let mut ctrl = DepthStop {
         target_m,
         period_s: 1e-3,
     };
-    let sensors = SensorParams::default();
-    let sum = drill.run_with_controller(&mut state, &mut rec, None, |_| {}, &mut ctrl, &sensors)?;
+    // the scenario's drill, sensors and run, with this controller in place of `[controller]`
+    let (sum, _state) = sc.run(&mut rec, Some(&mut ctrl), None, |_| {})?;
     Ok(sum.final_depth_m)
 }
 

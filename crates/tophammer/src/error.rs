@@ -259,6 +259,9 @@ pub enum SimError {
     /// A model could not be built.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// A saved run state could not be written or read, or does not fit the drill.
+    #[error("{0}")]
+    State(String),
 }
 
 /// Checks `value` against an inclusive-exclusive style predicate and produces a

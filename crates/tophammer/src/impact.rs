@@ -19,8 +19,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::drill_string::{DrillStringModel, StringInputs};
 use crate::error::{all_of, check_param, check_positive, ConfigError, ModelError, SimError};
+use crate::files::resolve_path;
 use crate::record::{Recorder, StopFlag};
-use crate::scenario::resolve_path;
 
 /// The force pulse at the drill end.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -19,8 +19,13 @@
 //! | [`percussion::Percussion`] | the impact force of section III.E from the percussion flow and pressure |
 //! | [`rock::RockModel`], [`rock::RockProfile`] | eqs. (29)-(30) and the rock along the hole |
 //! | [`hydraulics::circuits::FeedCircuit`], [`hydraulics::circuits::RotationCircuit`] | section II circuits, advanced by `advance(&mut state, t_end, &inputs)` |
-//! | [`simulator::Drill`] | the coupled drill of `tophammer run`: circuits, percussion, rock and string |
-//! | [`scenario::Scenario`] | a whole scenario file (TOML) with `--set` overrides and validation |
+//! | [`drill_string::StringModel`] | the string-model seam: the modal [`drill_string::ReducedString`] or the dense [`drill_string::DenseReducedString`] |
+//! | [`simulator::Drill`] | the coupled drill of `tophammer run`, as built: circuits, percussion, rock, string, sensors (immutable) |
+//! | [`simulator::DrillState`] | everything of a coupled run that changes; `Clone`, serialisable (`to_bytes`) |
+//! | [`simulator::Stepper`] | scratch of the coupled step; [`simulator::Drill::advance`] is the step API |
+//! | [`simulator::Observer`], [`simulator::Recording`] | what a run reports: recording of the `strain`, `drill` and `blows` groups |
+//! | [`control::Controller`], [`control::CommandValues`], [`control::Measurements`] | controllers in the loop, the command and measurement channels (declared once) |
+//! | [`scenario::Scenario`] | a whole scenario file (TOML) with `--set` overrides and validation; `Scenario::drill` and `Scenario::run` build and run its drill |
 //! | [`record::Recorder`], [`record::ResultsDir`] | recording groups at their own periods; results folders (CSV, NPZ, MAT, status) |
 //!
 //! ## Data flow of the drill string
@@ -34,6 +39,15 @@
 //!                                      (exact ZOH of eqs. 23-26 in modal form)
 //! ```
 //!
+//! ## Data flow of a coupled run
+//!
+//! ```text
+//! Scenario --drill()--> Drill (models, immutable)     Drill::initial_state() --> DrillState
+//!   repeat: Drill::advance(&mut Stepper, &mut DrillState, &CommandValues, until, &mut Observer)
+//!             -> StepReport { reason, t, readings: Measurements }
+//!   (Drill::run / Scenario::run: the same loop with the schedules or a Controller, recording)
+//! ```
+//!
 //! ## Units and signs
 //!
 //! SI everywhere inside (m, kg, s, N, Pa, rad, m^3/s); conversions live in [`units`]. The
@@ -44,9 +58,11 @@
 pub mod control;
 pub mod drill_string;
 pub mod error;
+pub mod files;
 pub mod hydraulics;
 pub mod impact;
 pub mod linalg;
+pub mod noise;
 pub mod percussion;
 pub mod plot;
 pub mod record;

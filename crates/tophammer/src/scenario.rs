@@ -20,12 +20,15 @@
 //! Malformed input never panics: every problem is a [`ConfigError`].
 
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use toml::de::{DeTable, DeValue};
 
+use crate::control::Controller;
 use crate::drill_string::DrillStringParams;
+use crate::drill_string::{DrillStringModel, StringModel};
+use crate::error::SimError;
 use crate::error::{ConfigError, ModelError};
 use crate::hydraulics::runner::CircuitScenario;
 use crate::hydraulics::{FeedCircuit, RotationCircuit};
@@ -33,9 +36,10 @@ use crate::impact::ImpactParams;
 use crate::percussion::Percussion;
 use crate::percussion::PercussionParams;
 use crate::record::OutputFormats;
+use crate::record::{Recorder, StopFlag};
 use crate::rock::RockModel;
 use crate::rock::{RockModelParams, RockProfile};
-use crate::simulator::DrillingParams;
+use crate::simulator::{Drill, DrillState, DrillSummary, DrillingParams};
 
 /// Name and description of a scenario.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -677,6 +681,80 @@ impl Scenario {
         }
     }
 
+    /// The coupled drill of the scenario: its `[drill_string]` model, `[circuits.params]`,
+    /// `[percussion]`, `[rock]`, `[rock_profile]`, `[drilling]` (checked; the drill keeps its
+    /// coupling) and the sensors of `[controller.sensors]`.
+    pub fn drill(&self) -> Result<Drill, ModelError> {
+        let model = DrillStringModel::new(&self.drill_string)?;
+        self.drill_on(model.reduced.clone(), &model)
+    }
+
+    /// [`Scenario::drill`] on the string model `string` built from `model` (e.g. the dense
+    /// baseline `DenseReducedString::from_model(&model)`).
+    pub fn drill_on<S: StringModel>(
+        &self,
+        string: S,
+        model: &DrillStringModel,
+    ) -> Result<Drill<S>, ModelError> {
+        self.controller
+            .validate()
+            .map_err(|e| e.within("controller"))?;
+        Drill::on_string(
+            string,
+            model,
+            self.circuits.params.clone(),
+            self.percussion.clone(),
+            self.rock.clone(),
+            self.rock_profile.clone(),
+            &self.drilling,
+        )?
+        .with_sensors(self.controller.sensors.clone())
+    }
+
+    /// The built-in controller of `[controller]` (`None` for `kind = "none"`), sampling the
+    /// `[drilling.commands]` schedules where it is open loop.
+    pub fn controller(&self) -> Result<Option<Box<dyn Controller + Send>>, ModelError> {
+        self.controller
+            .build(&self.drilling.commands)
+            .map_err(|e| e.within("controller"))
+    }
+
+    /// The coupled run of the scenario from its initial state, with its built-in controller
+    /// (or `user`'s controller in its place), recording into `rec`: the one call behind
+    /// `tophammer run`. Returns the summary and the final state.
+    pub fn run(
+        &self,
+        rec: &mut Recorder,
+        user: Option<&mut dyn Controller>,
+        stop: Option<&StopFlag>,
+        progress: impl FnMut(f64),
+    ) -> Result<(DrillSummary, DrillState), SimError> {
+        self.run_on(&self.drill()?, rec, user, stop, progress)
+    }
+
+    /// [`Scenario::run`] on `drill`, built from this scenario ([`Scenario::drill`]).
+    pub fn run_on(
+        &self,
+        drill: &Drill,
+        rec: &mut Recorder,
+        user: Option<&mut dyn Controller>,
+        stop: Option<&StopFlag>,
+        progress: impl FnMut(f64),
+    ) -> Result<(DrillSummary, DrillState), SimError> {
+        let mut state = drill.initial_state()?;
+        let mut builtin = self.controller()?;
+        let ctrl: Option<&mut dyn Controller> = match user {
+            Some(c) => Some(c),
+            None => builtin.as_deref_mut().map(|c| c as &mut dyn Controller),
+        };
+        let plan = &self.drilling;
+        let sum = match ctrl {
+            Some(c) => drill.run_with_controller(&mut state, plan, rec, stop, progress, c)?,
+            None => drill.run(&mut state, plan, rec, stop, progress)?,
+        };
+        Ok((sum, state))
+    }
+
     /// The scenario's name, or the file stem.
     pub fn display_name(&self, path: &Path) -> String {
         if self.scenario.name.is_empty() {
@@ -750,14 +828,7 @@ pub fn unknown_keys(doc: &toml::Table) -> Vec<String> {
     out
 }
 
-/// Resolves `p` against `base` unless it is absolute.
-pub fn resolve_path(base: &Path, p: &Path) -> PathBuf {
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        base.join(p)
-    }
-}
+pub use crate::files::resolve_path;
 
 #[cfg(test)]
 mod tests {

@@ -43,11 +43,13 @@
 //! Box-Muller as the sensors). White noise adds on average `E A c 2σ² (n_W − 1) Δt` to `E_i`
 //! (the baseline sample is noisy too) and `E A c 2σ² n_W Δt` to `E_r`.
 
-use crate::control::SplitMix64;
+use serde::{Deserialize, Serialize};
+
 use crate::drill_string::DrillStringParams;
+use crate::noise::SplitMix64;
 
 /// The windows of a gauge, in string steps after the first step of a blow's force.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BlowWindows {
     /// `n_a`: steps from the blow's first step to the incident window \[-\].
     pub lead_steps: u64,
@@ -91,7 +93,7 @@ impl BlowWindows {
 }
 
 /// The wave energies of one blow at the gauge.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct BlowEnergies {
     /// Time of the blow's first step \[s\].
     pub t_blow_s: f64,
@@ -123,8 +125,9 @@ impl BlowEnergies {
 }
 
 /// The per-blow analyser of one gauge's strain, fed every string step while it
-/// [`BlowAnalyser::wants`] the sample.
-#[derive(Debug, Clone)]
+/// [`BlowAnalyser::wants`] the sample. `Clone` and serialisable: an open window is part of a
+/// run's state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BlowAnalyser {
     w: BlowWindows,
     /// step index of the blow's first step, while an analysis is open
@@ -223,6 +226,11 @@ impl BlowAnalyser {
         self.total.reflected_tension_j += self.acc.reflected_tension_j;
         self.last = Some(self.acc);
         self.last
+    }
+
+    /// Whether a blow's windows are open (its analysis has started and not yet ended).
+    pub fn window_open(&self) -> bool {
+        self.start.is_some()
     }
 
     /// The last blow analysed to its end.

@@ -27,11 +27,11 @@ fn run_with(
     c: &mut dyn Controller,
     sensors: &SensorParams,
 ) -> (DrillSummary, Recorder) {
-    let d = drill(sc);
+    let d = drill(sc).with_sensors(sensors.clone()).unwrap();
     let mut st = d.initial_state().unwrap();
     let mut rec = Recorder::in_memory();
     let s = d
-        .run_with_controller(&mut st, &mut rec, None, |_| {}, c, sensors)
+        .run_with_controller(&mut st, &sc.drilling, &mut rec, None, |_| {}, c)
         .unwrap();
     (s, rec)
 }
@@ -72,13 +72,10 @@ fn without_a_controller_and_with_open_loop_at_the_exchange_period_the_run_is_the
     let d = drill(&sc);
     let mut st = d.initial_state().unwrap();
     let mut r0 = Recorder::in_memory();
-    let s0 = d.run(&mut st, &mut r0, None, |_| {}).unwrap();
-    let d1 = drill(&sc)
-        .with_controller(ControllerConfig::default())
-        .unwrap();
-    let mut st = d1.initial_state().unwrap();
+    let s0 = d.run(&mut st, &sc.drilling, &mut r0, None, |_| {}).unwrap();
+    assert_eq!(sc.controller, ControllerConfig::default());
     let mut r1 = Recorder::in_memory();
-    let s1 = d1.run(&mut st, &mut r1, None, |_| {}).unwrap();
+    let (s1, _) = sc.run(&mut r1, None, None, |_| {}).unwrap();
     assert_eq!(s0, s1, "kind = none changed the summary");
     let h = sc.drilling.exchange_period_s;
     let mut ol = OpenLoop::new(sc.drilling.commands.clone(), h).unwrap();
@@ -227,35 +224,34 @@ fn sample_periods_shorter_than_the_exchange_interval_are_refused_when_a_controll
     // silently stretched to H. With kind = none the periods are not used and not checked.
     let mut sc = paper(0.01);
     sc.drilling.exchange_period_s = 1.5e-4;
-    assert!(drill(&sc)
-        .with_controller(ControllerConfig::default())
+    assert!(sc
+        .run(&mut Recorder::in_memory(), None, None, |_| {})
         .is_ok());
-    let cfg = ControllerConfig {
-        kind: tophammer::control::ControllerKind::OpenLoop,
-        ..Default::default()
-    };
-    let e = drill(&sc)
-        .with_controller(cfg)
-        .err()
-        .expect("T_s = 1e-4 s < H");
+    sc.controller.kind = tophammer::control::ControllerKind::OpenLoop;
+    let e = sc
+        .run(&mut Recorder::in_memory(), None, None, |_| {})
+        .map(|_| ())
+        .expect_err("T_s = 1e-4 s < H");
     assert!(
         e.to_string().contains("controller.sensors.sample_period_s"),
         "{e}"
     );
-    let d = drill(&sc);
+    let d = drill(&sc)
+        .with_sensors(SensorParams {
+            sample_period_s: 2e-4,
+            ..Default::default()
+        })
+        .unwrap();
     let mut st = d.initial_state().unwrap();
     let mut c = logger(1e-4);
     let e = d
         .run_with_controller(
             &mut st,
+            &sc.drilling,
             &mut Recorder::in_memory(),
             None,
             |_| {},
             &mut c,
-            &SensorParams {
-                sample_period_s: 2e-4,
-                ..Default::default()
-            },
         )
         .unwrap_err();
     assert!(e.to_string().contains("controller.sample_period_s"), "{e}");

@@ -2,7 +2,6 @@
 //! its own).
 #![allow(dead_code)]
 
-use tophammer::drill_string::DrillStringModel;
 use tophammer::record::Recorder;
 use tophammer::scenario::Scenario;
 use tophammer::simulator::{Drill, DrillSummary};
@@ -16,24 +15,14 @@ pub fn scenario(name: &str, overrides: &[&str]) -> Scenario {
     Scenario::load(&path, &o).unwrap()
 }
 
-/// The coupled drill of `sc` (without its `[controller]`).
+/// The coupled drill of `sc`.
 pub fn drill(sc: &Scenario) -> Drill {
-    Drill::new(
-        DrillStringModel::new(&sc.drill_string).unwrap(),
-        sc.circuits.params.clone(),
-        sc.percussion.clone(),
-        sc.rock.clone(),
-        sc.rock_profile.clone(),
-        sc.drilling.clone(),
-    )
-    .unwrap()
+    sc.drill().unwrap()
 }
 
 /// Runs `sc` with its `[controller]`, recording in memory.
 pub fn run(sc: &Scenario) -> (DrillSummary, Recorder) {
-    let d = Drill::from_scenario(sc).unwrap();
-    let mut st = d.initial_state().unwrap();
     let mut rec = Recorder::in_memory();
-    let s = d.run(&mut st, &mut rec, None, |_| {}).unwrap();
+    let (s, _) = sc.run(&mut rec, None, None, |_| {}).unwrap();
     (s, rec)
 }

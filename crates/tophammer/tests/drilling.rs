@@ -21,7 +21,9 @@ fn run(sc: &Scenario) -> (DrillSummary, Recorder) {
     let d = drill(sc);
     let mut st = d.initial_state().unwrap();
     let mut rec = Recorder::in_memory();
-    let s = d.run(&mut st, &mut rec, None, |_| {}).unwrap();
+    let s = d
+        .run(&mut st, &sc.drilling, &mut rec, None, |_| {})
+        .unwrap();
     (s, rec)
 }
 
@@ -493,7 +495,9 @@ fn held_steps_in_quiet_spans_agree_with_stepping_the_string() {
             let d = drill(&sc).with_held_steps(held);
             let mut st = d.initial_state().unwrap();
             let mut rec = Recorder::in_memory();
-            let s = d.run(&mut st, &mut rec, None, |_| {}).unwrap();
+            let s = d
+                .run(&mut st, &sc.drilling, &mut rec, None, |_| {})
+                .unwrap();
             (s, rec)
         };
         let (a, ra) = go(true);

@@ -25,9 +25,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::pid::{Pid, PidParams};
-use super::{Commands, Controller, Measurements};
+use super::{Commands, Controller, DrillCommands, Measurements};
 use crate::error::{all_of, check_non_negative, check_positive, ModelError};
-use crate::simulator::DrillCommands;
 use crate::units::BAR;
 
 /// The open-loop schedules of [`DrillCommands`], sampled at the controller's period.
@@ -50,15 +49,7 @@ impl OpenLoop {
 
 impl Controller for OpenLoop {
     fn update(&mut self, t: f64, _m: &Measurements) -> Commands {
-        let s = &self.schedule;
-        Commands {
-            feed_valve: Some(s.feed_valve.value_at(t)),
-            rotation_valve: Some(s.rotation_valve.value_at(t)),
-            feed_supply_pressure_pa: Some(s.feed_supply_pressure_pa.value_at(t)),
-            rotation_supply_pressure_pa: Some(s.rotation_supply_pressure_pa.value_at(t)),
-            percussion_flow_m3_per_s: Some(s.percussion_flow_m3_per_s.value_at(t)),
-            percussion_pressure_pa: Some(s.percussion_pressure_pa.value_at(t)),
-        }
+        self.schedule.sampled(t)
     }
     fn sample_period(&self) -> f64 {
         self.period

@@ -27,78 +27,24 @@
 
 pub mod anti_jamming;
 pub mod builtin;
+pub mod commands;
+pub mod measurements;
 pub mod pid;
 pub mod stress_wave;
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{all_of, check_non_negative, check_param, check_positive, ModelError, Problems};
+use crate::noise::SplitMix64;
 
 pub use anti_jamming::{AntiJamming, AntiJammingParams};
 pub use builtin::{FeedPressureControl, FeedPressureParams, OpenLoop};
+pub use commands::{
+    ChannelDef, CommandValues, Commands, DrillCommands, COMMAND_CHANNELS, COMMAND_COUNT,
+};
+pub use measurements::{Measurements, MEASUREMENT_CHANNELS, MEASUREMENT_COUNT};
 pub use pid::{Pid, PidParams};
 pub use stress_wave::{StressWaveFeed, StressWaveParams};
-
-/// What the rig's sensors report (one sample).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Measurements {
-    /// Time the sensors sampled \[s\].
-    pub t: f64,
-    /// Strain at gauge 0 of the drill string \[-\] (tension positive).
-    pub gauge_strain: f64,
-    /// Feed cylinder side-A (feeding side) pressure \[Pa\].
-    pub feed_pressure_a_pa: f64,
-    /// Feed cylinder side-B pressure \[Pa\].
-    pub feed_pressure_b_pa: f64,
-    /// Feed pump supply pressure \[Pa\].
-    pub feed_supply_pressure_pa: f64,
-    /// Flow into feed side A \[m^3/s\].
-    pub feed_flow_a_m3_per_s: f64,
-    /// Feed cylinder position \[m\].
-    pub feed_position_m: f64,
-    /// Feed cylinder velocity \[m/s\].
-    pub feed_velocity_m_per_s: f64,
-    /// Rotation motor port-A pressure \[Pa\].
-    pub rotation_pressure_a_pa: f64,
-    /// Rotation motor port-B pressure \[Pa\].
-    pub rotation_pressure_b_pa: f64,
-    /// Rotation pump supply pressure \[Pa\].
-    pub rotation_supply_pressure_pa: f64,
-    /// Flow into the rotation motor's port A \[m^3/s\].
-    pub rotation_flow_a_m3_per_s: f64,
-    /// Rotation speed \[rad/s\].
-    pub rotation_speed_rad_per_s: f64,
-    /// Hole depth \[m\].
-    pub depth_m: f64,
-    /// Percussion flow \[m^3/s\].
-    pub percussion_flow_m3_per_s: f64,
-    /// Percussion pressure \[Pa\].
-    pub percussion_pressure_pa: f64,
-    /// Blows whose waves the analysis of gauge 0 has completed (`stress_wave.rs`) \[-\].
-    pub wave_blows: u64,
-    /// `E_r / E_i` of the last analysed blow: reflected over incident wave energy at gauge 0
-    /// \[-\] (0 before the first).
-    pub reflected_wave_fraction: f64,
-    /// `E_r,t / E_i` of the last analysed blow: the part reflected as tension \[-\].
-    pub reflected_tension_fraction: f64,
-}
-
-/// What a controller actuates; `None` keeps the open-loop schedule of `[drilling.commands]`.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Commands {
-    /// Feed valve command \[-\], clamped to \[-1, 1\].
-    pub feed_valve: Option<f64>,
-    /// Rotation valve command \[-\], clamped to \[-1, 1\].
-    pub rotation_valve: Option<f64>,
-    /// Requested feed supply pressure \[Pa\], clamped to >= 0.
-    pub feed_supply_pressure_pa: Option<f64>,
-    /// Requested rotation supply pressure \[Pa\], clamped to >= 0.
-    pub rotation_supply_pressure_pa: Option<f64>,
-    /// Percussion flow \[m^3/s\], clamped to >= 0.
-    pub percussion_flow_m3_per_s: Option<f64>,
-    /// Percussion pressure \[Pa\], clamped to >= 0.
-    pub percussion_pressure_pa: Option<f64>,
-}
 
 /// A controller of the drill. Called by the drill at exchange-interval starts when its sample
 /// is due (every [`Controller::sample_period`]), before the plant advances.
@@ -179,33 +125,10 @@ impl SensorParams {
     }
 }
 
-/// SplitMix64: a small, fast, seedable generator (Steele, Lea, Flood 2014).
-#[derive(Debug, Clone)]
-pub(crate) struct SplitMix64(pub(crate) u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in (0, 1].
-    fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64
-    }
-    /// Standard normal (Box-Muller, one value per pair of uniforms).
-    pub(crate) fn normal(&mut self) -> f64 {
-        let (u1, u2) = (self.uniform(), self.uniform());
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-    }
-}
-
-/// The sensors of a run: sampling, noise and the delay line (preallocated).
-#[derive(Debug, Clone)]
-pub struct Sensors {
-    p: SensorParams,
+/// The changing part of the sensors: the delay line (preallocated), the noise stream and the
+/// next sample's index. `Clone` and serialisable: part of a run's state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SensorState {
     rng: SplitMix64,
     buf: Vec<Measurements>,
     head: usize,
@@ -213,76 +136,86 @@ pub struct Sensors {
     next_sample: u64,
 }
 
-impl Sensors {
-    /// Sensors with an empty delay line.
-    pub fn new(p: SensorParams) -> Result<Self, ModelError> {
-        p.validate()?;
+impl SensorState {
+    /// The sensors `p` with an empty delay line and their noise stream at its seed.
+    pub fn new(p: &SensorParams) -> Self {
         let cap = (p.delay_s / p.sample_period_s).ceil() as usize + 2;
-        Ok(Self {
+        Self {
             rng: SplitMix64(p.noise_seed),
             buf: vec![Measurements::default(); cap],
             head: 0,
             len: 0,
             next_sample: 0,
-            p,
-        })
+        }
     }
+}
 
-    /// Offers the true values `m` (with `m.t` the current time): samples them if a sample is
-    /// due (at `t >= j T_s` less `tol` \[s\]), adding noise. Allocates nothing.
-    pub fn observe(&mut self, m: &Measurements, tol: f64) {
-        let due = self.next_sample as f64 * self.p.sample_period_s;
+impl SensorParams {
+    /// Offers the true values `m` (with `m.t` the current time) to the sensors in state `st`:
+    /// samples them if a sample is due (at `t >= j T_s` less `tol` \[s\]), adding noise.
+    /// Allocates nothing.
+    pub fn observe(&self, st: &mut SensorState, m: &Measurements, tol: f64) {
+        let due = st.next_sample as f64 * self.sample_period_s;
         if m.t < due - tol {
             return;
         }
-        while (self.next_sample as f64) * self.p.sample_period_s <= m.t + tol {
-            self.next_sample += 1;
+        while (st.next_sample as f64) * self.sample_period_s <= m.t + tol {
+            st.next_sample += 1;
         }
-        let p = &self.p;
-        let r = &mut self.rng;
-        let mut n = |s: f64| if s > 0.0 { s * r.normal() } else { 0.0 };
-        let y = Measurements {
-            t: m.t,
-            gauge_strain: m.gauge_strain + n(p.strain_noise),
-            feed_pressure_a_pa: m.feed_pressure_a_pa + n(p.pressure_noise_pa),
-            feed_pressure_b_pa: m.feed_pressure_b_pa + n(p.pressure_noise_pa),
-            feed_supply_pressure_pa: m.feed_supply_pressure_pa + n(p.pressure_noise_pa),
-            feed_flow_a_m3_per_s: m.feed_flow_a_m3_per_s + n(p.flow_noise_m3_per_s),
-            feed_position_m: m.feed_position_m + n(p.position_noise_m),
-            feed_velocity_m_per_s: m.feed_velocity_m_per_s + n(p.velocity_noise_m_per_s),
-            rotation_pressure_a_pa: m.rotation_pressure_a_pa + n(p.pressure_noise_pa),
-            rotation_pressure_b_pa: m.rotation_pressure_b_pa + n(p.pressure_noise_pa),
-            rotation_supply_pressure_pa: m.rotation_supply_pressure_pa + n(p.pressure_noise_pa),
-            rotation_flow_a_m3_per_s: m.rotation_flow_a_m3_per_s + n(p.flow_noise_m3_per_s),
-            rotation_speed_rad_per_s: m.rotation_speed_rad_per_s + n(p.speed_noise_rad_per_s),
-            depth_m: m.depth_m + n(p.position_noise_m),
-            percussion_flow_m3_per_s: m.percussion_flow_m3_per_s + n(p.flow_noise_m3_per_s),
-            percussion_pressure_pa: m.percussion_pressure_pa + n(p.pressure_noise_pa),
-            // per-blow figures of the analysis of the string's strain, delayed with the rest
-            wave_blows: m.wave_blows,
-            reflected_wave_fraction: m.reflected_wave_fraction,
-            reflected_tension_fraction: m.reflected_tension_fraction,
-        };
-        let cap = self.buf.len();
-        if self.len == cap {
-            self.head = (self.head + 1) % cap;
-            self.len -= 1;
+        // per-blow figures of the analysis of the string's strain are delayed with the rest
+        let y = m.with_noise(self, &mut st.rng);
+        let cap = st.buf.len();
+        if st.len == cap {
+            st.head = (st.head + 1) % cap;
+            st.len -= 1;
         }
-        self.buf[(self.head + self.len) % cap] = y;
-        self.len += 1;
+        st.buf[(st.head + st.len) % cap] = y;
+        st.len += 1;
     }
 
-    /// The reading a controller gets at `t`: the latest sample taken at or before `t - τ`
-    /// (less `tol`), or the oldest one while the delay has not yet passed. Samples older than
-    /// the one returned are dropped.
-    pub fn read(&mut self, t: f64, tol: f64) -> Measurements {
-        let cap = self.buf.len();
-        let limit = t - self.p.delay_s + tol;
-        while self.len > 1 && self.buf[(self.head + 1) % cap].t <= limit {
-            self.head = (self.head + 1) % cap;
-            self.len -= 1;
-        }
-        self.buf[self.head]
+    /// The reading a controller gets at `t` from the sensors in state `st`: the latest sample
+    /// taken at or before `t - τ` (less `tol`), or the oldest one while the delay has not yet
+    /// passed. Reading changes nothing (the delay line holds `ceil(τ / T_s) + 2` samples,
+    /// more than the delay needs).
+    pub fn read(&self, st: &SensorState, t: f64, tol: f64) -> Measurements {
+        let cap = st.buf.len();
+        let limit = t - self.delay_s + tol;
+        (0..st.len)
+            .rev()
+            .map(|k| &st.buf[(st.head + k) % cap])
+            .find(|m| m.t <= limit)
+            .copied()
+            .unwrap_or(st.buf[st.head])
+    }
+}
+
+/// Sensors on their own (outside a drill): their parameters and their state.
+#[derive(Debug, Clone)]
+pub struct Sensors {
+    /// What they are.
+    pub params: SensorParams,
+    /// Where they are.
+    pub state: SensorState,
+}
+
+impl Sensors {
+    /// Validated sensors with an empty delay line.
+    pub fn new(p: SensorParams) -> Result<Self, ModelError> {
+        p.validate()?;
+        Ok(Self {
+            state: SensorState::new(&p),
+            params: p,
+        })
+    }
+
+    /// [`SensorParams::observe`].
+    pub fn observe(&mut self, m: &Measurements, tol: f64) {
+        self.params.observe(&mut self.state, m, tol);
+    }
+
+    /// [`SensorParams::read`].
+    pub fn read(&self, t: f64, tol: f64) -> Measurements {
+        self.params.read(&self.state, t, tol)
     }
 }
 
@@ -388,7 +321,7 @@ impl ControllerConfig {
     /// `[drilling.commands]` schedule the open-loop controller samples.
     pub fn build(
         &self,
-        open_loop: &crate::simulator::DrillCommands,
+        open_loop: &DrillCommands,
     ) -> Result<Option<Box<dyn Controller + Send>>, ModelError> {
         self.validate()?;
         let t = self.sample_period_s;

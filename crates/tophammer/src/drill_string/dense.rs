@@ -35,12 +35,14 @@
 //! The step costs `O(n^2)` for `n` real states against `O(n)` for the diagonal form; both are
 //! exact for an input held over the step, so they agree to round-off.
 
+use std::sync::Arc;
+
 use faer::linalg::matmul::matmul;
 use faer::{Accum, ColMut, ColRef, Mat, Par};
 
 use super::assembly::AssembledString;
 use super::modal::StringModes;
-use super::params::{DrillStringParams, Family};
+use super::params::{BoundaryParams, DrillStringParams, Family};
 use super::reduced::{
     no_modes_for_output, output_coefficients, standard_outputs, OutputDef, ReducedMatrices,
     StringInputs,
@@ -54,7 +56,7 @@ use crate::linalg::zoh_discretize;
 const N_INPUTS: usize = 4;
 
 /// The state of the dense baseline: `Clone` data owned by the caller.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DenseState {
     /// Number of steps taken; the time is `step * dt`.
     pub step: u64,
@@ -86,6 +88,8 @@ struct DenseOutputRow {
 #[derive(Debug, Clone)]
 pub struct DenseReducedString {
     dt: f64,
+    params: DrillStringParams,
+    assembled: Arc<AssembledString>,
     families: Vec<DenseFamily>,
     /// Block-diagonal state transition, n x n.
     phi: Mat<f64>,
@@ -131,7 +135,6 @@ impl DenseReducedString {
         counts: [usize; 3],
     ) -> Result<Self, ModelError> {
         params.validate()?;
-        let dt = params.time_step_s;
         let mut reductions = Vec::new();
         for f in Family::ALL {
             let r = counts[f.index()];
@@ -139,6 +142,16 @@ impl DenseReducedString {
                 reductions.push(ReducedMatrices::new(params, assembled, modes, f, r));
             }
         }
+        Self::from_reductions(params.clone(), Arc::new(assembled.clone()), reductions)
+    }
+
+    /// The model of the reduced matrices of each family.
+    fn from_reductions(
+        params: DrillStringParams,
+        assembled: Arc<AssembledString>,
+        reductions: Vec<ReducedMatrices>,
+    ) -> Result<Self, ModelError> {
+        let dt = params.time_step_s;
         if reductions.is_empty() {
             return Err(ModelError::ParamOutOfRange {
                 name: "modes.axial".into(),
@@ -186,15 +199,18 @@ impl DenseReducedString {
             });
             offset += n_f;
         }
+        let defs = standard_outputs(&params, &assembled);
         let mut model = Self {
             dt,
+            params,
+            assembled,
             families,
             phi,
             gamma,
             outputs: Vec::new(),
             rows: Vec::new(),
         };
-        for def in standard_outputs(params, assembled) {
+        for def in defs {
             model.add_output(def)?;
         }
         Ok(model)
@@ -208,6 +224,47 @@ impl DenseReducedString {
             &model.modes,
             model.reduced.kept_counts(),
         )
+    }
+
+    /// The same model with other bit-rock boundary values: the kept mode shapes are those of
+    /// the original boundary, projected anew (as [`ReducedString::with_boundary`](super::ReducedString::with_boundary)).
+    pub fn with_boundary(&self, boundary: &BoundaryParams) -> Result<Self, ModelError> {
+        let mut params = self.params.clone();
+        params.boundary = *boundary;
+        params.validate()?;
+        let mut assembled = (*self.assembled).clone();
+        for fm in assembled.families.iter_mut() {
+            let (k, d) = boundary.of(fm.family);
+            fm.k_boundary = k;
+            fm.d_boundary = d;
+        }
+        let reductions = self
+            .families
+            .iter()
+            .map(|f| ReducedMatrices::from_shapes(&params, &assembled, f.family, f.shapes.clone()))
+            .collect();
+        Self::from_reductions(params, Arc::new(assembled), reductions)
+    }
+
+    /// The boundary values this model was built with.
+    pub fn boundary(&self) -> &BoundaryParams {
+        &self.params.boundary
+    }
+
+    /// Carries a state of `from` (the same kept shapes, e.g. made by
+    /// [`DenseReducedString::with_boundary`]) over: the reduced coordinates `(q, q')` are
+    /// continuous (each family's state is `[q; q'/w_s]`, `w_s` the model's own).
+    pub fn transfer_state(&self, from: &DenseReducedString, state: &DenseState) -> DenseState {
+        let mut out = self.zero_state();
+        out.step = state.step;
+        for (f, g) in self.families.iter().zip(&from.families) {
+            let r = f.shapes.ncols();
+            for i in 0..r {
+                out.x[f.offset + i] = state.x[g.offset + i];
+                out.x[f.offset + r + i] = state.x[g.offset + r + i] * g.w_s / f.w_s;
+            }
+        }
+        out
     }
 
     /// The time step \[s\].

@@ -26,11 +26,14 @@ pub mod dense;
 pub mod element;
 mod lanes;
 pub mod modal;
+pub mod model;
 pub mod params;
 pub mod reduced;
 
 pub use assembly::{AssembledString, FamilyMatrices, Mesh};
+pub use dense::{DenseReducedString, DenseState};
 pub use modal::{ModeInfo, StringModes};
+pub use model::{SpanVisitor, StringModel};
 pub use params::{
     BoundaryParams, DrillStringParams, Family, ModeSelection, ModesParams, RayleighParams,
     SegmentParams,

@@ -48,7 +48,7 @@ use crate::linalg::{complex_eigen, lu_solve, phi1};
 
 /// External loads on the string, held over a step \[N, N m\]; positive along +x (toward the bit)
 /// or in the positive roll sense.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StringInputs {
     /// Axial force at the drill end (impact plus feed) \[N\].
     pub drill_axial_force_n: f64,
@@ -76,7 +76,7 @@ impl StringInputs {
 /// The complex modal coordinates of each family are stored as real and imaginary parts in
 /// chunks of eight (the layout the step kernel vectorises); [`ReducedString::modal_state`]
 /// gives them as complex numbers.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StringState {
     /// Number of steps taken; the time is `step * dt`.
     pub step: u64,

@@ -47,7 +47,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::drill_string::{DrillStringModel, Family, ReducedString, StringInputs, StringState};
+use crate::drill_string::{DrillStringModel, Family, StringInputs, StringModel};
 use crate::error::{check_param, ModelError};
 
 /// The bit-rock contact law (`rock.bit_contact`).
@@ -110,24 +110,36 @@ pub fn check_modes(law: BitContact, model: &DrillStringModel) -> Result<(), Mode
     )
 }
 
-/// The bit end of a running string under a [`BitContact`] law: the bit's motion, the force
-/// held over the next step and (unilateral) the unit response of the string model in force.
+/// The bit end's changing part: its motion at the end of the last step and the force held
+/// over the next (unilateral). `Clone` and serialisable: part of a run's state.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct BitMotion {
+    /// u_b: bit displacement \[m\] (positive into the rock).
+    pub u: f64,
+    /// v_b: bit velocity \[m/s\].
+    pub v: f64,
+    /// F_bit held over the next step under the unilateral law \[N\].
+    pub force: f64,
+}
+
+/// The bit end of a running string under a [`BitContact`] law: the string model's boundary,
+/// (unilateral) the unit response of the string model in force, and the bit's motion
+/// ([`BitMotion`], which a run keeps in its state between calls).
 #[derive(Debug, Clone)]
-pub struct BitEnd {
+pub struct BitEnd<St> {
     law: BitContact,
     i_u: usize,
     i_v: usize,
     model_kd: (f64, f64),
     /// z_1 and its (g_u, g_v) (unilateral only).
-    unit: Option<(StringState, f64, f64)>,
-    u: f64,
-    v: f64,
-    force: f64,
+    unit: Option<(St, f64, f64)>,
+    /// The bit's motion and held force.
+    pub motion: BitMotion,
 }
 
-impl BitEnd {
+impl<St: Clone> BitEnd<St> {
     /// The bit end of `string` at rest (`u_b = v_b = 0`).
-    pub fn new(law: BitContact, string: &ReducedString) -> Self {
+    pub fn new<S: StringModel<State = St>>(law: BitContact, string: &S) -> Self {
         let out = |n: &str| {
             string
                 .output_index(n)
@@ -139,9 +151,7 @@ impl BitEnd {
             i_v: out("string.bit.velocity"),
             model_kd: (0.0, 0.0),
             unit: None,
-            u: 0.0,
-            v: 0.0,
-            force: 0.0,
+            motion: BitMotion::default(),
         };
         b.set_model(string);
         b
@@ -149,7 +159,7 @@ impl BitEnd {
 
     /// After the string model was replaced (re-projected for a new boundary): its boundary and
     /// (unilateral) its unit response; allocates (once per model).
-    pub fn set_model(&mut self, string: &ReducedString) {
+    pub fn set_model<S: StringModel<State = St>>(&mut self, string: &S) {
         let b = string.boundary();
         self.model_kd = (b.k_axial_n_per_m, b.d_axial_n_s_per_m);
         if self.law == BitContact::Unilateral {
@@ -173,11 +183,10 @@ impl BitEnd {
             // same 0 as the subtraction below gives, without its arithmetic at every step)
             BitContact::Linear if self.on_model_rock(rock) => 0.0,
             BitContact::Linear => {
-                self.law
-                    .forces(self.u, self.v, self.model_kd, rock)
-                    .bit_input_n
+                let m = &self.motion;
+                self.law.forces(m.u, m.v, self.model_kd, rock).bit_input_n
             }
-            BitContact::Unilateral => self.force,
+            BitContact::Unilateral => self.motion.force,
         }
     }
 
@@ -195,10 +204,10 @@ impl BitEnd {
     /// `inputs.bit_axial_force_n`). Returns the forces at the end of the step and whether
     /// `state` was corrected. Allocation-free.
     #[inline]
-    pub fn after_step(
+    pub fn after_step<S: StringModel<State = St>>(
         &mut self,
-        string: &ReducedString,
-        state: &mut StringState,
+        string: &S,
+        state: &mut St,
         inputs: &mut StringInputs,
         rock: (f64, f64),
         (u, v): (f64, f64),
@@ -223,7 +232,7 @@ impl BitEnd {
                     inputs.bit_axial_force_n = f_g + delta;
                     corrected = true;
                 }
-                self.force = inputs.bit_axial_force_n;
+                self.motion.force = inputs.bit_axial_force_n;
                 (u + delta * g_u, v + delta * g_v)
             }
             None => (u, v),
@@ -235,8 +244,8 @@ impl BitEnd {
     /// step of the linear law; [`BitEnd::after_step`] calls it) and returns the forces there.
     #[inline]
     pub fn observe(&mut self, (u, v): (f64, f64), rock: (f64, f64)) -> ContactForces {
-        self.u = u;
-        self.v = v;
+        self.motion.u = u;
+        self.motion.v = v;
         self.forces_at((u, v), rock)
     }
 
@@ -255,7 +264,7 @@ impl BitEnd {
     /// v_b: the bit's velocity at the end of the last step \[m/s\] (positive into the rock).
     #[inline]
     pub fn velocity(&self) -> f64 {
-        self.v
+        self.motion.v
     }
 }
 

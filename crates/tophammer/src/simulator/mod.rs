@@ -1,0 +1,680 @@
+//! The coupled drill (`tophammer run`): hydraulic feed and rotation circuits, percussion, rock
+//! model, rock that varies with depth and time, and the FE drill string, stepped together.
+//!
+//! # Coupling scheme
+//!
+//! Time advances in exchange intervals `H` (`drilling.exchange_period_s`, default 0.1 ms).
+//! At the start of each interval, with everything known at that instant:
+//!
+//! 1. the rock under the bit is looked up at the current depth and time
+//!    (`RockProfile::at`); if its bit-rock boundary differs from the string model's by more than
+//!    `drilling.boundary_update_rel`, the string model is re-projected for the new boundary
+//!    (`ReducedString::with_boundary`, cached) and its state carried over; the remaining small
+//!    difference `(dk, dd)` acts as a bit-end force `-(dk u_b + dd v_b)` from the previous string
+//!    step (explicit, one step of lag); with `rock.bit_contact = "unilateral"` that force also
+//!    cancels the whole boundary while it would pull the bit (`rock/contact.rs`);
+//! 2. the operator commands and the percussion flow and pressure are read from their signals;
+//! 3. the rock's resisting force on the feed, `F_rock(v)` (eq. 29 solved for the force that
+//!    makes its steady penetration rate equal the feed speed `v`), and its load torque on the
+//!    motor, `T_load(w)` (eq. 30), are evaluated at the current feed speed and rotation speed
+//!    and held over the interval (ZOH);
+//! 4. the feed and rotation circuits advance over `H` (TR-BDF2, adaptive inside `H`);
+//! 5. the drill string takes `H / dt` exact steps; at each, the drill-end force is the
+//!    percussion force plus the feed force `F_rock` transmitted through the string. Quiet
+//!    spans (no percussion force, no wave window open, the linear contact law) are evaluated
+//!    from tables of held steps ([`HeldSteps`](crate::drill_string::HeldSteps): each step's bit motion and recorded outputs by
+//!    dot products, the state advanced once per span), with the same results to rounding
+//!    ([`Drill::with_held_steps`]).
+//!
+//! The hold in step 3 is explicit: the rock's damping on the feed, `dF_rock/dv` (about
+//! 6.4e6 N s/m with the defaults), against the feed's moving mass limits `H` for stability to
+//! about 0.19 ms (`docs/model/rock.md`, "As a load on the hydraulic circuits"); the default
+//! 0.1 ms is inside it. [`Drill::new`] refuses an `H` beyond the limit of the scenario's own
+//! feed mass and rock ([`Drill::exchange_stability_limit`], `2 m / c` less 10 %). During a run,
+//! a feed speed, rotation speed or gauge strain beyond every physical bound stops the run with
+//! [`SimError::Runaway`]; what was recorded is kept and the results are marked failed.
+//! The string and percussion do not feed back on the hydraulics (the paper's assumption of
+//! constant contact); their coupling to the rock is through the boundary values.
+//!
+//! The depth is `initial_depth_m` plus the cylinder's travel since the start.
+//!
+//! # Controllers
+//!
+//! With a [`Controller`] (the scenario's `[controller]`, or any user type through
+//! [`Drill::run_with_controller`]), step 2 changes: at each interval start
+//! the sensors ([`Sensors`](crate::control::Sensors)) are offered the true measurements of that instant (the circuit
+//! outputs, gauge 0's strain, the depth, the percussion flow and pressure of the last
+//! interval); when the controller's sample is due it reads the sensors' delayed reading and
+//! returns its commands, which replace the schedules of `[drilling.commands]` it sets and are
+//! held until its next sample (ZOH). Without a controller the schedules act directly, as
+//! before, bit for bit.
+//!
+//! # Per-blow wave analysis
+//!
+//! While a blow's incident or reflected window is open at gauge 0 (`crate::stress_wave`), the
+//! gauge's strain is evaluated at every string step and fed to a [`BlowAnalyser`]; each
+//! finished blow gives a row of the `blows` group, the `wave.*` channels of the `drill` group,
+//! the summary's wave figures and the controller's `reflected_*_fraction` measurements (of a
+//! second analyser that adds the sensors' strain noise, when they have some).
+
+//!
+//! # The step API
+//!
+//! [`Drill`] holds only what was built; [`DrillState`] everything that changes (serialisable:
+//! [`DrillState::to_bytes`]); a [`Stepper`] only scratch. [`Drill::advance`] takes whole
+//! exchange intervals with commands the caller gives ([`CommandValues`]) until a time, reports
+//! to an [`Observer`] and returns what the sensors read and why it stopped ([`StepReport`]);
+//! [`Drill::run`] and [`Drill::run_with_controller`] are short loops over the same stages.
+
+mod observer;
+mod state;
+mod stepper;
+
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::control::{CommandValues, Measurements, SensorParams, SensorState};
+pub use crate::control::{Controller, DrillCommands};
+use crate::drill_string::{DrillStringModel, DrillStringParams, ReducedString, StringModel};
+use crate::error::{check_param, check_positive, ModelError, Problems, SimError};
+use crate::hydraulics::circuits::{FeedCircuit, RotationCircuit};
+use crate::hydraulics::runner::CircuitsParams;
+use crate::percussion::{Percussion, PercussionParams};
+use crate::record::{Recorder, StopFlag};
+use crate::rock::{RockInputs, RockModel, RockModelParams, RockProfile};
+use crate::stress_wave::{BlowAnalyser, BlowWindows};
+
+pub use observer::{
+    blow_channel, drill_channel, gauge_channel, strain_channel, strain_channels, BlowRow, DrillRow,
+    IntervalView, Observer, Recording, BLOWS_GROUP, DRILL_GROUP, STRAIN_GROUP,
+};
+pub use state::{ControllerClock, DrillState, Projection, ProjectionKey, RunTotals};
+pub use stepper::{PlantReading, Stepper};
+
+/// Run settings of the coupled simulation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DrillingParams {
+    /// Simulated time \[s\].
+    pub duration_s: f64,
+    /// H: exchange interval between hydraulics, rock and string \[s\].
+    pub exchange_period_s: f64,
+    /// Depth of the bit at the start \[m\].
+    pub initial_depth_m: f64,
+    /// Relative change of the rock's axial k or d (against the string model's) that triggers a
+    /// re-projection of the string model \[-\].
+    pub boundary_update_rel: f64,
+    /// Recording period of the fast group (gauge strain and stress, forces) \[s\].
+    pub strain_period_s: f64,
+    /// Recording period of the slow group (hydraulics, depth, rock) \[s\].
+    pub drill_period_s: f64,
+    /// The operator's commands.
+    pub commands: DrillCommands,
+}
+
+impl Default for DrillingParams {
+    fn default() -> Self {
+        Self {
+            duration_s: 1.0,
+            exchange_period_s: 1e-4,
+            initial_depth_m: 0.0,
+            // 5 %: the explicit remainder -(dk u_b + dd v_b) converges with gain |dd / d_m|
+            // (tests/drilling.rs: 3e-4 of the gauge stress against re-projecting at 0.1 %),
+            // and each re-projection costs milliseconds (a complex eigendecomposition)
+            boundary_update_rel: 0.05,
+            strain_period_s: 1e-6,
+            drill_period_s: 1e-3,
+            commands: DrillCommands::default(),
+        }
+    }
+}
+
+impl DrillingParams {
+    /// Checks ranges (the string's step is needed to check the periods).
+    pub fn validate(&self, string_dt: f64) -> Result<(), ModelError> {
+        let mut p = Problems::new();
+        p.check(check_param(
+            "duration_s",
+            self.duration_s,
+            self.duration_s > 0.0 && self.duration_s <= 3600.0,
+            "must be in (0, 3600] s",
+        ));
+        let in_range = p.part(check_param(
+            "exchange_period_s",
+            self.exchange_period_s,
+            self.exchange_period_s >= string_dt && self.exchange_period_s <= 1e-3,
+            &format!("must be in [drill_string.time_step_s = {string_dt} s, 1e-3 s]"),
+        ));
+        let n = self.exchange_period_s / string_dt;
+        if in_range.is_some() {
+            p.check(check_param(
+                "exchange_period_s",
+                self.exchange_period_s,
+                (n - n.round()).abs() < 1e-6,
+                &format!("must be a whole multiple of drill_string.time_step_s = {string_dt} s"),
+            ));
+        }
+        p.check(check_param(
+            "initial_depth_m",
+            self.initial_depth_m,
+            self.initial_depth_m >= 0.0,
+            "must be >= 0",
+        ));
+        p.check(check_param(
+            "boundary_update_rel",
+            self.boundary_update_rel,
+            self.boundary_update_rel > 0.0 && self.boundary_update_rel <= 0.1,
+            "must be in (0, 0.1]",
+        ));
+        p.check(check_param(
+            "strain_period_s",
+            self.strain_period_s,
+            self.strain_period_s >= string_dt * (1.0 - 1e-9),
+            &format!("must be >= drill_string.time_step_s = {string_dt} s"),
+        ));
+        p.check(check_positive("drill_period_s", self.drill_period_s));
+        p.check(self.commands.validate());
+        p.finish()
+    }
+}
+
+/// Figures of a coupled run, over its whole history from the initial state.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DrillSummary {
+    /// Simulated time \[s\].
+    pub simulated_s: f64,
+    /// Depth at the end \[m\].
+    pub final_depth_m: f64,
+    /// Mean penetration rate over the run \[m/min\].
+    pub penetration_rate_m_per_min: f64,
+    /// Mean rotation speed \[rpm\].
+    pub mean_rotation_speed_rpm: f64,
+    /// Standard deviation of the rotation speed \[rpm\].
+    pub rotation_speed_std_rpm: f64,
+    /// Blows struck.
+    pub blows: u64,
+    /// Mean work of the percussion force per blow \[J\].
+    pub energy_per_blow_j: f64,
+    /// Work of the percussion force \[J\].
+    pub percussion_energy_j: f64,
+    /// Dynamic work done on the bit-rock boundary \[J\].
+    pub rock_energy_j: f64,
+    /// `1 - rock / percussion`: the fraction of the incident wave energy not delivered to the
+    /// rock (reflected, then damped in the string or still in it) \[-\].
+    pub reflected_energy_fraction: f64,
+    /// Blows whose incident and reflected waves gauge 0 saw to the end
+    /// (`stress_wave.rs`; 0 without a gauge on the rod).
+    pub wave_blows_analysed: u64,
+    /// Mean energy of the incident wave at gauge 0 per analysed blow, `E A c ∫ ε'² dt` \[J\].
+    pub incident_wave_energy_per_blow_j: f64,
+    /// `Σ E_r / Σ E_i` over the analysed blows: the wave energy reflected from the bit end, as
+    /// gauge 0 measures it \[-\].
+    pub reflected_wave_fraction: f64,
+    /// `Σ E_r,t / Σ E_i`: the part of it reflected as tension (the bit off the rock) \[-\].
+    pub reflected_tension_fraction: f64,
+    /// Most compressive gauge stress \[Pa\].
+    pub peak_gauge_stress_pa: f64,
+    /// Highest feed side-A pressure \[Pa\].
+    pub peak_feed_pressure_pa: f64,
+    /// Highest rotation port-A pressure \[Pa\].
+    pub peak_rotation_pressure_pa: f64,
+    /// Time with poor bit-rock contact: summed string steps in which the bit-rock boundary
+    /// force is tensile (the spring and damper pull the bit toward the rock, which a real
+    /// contact cannot do) \[s\].
+    pub poor_contact_time_s: f64,
+    /// Controller samples taken (0 without a controller).
+    pub controller_samples: u64,
+    /// Re-projections of the string for new boundary values.
+    pub boundary_updates: u64,
+    /// String steps of quiet spans evaluated from tables of held steps
+    /// ([`Drill::with_held_steps`]) instead of stepped one by one.
+    pub held_steps: u64,
+    /// Whether the run was stopped before its end.
+    pub interrupted: bool,
+}
+
+/// What the coupled drill keeps of [`DrillingParams`]: how its parts are coupled.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Coupling {
+    /// H: exchange interval between hydraulics, rock and string \[s\].
+    pub exchange_period_s: f64,
+    /// Depth of the bit at the start \[m\].
+    pub initial_depth_m: f64,
+    /// Relative boundary change that triggers a re-projection of the string model \[-\].
+    pub boundary_update_rel: f64,
+}
+
+impl DrillingParams {
+    /// The coupling part.
+    pub fn coupling(&self) -> Coupling {
+        Coupling {
+            exchange_period_s: self.exchange_period_s,
+            initial_depth_m: self.initial_depth_m,
+            boundary_update_rel: self.boundary_update_rel,
+        }
+    }
+}
+
+/// Why [`Drill::advance`] returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// The requested time was reached.
+    Reached,
+    /// The stop flag was raised (Ctrl-C, SIGTERM, a user): the state is consistent at the
+    /// end of the last whole interval.
+    Interrupted,
+}
+
+/// What [`Drill::advance`] returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// Why it returned.
+    pub reason: StopReason,
+    /// The time reached \[s\].
+    pub t: f64,
+    /// The sensors' reading at that time (delayed and noisy as the sensors are).
+    pub readings: Measurements,
+}
+
+/// The coupled drill: every model built once, immutable; `S` is the string model
+/// ([`ReducedString`] by default, or the dense baseline).
+pub struct Drill<S: StringModel = ReducedString> {
+    string: Arc<S>,
+    string_params: DrillStringParams,
+    hydraulics: CircuitsParams,
+    percussion: Percussion,
+    rock: RockModel,
+    profile: RockProfile,
+    coupling: Coupling,
+    sensors: SensorParams,
+    /// Whether quiet spans of the string are evaluated from tables ([`Drill::with_held_steps`]).
+    held_steps: bool,
+}
+
+impl Drill {
+    /// Builds every model on the reduced modal string of `string_model`; the percussion force
+    /// acts on the rod's area (`string_model.params.rod.area_m2` replaces
+    /// `percussion.rod_area_m2`). `params` is checked (its commands too, and the exchange
+    /// interval's stability against them); the drill keeps its [`Coupling`].
+    pub fn new(
+        string_model: DrillStringModel,
+        hydraulics: CircuitsParams,
+        percussion: PercussionParams,
+        rock: RockModelParams,
+        profile: RockProfile,
+        params: DrillingParams,
+    ) -> Result<Self, ModelError> {
+        let string = string_model.reduced.clone();
+        Self::on_string(
+            string,
+            &string_model,
+            hydraulics,
+            percussion,
+            rock,
+            profile,
+            &params,
+        )
+    }
+}
+
+impl<S: StringModel> Drill<S> {
+    /// [`Drill::new`] on the string model `string` (built from `string_model`, e.g. its dense
+    /// baseline).
+    pub fn on_string(
+        string: S,
+        string_model: &DrillStringModel,
+        hydraulics: CircuitsParams,
+        mut percussion: PercussionParams,
+        rock: RockModelParams,
+        profile: RockProfile,
+        params: &DrillingParams,
+    ) -> Result<Self, ModelError> {
+        params.validate(string_model.params.time_step_s)?;
+        profile.validate()?;
+        crate::rock::contact::check_modes(rock.bit_contact, string_model)?;
+        percussion.rod_area_m2 = string_model.params.rod.area_m2;
+        let drill = Self {
+            string: Arc::new(string),
+            string_params: string_model.params.clone(),
+            percussion: Percussion::new(percussion)?,
+            rock: RockModel::new(rock)?,
+            hydraulics,
+            profile,
+            coupling: params.coupling(),
+            sensors: SensorParams::default(),
+            held_steps: true,
+        };
+        let h_max = drill.exchange_stability_limit(&params.commands);
+        check_param(
+            "drilling.exchange_period_s",
+            params.exchange_period_s,
+            params.exchange_period_s <= h_max,
+            &format!(
+                "must be <= {h_max:.3e} s: the rock's damping on the feed is held explicitly over \
+                 an exchange interval, which is stable only while c H / m < 2 (c the rock's \
+                 damping, m the feed's moving mass; limit with a 10 % margin)"
+            ),
+        )?;
+        Ok(drill)
+    }
+
+    /// The drill with the sensors `sensors` (sample period, delay, noise): what
+    /// [`Drill::advance`] reports and a controller reads.
+    pub fn with_sensors(mut self, sensors: SensorParams) -> Result<Self, ModelError> {
+        sensors
+            .validate()
+            .map_err(|e| e.within("controller.sensors"))?;
+        self.sensors = sensors;
+        Ok(self)
+    }
+
+    /// Whether quiet spans of the string (no blow, no wave window open, the linear contact
+    /// law: most of a run) are evaluated from tables of the step's powers (the outputs of each
+    /// step by one dot product, the state advanced once per span) instead of stepping it
+    /// (`true`, the default, is 2 to 3 times faster). Both give the same results to rounding
+    /// (`tests/drilling.rs`); `false` is for checking that.
+    pub fn with_held_steps(mut self, on: bool) -> Self {
+        self.held_steps = on;
+        self
+    }
+
+    /// The coupling parameters.
+    pub fn coupling(&self) -> &Coupling {
+        &self.coupling
+    }
+
+    /// The sensors.
+    pub fn sensors(&self) -> &SensorParams {
+        &self.sensors
+    }
+
+    /// The drill string's parameters.
+    pub fn string_params(&self) -> &DrillStringParams {
+        &self.string_params
+    }
+
+    /// The string model of the scenario's boundary (re-projections are built from it).
+    pub fn base_string(&self) -> &Arc<S> {
+        &self.string
+    }
+
+    /// The number of strain gauges.
+    pub fn gauge_count(&self) -> usize {
+        self.string_params.gauge_positions_m.len()
+    }
+
+    /// Whether a blows group is recorded: gauge 0 is on the rod with windows long enough.
+    pub fn analyses_blows(&self) -> bool {
+        BlowWindows::for_gauge(&self.string_params, 0).is_some()
+    }
+
+    fn check_periods(&self, controller_s: f64) -> Result<(), ModelError> {
+        let h = self.coupling.exchange_period_s;
+        let msg = format!(
+            "must be >= drilling.exchange_period_s = {h} s (controller and sensors are \
+             evaluated at exchange-interval starts)"
+        );
+        check_param(
+            "controller.sample_period_s",
+            controller_s,
+            controller_s >= h * (1.0 - 1e-9),
+            &msg,
+        )?;
+        check_param(
+            "controller.sensors.sample_period_s",
+            self.sensors.sample_period_s,
+            self.sensors.sample_period_s >= h * (1.0 - 1e-9),
+            &msg,
+        )
+    }
+
+    /// The largest exchange interval for which the explicit hold of the rock's resisting force
+    /// on the feed is stable with the percussion of `commands` at t = 0: `H < 2 m / c` with
+    /// `c = dF_rock/dv` (its largest value over the layers and the d multiplier's breakpoints)
+    /// and `m` the feed's moving mass, less 10 %.
+    pub fn exchange_stability_limit(&self, commands: &DrillCommands) -> f64 {
+        let inp = RockInputs {
+            q_perc_m3_per_s: commands.percussion_flow_m3_per_s.value_at(0.0),
+            p_perc_pa: commands.percussion_pressure_pa.value_at(0.0),
+            feed_dp_pa: 0.0,
+            motor_torque_n_m: 0.0,
+        };
+        let mut times = vec![0.0];
+        self.profile.d_multiplier.step_times(&mut times);
+        let mut slope = 0.0f64;
+        for layer in &self.profile.layers {
+            for &t in &times {
+                let mid = 0.5 * (layer.from_m + layer.to_m.min(layer.from_m + 1.0));
+                let props = self.profile.at(mid, t);
+                slope = slope.max(self.rock.feed_resisting_force_slope(&inp, &props));
+            }
+        }
+        let m = self.hydraulics.feed.cylinder.moving_mass_kg;
+        if slope > 0.0 {
+            0.9 * 2.0 * m / slope
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// The state at t = 0: circuits at rest, the string at rest and unloaded, no blow yet.
+    pub fn initial_state(&self) -> Result<DrillState<S::State>, SimError> {
+        let feed = FeedCircuit::new(self.hydraulics.feed.clone())?;
+        let rot = RotationCircuit::new(self.hydraulics.rotation.clone())?;
+        let waves = BlowWindows::for_gauge(&self.string_params, 0).map(BlowAnalyser::new);
+        // the analysis of the noisy gauge (none without noise: it would equal `waves`); its
+        // stream is the sensors' seed's, mixed so it differs from theirs
+        let s = &self.sensors;
+        let sensed = waves.as_ref().filter(|_| s.strain_noise > 0.0).map(|w| {
+            let seed = s.noise_seed ^ 0xA5A5_5A5A_C3C3_3C3C;
+            BlowAnalyser::new(*w.windows()).with_strain_noise(s.strain_noise, seed)
+        });
+        let x0 = self.hydraulics.initial_position_m;
+        Ok(DrillState {
+            t: 0.0,
+            interval: 0,
+            feed: feed.initial_state(0.0, x0),
+            rotation: rot.initial_state(0.0),
+            circuit_inputs: Default::default(),
+            percussion: self.percussion.initial_state(),
+            string: self.string.zero_state(),
+            string_inputs: Default::default(),
+            projection: None,
+            projections: Vec::new(),
+            bit: Default::default(),
+            percussion_force_n: 0.0,
+            blow_drill_end_m: None,
+            x0,
+            last_commands: None,
+            waves,
+            sensed_waves: sensed,
+            sensors: SensorState::new(&self.sensors),
+            controller: ControllerClock::default(),
+            totals: RunTotals::default(),
+        })
+    }
+
+    /// Advances `state` by whole exchange intervals with the commands `cmds` (clamped to
+    /// their channels' ranges; non-finite ones refused) until its time reaches `until_s`
+    /// \[s\] (less half a string step; an `until_s` between interval ends is reached at the
+    /// next one), reporting to `obs`; stops early, between intervals, when `stop` is raised.
+    /// `stepper` may be new or have advanced any state of this drill before: the result is
+    /// the same.
+    pub fn advance(
+        &self,
+        stepper: &mut Stepper<S>,
+        state: &mut DrillState<S::State>,
+        cmds: &CommandValues,
+        until_s: f64,
+        obs: &mut impl Observer,
+        stop: Option<&StopFlag>,
+    ) -> Result<StepReport, SimError> {
+        let cmds = cmds.checked(state.t)?;
+        stepper.sync(self, state, obs)?;
+        let half = 0.5 * self.string.dt();
+        let mut reason = StopReason::Reached;
+        while state.t < until_s - half {
+            if stop.is_some_and(StopFlag::is_stop_requested) {
+                reason = StopReason::Interrupted;
+                break;
+            }
+            let plant = stepper.begin_interval(self, state)?;
+            stepper.finish_interval(self, state, &plant, &cmds, obs)?;
+        }
+        Ok(StepReport {
+            reason,
+            t: state.t,
+            readings: self.sensors.read(&state.sensors, state.t, half),
+        })
+    }
+
+    /// Runs from `state` to `plan.duration_s` with the open-loop commands of `plan`,
+    /// recording into `rec` at `plan`'s periods.
+    pub fn run(
+        &self,
+        state: &mut DrillState<S::State>,
+        plan: &DrillingParams,
+        rec: &mut Recorder,
+        stop: Option<&StopFlag>,
+        progress: impl FnMut(f64),
+    ) -> Result<DrillSummary, SimError> {
+        self.run_loop(state, plan, None, rec, stop, progress)
+    }
+
+    /// Runs like [`Drill::run`] with `ctrl` in the loop (any [`Controller`], a built-in one or
+    /// a user's), reading the drill's sensors ([`Drill::with_sensors`]). Its sample period
+    /// and the sensors' must be `>= drilling.exchange_period_s`.
+    pub fn run_with_controller(
+        &self,
+        state: &mut DrillState<S::State>,
+        plan: &DrillingParams,
+        rec: &mut Recorder,
+        stop: Option<&StopFlag>,
+        progress: impl FnMut(f64),
+        ctrl: &mut dyn Controller,
+    ) -> Result<DrillSummary, SimError> {
+        self.check_periods(ctrl.sample_period())?;
+        self.run_loop(state, plan, Some(ctrl), rec, stop, progress)
+    }
+
+    /// The loop of [`Drill::run`]: at each interval start the plant is read, the commands are
+    /// the schedules' or the controller's (sampled when due, held between samples), then the
+    /// interval is finished.
+    fn run_loop(
+        &self,
+        state: &mut DrillState<S::State>,
+        plan: &DrillingParams,
+        mut ctrl: Option<&mut dyn Controller>,
+        rec: &mut Recorder,
+        stop: Option<&StopFlag>,
+        mut progress: impl FnMut(f64),
+    ) -> Result<DrillSummary, SimError> {
+        let dt = self.string.dt();
+        let periods = (plan.strain_period_s, plan.drill_period_s, dt);
+        let mut obs = Recording::new(rec, self.gauge_count(), self.analyses_blows(), periods)?;
+        let mut stepper = Stepper::new(self)?;
+        stepper.sync(self, state, &obs)?;
+        let tol = 0.5 * dt;
+        let mut interrupted = false;
+        while state.t < plan.duration_s - tol {
+            if stop.is_some_and(StopFlag::is_stop_requested) {
+                interrupted = true;
+                break;
+            }
+            let plant = stepper.begin_interval(self, state)?;
+            let t = state.t;
+            let mut cmds = plan.commands.values_at(t);
+            if let Some(c) = ctrl.as_deref_mut() {
+                self.sample_controller(c, state, tol)?;
+                cmds = cmds.with(&state.controller.held, t)?;
+            }
+            stepper.finish_interval(self, state, &plant, &cmds, &mut obs)?;
+            progress(state.t);
+        }
+        let mut sum = self.summary(state)?;
+        sum.interrupted = interrupted;
+        Ok(sum)
+    }
+
+    /// The controller's sample at an interval start, if due: it reads the sensors and its
+    /// commands are held until its next sample.
+    fn sample_controller(
+        &self,
+        ctrl: &mut dyn Controller,
+        state: &mut DrillState<S::State>,
+        tol: f64,
+    ) -> Result<(), SimError> {
+        let t = state.t;
+        let period = ctrl.sample_period();
+        let clock = &mut state.controller;
+        if t >= clock.next as f64 * period - tol {
+            let y = self.sensors.read(&state.sensors, t, tol);
+            clock.held = ctrl.update(t, &y);
+            state.totals.controller_samples += 1;
+            while clock.next as f64 * period <= t + tol {
+                clock.next += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// The summary of the run that led from the initial state to `state`.
+    pub fn summary(&self, state: &DrillState<S::State>) -> Result<DrillSummary, SimError> {
+        let feed = FeedCircuit::new(self.hydraulics.feed.clone())?;
+        let fo = feed.outputs(&state.feed, &state.circuit_inputs.0);
+        let tot = &state.totals;
+        let depth0 = self.coupling.initial_depth_m;
+        let elapsed = state.t - 0.0;
+        let mut sum = DrillSummary {
+            simulated_s: state.t,
+            final_depth_m: depth0 + fo.position - state.x0,
+            blows: state.percussion.blows,
+            percussion_energy_j: tot.percussion_work_j,
+            rock_energy_j: tot.rock_work_j,
+            peak_gauge_stress_pa: tot.peak_gauge_stress_pa,
+            peak_feed_pressure_pa: tot.peak_feed_pressure_pa,
+            peak_rotation_pressure_pa: tot.peak_rotation_pressure_pa,
+            poor_contact_time_s: tot.poor_contact_time_s,
+            controller_samples: tot.controller_samples,
+            boundary_updates: tot.boundary_updates,
+            held_steps: tot.held_steps,
+            ..Default::default()
+        };
+        sum.penetration_rate_m_per_min = if elapsed > 0.0 {
+            (sum.final_depth_m - depth0) / elapsed * 60.0
+        } else {
+            0.0
+        };
+        let rpm = 60.0 / (2.0 * std::f64::consts::PI);
+        if tot.rotation_samples > 0 {
+            let n = tot.rotation_samples as f64;
+            let m = tot.rotation_speed_sum / n;
+            sum.mean_rotation_speed_rpm = m * rpm;
+            sum.rotation_speed_std_rpm =
+                ((tot.rotation_speed_sq_sum / n - m * m).max(0.0)).sqrt() * rpm;
+        }
+        let w_perc = tot.percussion_work_j;
+        sum.energy_per_blow_j = if sum.blows > 0 {
+            w_perc / sum.blows as f64
+        } else {
+            0.0
+        };
+        if let Some(w) = state.waves.as_ref() {
+            let total = w.total();
+            sum.wave_blows_analysed = w.completed();
+            if w.completed() > 0 && total.incident_j > 0.0 {
+                sum.incident_wave_energy_per_blow_j = total.incident_j / w.completed() as f64;
+                sum.reflected_wave_fraction = total.reflected_j / total.incident_j;
+                sum.reflected_tension_fraction = total.reflected_tension_j / total.incident_j;
+            }
+        }
+        sum.reflected_energy_fraction = if w_perc > 0.0 {
+            1.0 - tot.rock_work_j / w_perc
+        } else {
+            0.0
+        };
+        Ok(sum)
+    }
+}

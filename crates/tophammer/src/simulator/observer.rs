@@ -1,0 +1,311 @@
+//! Observers of a coupled run: recording, or anything a user attaches, through [`Observer`].
+//!
+//! The stepper calls an observer at each exchange-interval start ([`Observer::interval`], with
+//! an [`IntervalView`] of the plant), for each string step whose row it wants
+//! ([`Observer::string_row_due`], then [`Observer::string_row`]) and for each blow the wave
+//! analysis completes ([`Observer::blow`]). [`Recording`] writes the `strain`, `drill` and
+//! `blows` groups of a results folder; `()` observes nothing.
+//!
+//! Each recorded group's channels are declared once, with their units ([`DrillRow`],
+//! [`BlowRow`], [`strain_channels`]): the recording, the plots and the docs take them from
+//! there.
+
+use crate::error::SimError;
+use crate::hydraulics::circuits::{FeedOutputs, RotationOutputs};
+use crate::record::{GroupId, Recorder};
+use crate::rock::RockProperties;
+use crate::stress_wave::BlowEnergies;
+
+/// Names of the recording groups of a coupled run.
+pub const STRAIN_GROUP: &str = "strain";
+/// See [`STRAIN_GROUP`].
+pub const DRILL_GROUP: &str = "drill";
+/// See [`STRAIN_GROUP`]: one row per blow analysed at gauge 0, at the end of its reflected
+/// window (`stress_wave.rs`); absent without a gauge on the rod.
+pub const BLOWS_GROUP: &str = "blows";
+
+macro_rules! record_row {
+    ($(#[doc = $doc:literal])+ $name:ident, $names:ident { $( $field:ident : $chan:literal [$unit:literal], )+ }) => {
+        $(#[doc = $doc])+
+        #[derive(Debug, Clone, Copy, Default, PartialEq)]
+        pub struct $name {
+            $( #[doc = concat!("`", $chan, "` \\[", $unit, "\\]")] pub $field: f64, )+
+        }
+
+        impl $name {
+            /// The number of channels.
+            pub const N: usize = [$( $chan, )+].len();
+            /// `(name, unit)` of each channel, in the order of [`Self::values`].
+            pub const CHANNELS: [(&'static str, &'static str); Self::N] = [$( ($chan, $unit), )+];
+            /// The values in the order of [`Self::CHANNELS`].
+            pub fn values(&self) -> [f64; Self::N] {
+                [$( self.$field, )+]
+            }
+        }
+
+        /// The channel names of the group, one constant per field.
+        #[allow(non_upper_case_globals)]
+        pub mod $names {
+            $( #[doc = concat!("`", $chan, "` \\[", $unit, "\\]")] pub const $field: &str = $chan; )+
+        }
+    };
+}
+
+record_row! {
+    /// One row of the `drill` group, recorded at exchange-interval starts.
+    DrillRow, drill_channel {
+        depth: "depth" ["m"],
+        feed_x: "feed.x" ["m"],
+        feed_v: "feed.v" ["m/s"],
+        feed_p_s: "feed.p_s" ["Pa"],
+        feed_p_a: "feed.p_a" ["Pa"],
+        feed_p_b: "feed.p_b" ["Pa"],
+        feed_spool: "feed.spool" ["-"],
+        feed_q_pump: "feed.q_pump" ["m^3/s"],
+        feed_q_a: "feed.q_a" ["m^3/s"],
+        feed_q_b: "feed.q_b" ["m^3/s"],
+        feed_rock_force: "feed.rock_force" ["N"],
+        rotation_p_s: "rotation.p_s" ["Pa"],
+        rotation_p_a: "rotation.p_a" ["Pa"],
+        rotation_p_b: "rotation.p_b" ["Pa"],
+        rotation_q_pump: "rotation.q_pump" ["m^3/s"],
+        rotation_q_a: "rotation.q_a" ["m^3/s"],
+        rotation_q_b: "rotation.q_b" ["m^3/s"],
+        rotation_speed: "rotation.speed" ["rad/s"],
+        rotation_torque: "rotation.torque" ["N m"],
+        rotation_rock_torque: "rotation.rock_torque" ["N m"],
+        percussion_flow: "percussion.flow" ["m^3/s"],
+        percussion_pressure: "percussion.pressure" ["Pa"],
+        percussion_blows: "percussion.blows" ["-"],
+        rock_k_axial: "rock.k_axial" ["N/m"],
+        rock_d_axial: "rock.d_axial" ["N s/m"],
+        rock_penetration_factor: "rock.penetration_factor" ["-"],
+        wave_incident_energy: "wave.incident_energy" ["J"],
+        wave_reflected_fraction: "wave.reflected_fraction" ["-"],
+        wave_tension_fraction: "wave.tension_fraction" ["-"],
+    }
+}
+
+record_row! {
+    /// One row of the `blows` group: a blow analysed at gauge 0.
+    BlowRow, blow_channel {
+        t_blow: "wave.t_blow" ["s"],
+        incident_energy: "wave.incident_energy" ["J"],
+        reflected_energy: "wave.reflected_energy" ["J"],
+        tension_energy: "wave.tension_energy" ["J"],
+        reflected_fraction: "wave.reflected_fraction" ["-"],
+        tension_fraction: "wave.tension_fraction" ["-"],
+    }
+}
+
+impl From<&BlowEnergies> for BlowRow {
+    fn from(e: &BlowEnergies) -> Self {
+        Self {
+            t_blow: e.t_blow_s,
+            incident_energy: e.incident_j,
+            reflected_energy: e.reflected_j,
+            tension_energy: e.reflected_tension_j,
+            reflected_fraction: e.reflected_fraction(),
+            tension_fraction: e.tension_fraction(),
+        }
+    }
+}
+
+/// The channels of the `strain` group other than the gauges'.
+#[allow(non_upper_case_globals)]
+pub mod strain_channel {
+    /// `string.bit.boundary_force` \[N\]: the rock's force on the bit.
+    pub const bit_boundary_force: &str = "string.bit.boundary_force";
+    /// `percussion.force` \[N\]: the percussion force at the drill end.
+    pub const percussion_force: &str = "percussion.force";
+}
+
+/// `(name, unit)` of the `strain` group's channels for `n_gauges` gauges: each gauge's strain
+/// and stress (the string's outputs of the same names), then the bit's boundary force and the
+/// percussion force.
+pub fn strain_channels(n_gauges: usize) -> Vec<(String, &'static str)> {
+    let mut v = Vec::with_capacity(2 * n_gauges + 2);
+    for i in 0..n_gauges {
+        v.push((gauge_channel(i, "strain"), "-"));
+        v.push((gauge_channel(i, "stress"), "Pa"));
+    }
+    v.push((strain_channel::bit_boundary_force.to_string(), "N"));
+    v.push((strain_channel::percussion_force.to_string(), "N"));
+    v
+}
+
+/// `string.gauge_<i>.<quantity>`: a gauge's output and channel name.
+pub fn gauge_channel(i: usize, quantity: &str) -> String {
+    format!("string.gauge_{i}.{quantity}")
+}
+
+/// The plant at an exchange-interval start, as observers see it.
+#[derive(Debug, Clone, Copy)]
+pub struct IntervalView<'a> {
+    /// Time \[s\].
+    pub t: f64,
+    /// Hole depth \[m\].
+    pub depth_m: f64,
+    /// Feed circuit outputs.
+    pub feed: &'a FeedOutputs,
+    /// Rotation circuit outputs.
+    pub rotation: &'a RotationOutputs,
+    /// The rock's resisting force on the feed, held over the interval \[N\].
+    pub feed_rock_force_n: f64,
+    /// The rock's load torque on the motor, held over the interval \[N m\].
+    pub rock_torque_n_m: f64,
+    /// Percussion flow and pressure over the interval \[m^3/s, Pa\].
+    pub percussion: (f64, f64),
+    /// Blows struck so far.
+    pub blows: u64,
+    /// The rock under the bit.
+    pub rock: &'a RockProperties,
+    /// The last blow analysed at gauge 0 (zeros before the first).
+    pub last_wave: BlowEnergies,
+}
+
+impl From<&IntervalView<'_>> for DrillRow {
+    fn from(v: &IntervalView<'_>) -> Self {
+        let (fo, ro) = (v.feed, v.rotation);
+        let b = &v.rock.boundary;
+        Self {
+            depth: v.depth_m,
+            feed_x: fo.position,
+            feed_v: fo.velocity,
+            feed_p_s: fo.section.p_s,
+            feed_p_a: fo.section.p_a,
+            feed_p_b: fo.section.p_b,
+            feed_spool: fo.section.spool,
+            feed_q_pump: fo.section.q_pump,
+            feed_q_a: fo.section.q_a,
+            feed_q_b: fo.section.q_b,
+            feed_rock_force: v.feed_rock_force_n,
+            rotation_p_s: ro.section.p_s,
+            rotation_p_a: ro.section.p_a,
+            rotation_p_b: ro.section.p_b,
+            rotation_q_pump: ro.section.q_pump,
+            rotation_q_a: ro.section.q_a,
+            rotation_q_b: ro.section.q_b,
+            rotation_speed: ro.speed,
+            rotation_torque: ro.torque,
+            rotation_rock_torque: v.rock_torque_n_m,
+            percussion_flow: v.percussion.0,
+            percussion_pressure: v.percussion.1,
+            percussion_blows: v.blows as f64,
+            rock_k_axial: b.k_axial_n_per_m,
+            rock_d_axial: b.d_axial_n_s_per_m,
+            rock_penetration_factor: v.rock.penetration_factor,
+            wave_incident_energy: v.last_wave.incident_j,
+            wave_reflected_fraction: v.last_wave.reflected_fraction(),
+            wave_tension_fraction: v.last_wave.tension_fraction(),
+        }
+    }
+}
+
+/// What a coupled run reports as it goes.
+pub trait Observer {
+    /// At each exchange-interval start, once the interval's commands and rock loads are known.
+    fn interval(&mut self, view: &IntervalView<'_>) -> Result<(), SimError>;
+    /// Whether the string row of the state at time `t` \[s\] is wanted.
+    fn string_row_due(&self, t: f64) -> bool;
+    /// Whether string rows are wanted at every string step (quiet spans then evaluate them
+    /// in the same pass as the bit's motion).
+    fn string_rows_every_step(&self) -> bool {
+        false
+    }
+    /// The string row at `t` \[s\]: [`strain_channels`]' values.
+    fn string_row(&mut self, t: f64, row: &[f64]) -> Result<(), SimError>;
+    /// A blow analysed at gauge 0, its reflected window closing at `t` \[s\].
+    fn blow(&mut self, t: f64, energies: &BlowEnergies) -> Result<(), SimError>;
+}
+
+/// No observer: nothing recorded.
+impl Observer for () {
+    fn interval(&mut self, _: &IntervalView<'_>) -> Result<(), SimError> {
+        Ok(())
+    }
+    fn string_row_due(&self, _: f64) -> bool {
+        false
+    }
+    fn string_row(&mut self, _: f64, _: &[f64]) -> Result<(), SimError> {
+        Ok(())
+    }
+    fn blow(&mut self, _: f64, _: &BlowEnergies) -> Result<(), SimError> {
+        Ok(())
+    }
+}
+
+/// Records a coupled run into a [`Recorder`]: the `strain` group at its period, the `drill`
+/// group at its own, and (with a gauge on the rod) the `blows` group.
+#[derive(Debug)]
+pub struct Recording<'r> {
+    rec: &'r mut Recorder,
+    strain: GroupId,
+    drill: GroupId,
+    blows: Option<GroupId>,
+    every_step: bool,
+}
+
+impl<'r> Recording<'r> {
+    /// Adds the groups and channels to `rec`: `n_gauges` gauges, the strain group every
+    /// `strain_period_s` and the drill group every `drill_period_s` \[s\], the blows group if
+    /// `blows` (the string's step `dt` \[s\] is its slot period).
+    pub fn new(
+        rec: &'r mut Recorder,
+        n_gauges: usize,
+        blows: bool,
+        (strain_period_s, drill_period_s, dt): (f64, f64, f64),
+    ) -> Result<Self, SimError> {
+        let strain = rec.add_group(STRAIN_GROUP, strain_period_s)?;
+        for (n, u) in strain_channels(n_gauges) {
+            rec.add_channel(strain, &n, u)?;
+        }
+        let drill = rec.add_group(DRILL_GROUP, drill_period_s)?;
+        for (n, u) in DrillRow::CHANNELS {
+            rec.add_channel(drill, n, u)?;
+        }
+        let blows = if blows {
+            let g = rec.add_group(BLOWS_GROUP, dt)?;
+            for (n, u) in BlowRow::CHANNELS {
+                rec.add_channel(g, n, u)?;
+            }
+            Some(g)
+        } else {
+            None
+        };
+        Ok(Self {
+            rec,
+            strain,
+            drill,
+            blows,
+            every_step: strain_period_s <= dt * (1.0 + 1e-9),
+        })
+    }
+}
+
+impl Observer for Recording<'_> {
+    fn interval(&mut self, view: &IntervalView<'_>) -> Result<(), SimError> {
+        if self.rec.due(self.drill, view.t) {
+            self.rec
+                .record(self.drill, view.t, &DrillRow::from(view).values())?;
+        }
+        Ok(())
+    }
+    #[inline]
+    fn string_row_due(&self, t: f64) -> bool {
+        self.rec.due(self.strain, t)
+    }
+    fn string_rows_every_step(&self) -> bool {
+        self.every_step
+    }
+    #[inline]
+    fn string_row(&mut self, t: f64, row: &[f64]) -> Result<(), SimError> {
+        self.rec.record(self.strain, t, row)
+    }
+    fn blow(&mut self, t: f64, e: &BlowEnergies) -> Result<(), SimError> {
+        match self.blows {
+            Some(g) => self.rec.record(g, t, &BlowRow::from(e).values()),
+            None => Ok(()),
+        }
+    }
+}

@@ -1,0 +1,165 @@
+//! The complete state of a coupled run ([`DrillState`]): everything that changes.
+//!
+//! A run continued from a state equals the uninterrupted run bit for bit, in this process or
+//! in another ([`DrillState::to_bytes`], [`DrillState::from_bytes`]); the stepper that advanced
+//! it can be dropped and rebuilt at any time.
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::control::{CommandValues, Commands, SensorState};
+use crate::drill_string::{BoundaryParams, StringInputs, StringState};
+use crate::error::SimError;
+use crate::hydraulics::circuits::{FeedInputs, FeedState, RotationInputs, RotationState};
+use crate::percussion::PercussionState;
+use crate::rock::BitMotion;
+use crate::stress_wave::BlowAnalyser;
+
+/// The key of a re-projected string model: its axial `k`, `d` on a logarithmic grid of step
+/// `drilling.boundary_update_rel`.
+pub type ProjectionKey = (i64, i64);
+
+/// A re-projection of the run: the key and the boundary the model of that key was built for
+/// (the first boundary that reached the key; the stepper's cache holds the model itself).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Projection {
+    /// The key.
+    pub key: ProjectionKey,
+    /// The boundary the model was built with.
+    pub boundary: BoundaryParams,
+}
+
+/// The controller's sampling clock and its held commands.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct ControllerClock {
+    /// Index of the next controller sample (due at `next T_c`).
+    pub next: u64,
+    /// The commands of the last sample, held until the next (ZOH).
+    pub held: Commands,
+}
+
+/// The accumulators of the run's summary ([`super::Drill::summary`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunTotals {
+    /// Work of the percussion force on the drill end \[J\].
+    pub percussion_work_j: f64,
+    /// Work on the bit-rock boundary, the trapezoid of `f_c v_b` \[J\].
+    pub rock_work_j: f64,
+    /// `f_c v_b` at the end of the last string step \[W\].
+    pub rock_power_last_w: f64,
+    /// String steps with a tensile boundary force, times the step \[s\].
+    pub poor_contact_time_s: f64,
+    /// Rotation-speed samples (one per exchange interval) \[-\].
+    pub rotation_samples: u64,
+    /// Their sum \[rad/s\].
+    pub rotation_speed_sum: f64,
+    /// The sum of their squares \[rad^2/s^2\].
+    pub rotation_speed_sq_sum: f64,
+    /// Most compressive recorded gauge stress \[Pa\].
+    pub peak_gauge_stress_pa: f64,
+    /// Highest feed side-A pressure \[Pa\].
+    pub peak_feed_pressure_pa: f64,
+    /// Highest rotation port-A pressure \[Pa\].
+    pub peak_rotation_pressure_pa: f64,
+    /// Controller samples taken.
+    pub controller_samples: u64,
+    /// Re-projections of the string.
+    pub boundary_updates: u64,
+    /// String steps evaluated in quiet spans.
+    pub held_steps: u64,
+}
+
+impl RunTotals {
+    /// Adds a string step that ended with the boundary power `p` \[W\] and a tensile boundary
+    /// force or not: the trapezoid of the rock work and the poor-contact time.
+    #[inline]
+    pub fn rock_step(&mut self, p: f64, tensile: bool, dt: f64) {
+        if tensile {
+            self.poor_contact_time_s += dt;
+        }
+        self.rock_work_j += 0.5 * (p + self.rock_power_last_w) * dt;
+        self.rock_power_last_w = p;
+    }
+}
+
+/// The complete state of a coupled run: `Clone` (a run can be forked from a warmed-up state)
+/// and serialisable. `St` is the string model's state ([`crate::drill_string::StringModel`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound(serialize = "St: Serialize", deserialize = "St: DeserializeOwned"))]
+pub struct DrillState<St = StringState> {
+    /// Time \[s\].
+    pub t: f64,
+    /// Exchange intervals taken since t = 0 (the time of the next interval's end is
+    /// `(interval + 1) H`).
+    pub interval: u64,
+    /// Feed circuit.
+    pub feed: FeedState,
+    /// Rotation circuit.
+    pub rotation: RotationState,
+    /// The circuits' inputs over the last interval (their outputs depend on them).
+    pub circuit_inputs: (FeedInputs, RotationInputs),
+    /// Percussion.
+    pub percussion: PercussionState,
+    /// Drill string: the state of the model in force.
+    pub string: St,
+    /// The string's inputs over its last step (its outputs depend on them).
+    pub string_inputs: StringInputs,
+    /// The string model in force: the base model (`None`) or a re-projection's key.
+    pub projection: Option<ProjectionKey>,
+    /// The re-projections made so far, in the order they were made.
+    pub projections: Vec<Projection>,
+    /// The bit end's motion and held force.
+    pub bit: BitMotion,
+    /// The percussion force of the last string step \[N\].
+    pub percussion_force_n: f64,
+    /// The drill-end displacement at the end of the last step of the blow in progress \[m\]
+    /// (`None` between blows).
+    pub blow_drill_end_m: Option<f64>,
+    /// Cylinder position at the start \[m\].
+    pub x0: f64,
+    /// The commands of the last interval (`None` before the first).
+    pub last_commands: Option<CommandValues>,
+    /// The per-blow wave analysis at gauge 0 (`None` without a gauge on the rod).
+    pub waves: Option<BlowAnalyser>,
+    /// The same analysis of the sensors' noisy gauge (when they have strain noise).
+    pub sensed_waves: Option<BlowAnalyser>,
+    /// The sensors' delay line and noise stream.
+    pub sensors: SensorState,
+    /// The controller's clock and held commands.
+    pub controller: ControllerClock,
+    /// The summary's accumulators.
+    pub totals: RunTotals,
+}
+
+/// Identifies [`DrillState::to_bytes`]' format.
+const FORMAT: &str = "tophammer-drill-state-1";
+
+#[derive(Serialize, Deserialize)]
+struct Envelope<T> {
+    format: String,
+    state: T,
+}
+
+impl<St: Serialize + DeserializeOwned> DrillState<St> {
+    /// The state as bytes (JSON, every float round-tripping exactly).
+    pub fn to_bytes(&self) -> Result<Vec<u8>, SimError> {
+        serde_json::to_vec(&Envelope {
+            format: FORMAT.to_string(),
+            state: self,
+        })
+        .map_err(|e| SimError::State(format!("cannot serialise the drill state: {e}")))
+    }
+
+    /// A state from [`DrillState::to_bytes`]' bytes.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, SimError> {
+        let e: Envelope<Self> = serde_json::from_slice(bytes)
+            .map_err(|e| SimError::State(format!("not a drill state: {e}")))?;
+        if e.format != FORMAT {
+            return Err(SimError::State(format!(
+                "drill state of format `{}`; this build reads `{FORMAT}`",
+                e.format
+            )));
+        }
+        Ok(e.state)
+    }
+}

@@ -1,0 +1,770 @@
+//! The stepper of the coupled drill: scratch only (the circuits' integrator work space, the
+//! re-projected string models, the quiet-span tables, the bit end's unit response, row
+//! buffers). It can be dropped and rebuilt at any time without changing a result: everything
+//! that changes is in [`DrillState`].
+//!
+//! One exchange interval reads as its stages ([`Stepper::begin_interval`], then
+//! [`Stepper::finish_interval`]):
+//!
+//! ```text
+//! plant  = read the circuits' outputs, the depth and the rock under the bit
+//! follow the rock's boundary (re-projection of the string model when it moved)
+//! sensors observe the plant                               (begin_interval: PlantReading)
+//! -- the commands of the interval are chosen (schedules, a controller, a user) --
+//! loads  = the rock's force on the feed and torque on the motor, held over H
+//! observers see the interval
+//! circuits advance over H
+//! string and percussion take H / dt steps (quiet spans from held-step tables)
+//! ```
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use super::observer::{gauge_channel, IntervalView, Observer};
+use super::state::{DrillState, Projection, ProjectionKey};
+use super::Drill;
+use crate::control::{CommandValues, Measurements};
+use crate::drill_string::{SpanVisitor, StringInputs, StringModel};
+use crate::error::SimError;
+use crate::hydraulics::circuits::{
+    FeedCircuit, FeedInputs, FeedOutputs, RotationCircuit, RotationInputs, RotationOutputs,
+};
+use crate::percussion::PercussionHold;
+use crate::rock::{BitContact, BitEnd, RockInputs, RockProperties};
+use crate::stress_wave::{BlowAnalyser, BlowEnergies};
+
+/// The longest quiet span evaluated from one table of held steps, in string steps: 128 steps
+/// of the paper's model are about 0.4 MB of tables per output row set.
+const HELD_STEPS_MAX: u64 = 128;
+/// The longest quiet span with a bit force from the boundary's remainder: its outputs at step
+/// `k` of the span add `k` products, and the span's end `k` vector updates of the state, so
+/// spans of about 32 steps cost least.
+const HELD_REMAINDER_MAX: u64 = 32;
+/// Re-projected models kept; the cache (and the state's list) start anew beyond it.
+const PROJECTIONS_MAX: usize = 256;
+
+/// Bound on the gauge strain: four times the yield strain of drill-rod steel (about 1 GPa).
+const MAX_STRAIN: f64 = 0.02;
+/// Bound on the feed speed \[m/s\]: 120 m/min, far beyond any feed.
+const MAX_FEED_SPEED: f64 = 2.0;
+/// Bound on the rotation speed \[rad/s\]: about 4800 rpm.
+const MAX_ROTATION_SPEED: f64 = 500.0;
+
+/// The plant at an exchange-interval start ([`Stepper::begin_interval`]).
+#[derive(Debug, Clone)]
+pub struct PlantReading {
+    /// Feed circuit outputs.
+    pub feed: FeedOutputs,
+    /// Rotation circuit outputs.
+    pub rotation: RotationOutputs,
+    /// Hole depth \[m\].
+    pub depth_m: f64,
+    /// The rock under the bit.
+    pub rock: RockProperties,
+    /// The true values the sensors were offered.
+    pub measurements: Measurements,
+}
+
+/// The string rows the coupled loop evaluates.
+#[derive(Debug, Clone)]
+struct Rows {
+    /// Bit displacement, bit velocity, drill-end displacement.
+    ub: usize,
+    vb: usize,
+    xd: usize,
+    /// The gauges' strain and stress, in the strain group's order.
+    gauges: Vec<usize>,
+}
+
+/// The stepper of a [`Drill`] on string model `S` (see the module docs).
+pub struct Stepper<S: StringModel> {
+    feed: FeedCircuit,
+    rotation: RotationCircuit,
+    /// The model in force, and the state's projection it stands for.
+    string: Arc<S>,
+    projection: Option<ProjectionKey>,
+    cache: HashMap<ProjectionKey, Arc<S>>,
+    bit: BitEnd<S::State>,
+    /// Quiet-span tables of the model in force, and whether they evaluate every row.
+    held: Option<S::Held>,
+    held_every_step: bool,
+    rows: Rows,
+    /// Row buffers of a step: the rows evaluated and their values.
+    obs_rows: Vec<usize>,
+    obs: Vec<f64>,
+    /// A strain-group row.
+    fast: Vec<f64>,
+    n_sub: u64,
+}
+
+impl<S: StringModel> Stepper<S> {
+    /// A stepper for `drill` (its circuits' integrators, the base string model).
+    pub fn new(drill: &Drill<S>) -> Result<Self, SimError> {
+        let base = drill.base_string();
+        let out = |n: &str| base.output_index(n).expect("standard output of the string");
+        let n_gauges = drill.gauge_count();
+        let mut gauges = Vec::with_capacity(2 * n_gauges);
+        for i in 0..n_gauges {
+            for q in ["strain", "stress"] {
+                gauges.push(out(&gauge_channel(i, q)));
+            }
+        }
+        let rows = Rows {
+            ub: out("string.bit.displacement"),
+            vb: out("string.bit.velocity"),
+            xd: out("string.drill_end.displacement"),
+            gauges,
+        };
+        // rows evaluated with each step: ub, vb, [xd], [recorded channels], [gauge 0]
+        let mut obs_rows = vec![rows.ub, rows.vb, rows.xd];
+        obs_rows.extend_from_slice(&rows.gauges);
+        obs_rows.push(rows.gauges.first().copied().unwrap_or(rows.ub));
+        let n_obs = obs_rows.len();
+        let n_sub = (drill.coupling.exchange_period_s / base.dt()).round() as u64;
+        Ok(Self {
+            feed: FeedCircuit::new(drill.hydraulics.feed.clone())?,
+            rotation: RotationCircuit::new(drill.hydraulics.rotation.clone())?,
+            bit: BitEnd::new(drill.rock.params.bit_contact, base.as_ref()),
+            string: base.clone(),
+            projection: None,
+            cache: HashMap::new(),
+            held: None,
+            held_every_step: false,
+            obs_rows,
+            obs: vec![0.0; n_obs],
+            fast: vec![0.0; rows.gauges.len() + 2],
+            rows,
+            n_sub,
+        })
+    }
+
+    /// The string model in force.
+    pub fn string(&self) -> &S {
+        &self.string
+    }
+
+    /// Makes the stepper's model the one `state` says is in force, and its quiet-span
+    /// tables those `obs` needs (rebuilt only when either changed).
+    pub(crate) fn sync(
+        &mut self,
+        drill: &Drill<S>,
+        state: &DrillState<S::State>,
+        obs: &impl Observer,
+    ) -> Result<(), SimError> {
+        if state.projection != self.projection {
+            let model = match state.projection {
+                None => drill.base_string().clone(),
+                Some(key) => self.projected(drill, state, key)?,
+            };
+            self.set_model(model, state.projection);
+        }
+        let every = obs.string_rows_every_step();
+        if self.held.is_none() || every != self.held_every_step {
+            self.held = self.held_tables(drill, every);
+            self.held_every_step = every;
+        }
+        self.bit.motion = state.bit;
+        Ok(())
+    }
+
+    /// The model of projection `key` of `state`: from the cache, or built anew from the
+    /// boundary the state recorded for it.
+    fn projected(
+        &mut self,
+        drill: &Drill<S>,
+        state: &DrillState<S::State>,
+        key: ProjectionKey,
+    ) -> Result<Arc<S>, SimError> {
+        if let Some(m) = self.cache.get(&key) {
+            return Ok(m.clone());
+        }
+        let p = state
+            .projections
+            .iter()
+            .find(|p| p.key == key)
+            .ok_or_else(|| {
+                SimError::State(format!(
+                    "the state's string model {key:?} is not among its projections"
+                ))
+            })?;
+        let m = Arc::new(drill.base_string().with_boundary(&p.boundary)?);
+        self.cache.insert(key, m.clone());
+        Ok(m)
+    }
+
+    fn set_model(&mut self, model: Arc<S>, key: Option<ProjectionKey>) {
+        self.string = model;
+        self.projection = key;
+        self.bit.set_model(self.string.as_ref());
+        self.held = None;
+    }
+
+    /// The quiet-span tables of the model in force, if quiet spans are on for `drill`.
+    fn held_tables(&self, drill: &Drill<S>, every_step: bool) -> Option<S::Held> {
+        let n_held = self.n_sub.min(HELD_STEPS_MAX) as usize;
+        if !(drill.held_steps && self.bit.law() == BitContact::Linear) {
+            return None;
+        }
+        let mut rows = vec![self.rows.ub, self.rows.vb];
+        rows.extend_from_slice(&self.rows.gauges);
+        self.string.held_steps(&rows, n_held, every_step)
+    }
+
+    /// The first stages of an interval: the plant's outputs, the runaway bounds, the rock
+    /// under the bit, the string model for its boundary (re-projected if it moved beyond
+    /// `drilling.boundary_update_rel`), and the sensors' sample of the true measurements.
+    pub fn begin_interval(
+        &mut self,
+        drill: &Drill<S>,
+        state: &mut DrillState<S::State>,
+    ) -> Result<PlantReading, SimError> {
+        let t = state.t;
+        let (fin, rin) = &state.circuit_inputs;
+        let feed = self.feed.outputs(&state.feed, fin);
+        let rotation = self.rotation.outputs(&state.rotation, rin);
+        let depth_m = drill.coupling.initial_depth_m + (feed.position - state.x0);
+        check_bounds(feed.velocity, rotation.speed, t)?;
+        let rock = drill.profile.at(depth_m, t);
+        self.follow_boundary(drill, state, &rock)?;
+        let measurements = self.measure(state, &feed, &rotation, depth_m);
+        let tol = 0.5 * self.string.dt();
+        drill
+            .sensors
+            .observe(&mut state.sensors, &measurements, tol);
+        Ok(PlantReading {
+            feed,
+            rotation,
+            depth_m,
+            rock,
+            measurements,
+        })
+    }
+
+    /// Re-projects the string model when the rock's axial `k` or `d` differs from the model's
+    /// by more than `drilling.boundary_update_rel` (the models cached by their key on a
+    /// logarithmic grid); the state carries over.
+    fn follow_boundary(
+        &mut self,
+        drill: &Drill<S>,
+        state: &mut DrillState<S::State>,
+        rock: &RockProperties,
+    ) -> Result<(), SimError> {
+        let rel_max = drill.coupling.boundary_update_rel;
+        let (k_now, d_now) = (
+            rock.boundary.k_axial_n_per_m,
+            rock.boundary.d_axial_n_s_per_m,
+        );
+        let model_b = self.string.boundary();
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1.0);
+        if rel(k_now, model_b.k_axial_n_per_m) <= rel_max
+            && rel(d_now, model_b.d_axial_n_s_per_m) <= rel_max
+        {
+            return Ok(());
+        }
+        let q = |v: f64| (v.max(1.0).ln() / rel_max).round() as i64;
+        let key = (q(k_now), q(d_now));
+        if !state.projections.iter().any(|p| p.key == key) {
+            if state.projections.len() >= PROJECTIONS_MAX {
+                state.projections.clear();
+                self.cache.clear();
+            }
+            state.projections.push(Projection {
+                key,
+                boundary: rock.boundary,
+            });
+        }
+        let next = self.projected(drill, state, key)?;
+        state.string = next.transfer_state(&self.string, &state.string);
+        self.set_model(next, Some(key));
+        self.held = self.held_tables(drill, self.held_every_step);
+        state.projection = Some(key);
+        state.totals.boundary_updates += 1;
+        Ok(())
+    }
+
+    /// The true measurements at the interval start.
+    fn measure(
+        &self,
+        state: &DrillState<S::State>,
+        fo: &FeedOutputs,
+        ro: &RotationOutputs,
+        depth_m: f64,
+    ) -> Measurements {
+        let last_wave = last_wave(state.waves.as_ref());
+        // the wave figures of the noisy gauge, if the sensors have noise
+        let sensed = state
+            .sensed_waves
+            .as_ref()
+            .and_then(BlowAnalyser::last)
+            .copied()
+            .unwrap_or(last_wave);
+        let strain = match self.rows.gauges.first() {
+            Some(&i) => self.string.output(&state.string, &state.string_inputs, i),
+            None => 0.0,
+        };
+        let (q_perc, p_perc) = state.last_commands.map_or((0.0, 0.0), |c| {
+            (c.percussion_flow_m3_per_s, c.percussion_pressure_pa)
+        });
+        Measurements {
+            t: state.t,
+            gauge_strain: strain,
+            feed_pressure_a_pa: fo.section.p_a,
+            feed_pressure_b_pa: fo.section.p_b,
+            feed_supply_pressure_pa: fo.section.p_s,
+            feed_flow_a_m3_per_s: fo.section.q_a,
+            feed_position_m: fo.position,
+            feed_velocity_m_per_s: fo.velocity,
+            rotation_pressure_a_pa: ro.section.p_a,
+            rotation_pressure_b_pa: ro.section.p_b,
+            rotation_supply_pressure_pa: ro.section.p_s,
+            rotation_flow_a_m3_per_s: ro.section.q_a,
+            rotation_speed_rad_per_s: ro.speed,
+            depth_m,
+            percussion_flow_m3_per_s: q_perc,
+            percussion_pressure_pa: p_perc,
+            wave_blows: state.waves.as_ref().map_or(0, BlowAnalyser::completed),
+            reflected_wave_fraction: sensed.reflected_fraction(),
+            reflected_tension_fraction: sensed.tension_fraction(),
+            incident_wave_energy_j: sensed.incident_j,
+        }
+    }
+
+    /// The last stages of an interval with the commands `cmds`: the rock's loads, the
+    /// observers, the circuits over `H`, then the string and the percussion.
+    pub fn finish_interval(
+        &mut self,
+        drill: &Drill<S>,
+        state: &mut DrillState<S::State>,
+        plant: &PlantReading,
+        cmds: &CommandValues,
+        obs: &mut impl Observer,
+    ) -> Result<(), SimError> {
+        let (fo, ro) = (&plant.feed, &plant.rotation);
+        let (q_perc, p_perc) = (cmds.percussion_flow_m3_per_s, cmds.percussion_pressure_pa);
+        state.last_commands = Some(*cmds);
+        // the rock's loads, held over the interval
+        let rin = RockInputs {
+            q_perc_m3_per_s: q_perc,
+            p_perc_pa: p_perc,
+            feed_dp_pa: fo.section.p_a - fo.section.p_b,
+            motor_torque_n_m: ro.torque,
+        };
+        let f_rock = drill
+            .rock
+            .feed_resisting_force_n(fo.velocity.max(0.0), &rin, &plant.rock);
+        let t_rock = drill
+            .rock
+            .rotation_load_torque_n_m(ro.speed, &rin, &plant.rock);
+        let fin = FeedInputs {
+            valve_command: cmds.feed_valve,
+            requested_supply_pressure_pa: cmds.feed_supply_pressure_pa,
+            external_force_n: f_rock,
+        };
+        let rin_h = RotationInputs {
+            valve_command: cmds.rotation_valve,
+            requested_supply_pressure_pa: cmds.rotation_supply_pressure_pa,
+            load_torque_nm: t_rock,
+        };
+        obs.interval(&IntervalView {
+            t: state.t,
+            depth_m: plant.depth_m,
+            feed: fo,
+            rotation: ro,
+            feed_rock_force_n: f_rock,
+            rock_torque_n_m: t_rock,
+            percussion: (q_perc, p_perc),
+            blows: state.percussion.blows,
+            rock: &plant.rock,
+            last_wave: last_wave(state.waves.as_ref()),
+        })?;
+        let tot = &mut state.totals;
+        tot.peak_feed_pressure_pa = tot.peak_feed_pressure_pa.max(fo.section.p_a);
+        tot.peak_rotation_pressure_pa = tot.peak_rotation_pressure_pa.max(ro.section.p_a);
+        tot.rotation_samples += 1;
+        tot.rotation_speed_sum += ro.speed;
+        tot.rotation_speed_sq_sum += ro.speed * ro.speed;
+        state.circuit_inputs = (fin, rin_h);
+        // the circuits
+        let dt = self.string.dt();
+        let t_next = (state.interval + 1) as f64 * self.n_sub as f64 * dt;
+        self.feed.advance(&mut state.feed, t_next, &fin)?;
+        self.rotation.advance(&mut state.rotation, t_next, &rin_h)?;
+        // the string and the percussion
+        let hold = drill.percussion.hold(q_perc, p_perc, dt);
+        let rock_kd = (
+            plant.rock.boundary.k_axial_n_per_m,
+            plant.rock.boundary.d_axial_n_s_per_m,
+        );
+        self.advance_string(drill, state, f_rock, rock_kd, &hold, obs)?;
+        state.bit = self.bit.motion;
+        state.interval += 1;
+        state.t = t_next;
+        Ok(())
+    }
+
+    /// The string's `H / dt` steps of an interval with the feed force `f_rock` at the drill
+    /// end and the percussion `hold`: each step evaluates the bit motion and boundary force
+    /// (energy accounting), the drill-end displacement while the percussion force acts, and
+    /// the rows `obs` wants; quiet spans come from the held-step tables.
+    fn advance_string(
+        &mut self,
+        drill: &Drill<S>,
+        state: &mut DrillState<S::State>,
+        f_rock: f64,
+        rock: (f64, f64),
+        hold: &PercussionHold,
+        obs: &mut impl Observer,
+    ) -> Result<(), SimError> {
+        let dt = self.string.dt();
+        let ts = S::steps_taken(&state.string) as f64 * dt;
+        if obs.string_row_due(ts) {
+            // the row of the current state (the start of the run): the steps below record
+            // the states they reach
+            let n = self.rows.gauges.len();
+            let (st, inp) = (&state.string, &state.string_inputs);
+            self.string
+                .outputs_of(st, inp, &self.rows.gauges, &mut self.fast[..n]);
+            let u = self.string.output(st, inp, self.rows.ub);
+            let v = self.string.output(st, inp, self.rows.vb);
+            self.fast[n] = self.bit.forces_at((u, v), rock).rock_force_n;
+            self.fast[n + 1] = state.percussion_force_n;
+            record_string_row(obs, ts, &self.fast, &mut state.totals.peak_gauge_stress_pa)?;
+        }
+        let mut j = 0;
+        while j < self.n_sub {
+            if let Some(m) =
+                self.quiet_span(drill, state, f_rock, rock, hold, self.n_sub - j, obs)?
+            {
+                j += m as u64;
+                continue;
+            }
+            j += 1;
+            self.stepped_step(drill, state, f_rock, rock, hold, obs)?;
+        }
+        Ok(())
+    }
+
+    /// A quiet span from the state on, if one of at least two steps fits in the `left` steps
+    /// of the interval: no percussion force, no wave window open, the linear contact law (so
+    /// the bit force is the boundary's remainder, linear in the bit's motion), the drill-end
+    /// force the held feed force. Returns its length.
+    // the interval's loads and the observer: each is needed
+    #[allow(clippy::too_many_arguments)]
+    fn quiet_span(
+        &mut self,
+        drill: &Drill<S>,
+        state: &mut DrillState<S::State>,
+        f_rock: f64,
+        rock: (f64, f64),
+        hold: &PercussionHold,
+        left: u64,
+        obs: &mut impl Observer,
+    ) -> Result<Option<usize>, SimError> {
+        let Some(held) = self.held.as_mut() else {
+            return Ok(None);
+        };
+        // on the model's own rock the bit force is zero (BitEnd::input)
+        let model_rock = self.bit.on_model_rock(rock);
+        // a span with the boundary's remainder costs a product per earlier step of the span
+        // at each step: shorter spans
+        let longest = if model_rock {
+            HELD_STEPS_MAX
+        } else {
+            HELD_REMAINDER_MAX
+        };
+        // as the stepped path's `f_perc + f_rock` with no percussion force
+        let inputs = StringInputs {
+            drill_axial_force_n: 0.0 + f_rock,
+            ..Default::default()
+        };
+        let tables_max = self.string.quiet_span_max(held, &state.string, &inputs) as u64;
+        let max = left.min(tables_max).min(longest) as usize;
+        if max < 2 {
+            return Ok(None);
+        }
+        // the quiet steps: the percussion, stepped on a copy of its state, gives no force
+        // and no wave window wants the gauge's strain
+        let dt = self.string.dt();
+        let step0 = S::steps_taken(&state.string);
+        let mut pc = state.percussion.clone();
+        let mut m = 0;
+        let windows = [state.waves.as_ref(), state.sensed_waves.as_ref()];
+        while m < max {
+            let step = step0 + m as u64;
+            if windows.iter().flatten().any(|w| w.wants(step)) {
+                break;
+            }
+            let mut trial = pc.clone();
+            if drill
+                .percussion
+                .force_held(&mut trial, step as f64 * dt, dt, hold)
+                != 0.0
+            {
+                break;
+            }
+            pc = trial;
+            m += 1;
+        }
+        if m < 2 {
+            return Ok(None);
+        }
+        state.percussion = pc;
+        let bit0 = (!model_rock).then(|| self.bit.input(rock));
+        let n = self.rows.gauges.len();
+        let mut visit = QuietVisitor {
+            bit: &mut self.bit,
+            rock,
+            dt,
+            totals: &mut state.totals,
+            fast: &mut self.fast,
+            n,
+            obs,
+            ts: 0.0,
+            fb: 0.0,
+        };
+        let last = self
+            .string
+            .quiet_span(held, &mut state.string, m, &inputs, bit0, &mut visit)?;
+        state.string_inputs = StringInputs {
+            bit_axial_force_n: last,
+            ..inputs
+        };
+        state.percussion_force_n = 0.0;
+        state.blow_drill_end_m = None;
+        state.totals.held_steps += m as u64;
+        Ok(Some(m))
+    }
+
+    /// One string step with the percussion, the contact law, the wave analysis, the energy
+    /// accounting and the row `obs` wants.
+    fn stepped_step(
+        &mut self,
+        drill: &Drill<S>,
+        state: &mut DrillState<S::State>,
+        f_rock: f64,
+        rock: (f64, f64),
+        hold: &PercussionHold,
+        obs: &mut impl Observer,
+    ) -> Result<(), SimError> {
+        let dt = self.string.dt();
+        let step = S::steps_taken(&state.string);
+        let ts = step as f64 * dt;
+        let f_perc = drill
+            .percussion
+            .force_held(&mut state.percussion, ts, dt, hold);
+        let blow = f_perc != 0.0;
+        state.percussion_force_n = f_perc;
+        let rows = &self.rows;
+        if blow && state.blow_drill_end_m.is_none() {
+            // drill-end displacement at the start of the blow's first step (the inputs of the
+            // last step still in `string_inputs`)
+            let x = self
+                .string
+                .output(&state.string, &state.string_inputs, rows.xd);
+            state.blow_drill_end_m = Some(x);
+            for w in state.waves.iter_mut().chain(state.sensed_waves.iter_mut()) {
+                w.start_blow(step);
+            }
+        }
+        let inputs = &mut state.string_inputs;
+        inputs.drill_axial_force_n = f_perc + f_rock;
+        inputs.bit_axial_force_n = self.bit.input(rock);
+        let ts = (step + 1) as f64 * dt;
+        let due = obs.string_row_due(ts);
+        let mut n_obs = 2;
+        if blow {
+            self.obs_rows[n_obs] = rows.xd;
+            n_obs += 1;
+        }
+        let i_rec = n_obs;
+        let n = rows.gauges.len();
+        if due {
+            self.obs_rows[n_obs..n_obs + n].copy_from_slice(&rows.gauges);
+            n_obs += n;
+        }
+        // gauge 0's strain for the wave analysis: the recorded row, or one more
+        let i_wave = match state.waves.as_ref() {
+            Some(w) if w.wants(step) => {
+                if due {
+                    Some(i_rec)
+                } else {
+                    self.obs_rows[n_obs] = rows.gauges[0];
+                    n_obs += 1;
+                    Some(n_obs - 1)
+                }
+            }
+            _ => None,
+        };
+        let (obs_rows, out) = (&self.obs_rows[..n_obs], &mut self.obs[..n_obs]);
+        self.string
+            .step_observe(&mut state.string, inputs, obs_rows, out);
+        let (cf, corrected) = self.bit.after_step(
+            self.string.as_ref(),
+            &mut state.string,
+            inputs,
+            rock,
+            (out[0], out[1]),
+        );
+        if corrected {
+            // the contact law moved the state: the other outputs anew
+            self.string
+                .outputs_of(&state.string, inputs, &obs_rows[2..], &mut out[2..]);
+        }
+        if let Some(i) = i_wave {
+            if let Some(w) = state.waves.as_mut() {
+                if let Some(e) = w.push(step, out[i]) {
+                    obs.blow(ts, &e)?;
+                }
+            }
+            if let Some(w) = state.sensed_waves.as_mut() {
+                w.push(step, out[i]);
+            }
+        }
+        if blow {
+            let xd = out[2];
+            let x_prev = state.blow_drill_end_m.unwrap_or(xd);
+            state.totals.percussion_work_j += f_perc * (xd - x_prev);
+            state.blow_drill_end_m = Some(xd);
+        } else {
+            state.blow_drill_end_m = None;
+        }
+        let fb = cf.rock_force_n;
+        state
+            .totals
+            .rock_step(fb * self.bit.velocity(), cf.tensile, dt);
+        if due {
+            self.fast[..n].copy_from_slice(&out[i_rec..i_rec + n]);
+            self.fast[n] = fb;
+            self.fast[n + 1] = f_perc;
+            record_string_row(obs, ts, &self.fast, &mut state.totals.peak_gauge_stress_pa)?;
+        }
+        Ok(())
+    }
+}
+
+/// The coupled loop's side of a quiet span: the contact law, the energy accounting and the
+/// rows the observer wants, step by step.
+struct QuietVisitor<'a, St, O> {
+    bit: &'a mut BitEnd<St>,
+    rock: (f64, f64),
+    dt: f64,
+    totals: &'a mut super::state::RunTotals,
+    fast: &'a mut [f64],
+    n: usize,
+    obs: &'a mut O,
+    ts: f64,
+    fb: f64,
+}
+
+impl<St: Clone, O: Observer> SpanVisitor for QuietVisitor<'_, St, O> {
+    type Error = SimError;
+
+    #[inline]
+    fn step(&mut self, _k: usize, step: u64, uv: (f64, f64)) -> Result<(f64, bool), SimError> {
+        self.ts = step as f64 * self.dt;
+        let cf = self.bit.observe(uv, self.rock);
+        self.fb = cf.rock_force_n;
+        self.totals
+            .rock_step(self.fb * self.bit.velocity(), cf.tensile, self.dt);
+        Ok((cf.bit_input_n, self.obs.string_row_due(self.ts)))
+    }
+
+    fn row_buffer(&mut self) -> &mut [f64] {
+        self.fast
+    }
+
+    fn rows_done(&mut self, _k: usize) -> Result<(), SimError> {
+        let n = self.n;
+        self.fast[n] = self.fb;
+        self.fast[n + 1] = 0.0;
+        record_string_row(
+            self.obs,
+            self.ts,
+            self.fast,
+            &mut self.totals.peak_gauge_stress_pa,
+        )
+    }
+}
+
+/// The last blow analysed (zeros before the first).
+fn last_wave(waves: Option<&BlowAnalyser>) -> BlowEnergies {
+    waves
+        .and_then(BlowAnalyser::last)
+        .copied()
+        .unwrap_or_default()
+}
+
+fn check_bounds(v: f64, w: f64, t: f64) -> Result<(), SimError> {
+    let hint = "a smaller drilling.exchange_period_s, or check the circuit and rock parameters";
+    if v.abs() > MAX_FEED_SPEED {
+        return Err(SimError::Runaway {
+            subsystem: "feed_circuit".into(),
+            quantity: "feed.v".into(),
+            value: v,
+            limit: format!("+-{MAX_FEED_SPEED} m/s"),
+            t,
+            hint: hint.into(),
+        });
+    }
+    if w.abs() > MAX_ROTATION_SPEED {
+        return Err(SimError::Runaway {
+            subsystem: "rotation_circuit".into(),
+            quantity: "rotation.speed".into(),
+            value: w,
+            limit: format!("+-{MAX_ROTATION_SPEED} rad/s"),
+            t,
+            hint: hint.into(),
+        });
+    }
+    Ok(())
+}
+
+/// Checks a strain-group row (finite, gauge strain within [`MAX_STRAIN`]), keeps the most
+/// compressive gauge stress (`row[1]`) in `peak` and hands it to `obs` at `t`.
+fn record_string_row(
+    obs: &mut impl Observer,
+    t: f64,
+    row: &[f64],
+    peak: &mut f64,
+) -> Result<(), SimError> {
+    if !row.iter().all(|v| v.is_finite()) {
+        return Err(SimError::NonFinite {
+            subsystem: "drill_string".into(),
+            quantity: "gauge strain".into(),
+            value: f64::NAN,
+            t,
+        });
+    }
+    if row[0].abs() > MAX_STRAIN {
+        return Err(SimError::Runaway {
+            subsystem: "drill_string".into(),
+            quantity: "string.gauge_0.strain".into(),
+            value: row[0],
+            limit: format!("+-{MAX_STRAIN} (four times the yield strain of drill steel)"),
+            t,
+            hint: "check the percussion tables and the boundary values".into(),
+        });
+    }
+    *peak = peak.min(row.get(1).copied().unwrap_or(0.0));
+    obs.string_row(t, row)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runaway_bounds_name_the_quantity_and_what_to_change() {
+        assert!(check_bounds(0.03, 20.0, 0.1).is_ok());
+        let e = check_bounds(-3.0, 20.0, 0.25).unwrap_err().to_string();
+        assert!(
+            e.contains("feed.v")
+                && e.contains("-3")
+                && e.contains("0.25 s")
+                && e.contains("exchange_period_s"),
+            "{e}"
+        );
+        let e = check_bounds(0.0, 900.0, 1.0).unwrap_err().to_string();
+        assert!(e.contains("rotation.speed") && e.contains("900"), "{e}");
+    }
+}
