@@ -370,6 +370,13 @@ fn rotation_obeys_its_torque_balance_and_the_rock_law_at_the_operating_point() {
             (motor.inertia_kg_m2, motor.viscous_friction_n_m_s_per_rad) == (0.15, 0.5),
             "the documented J and b"
         );
+        // the rock is passive: its load resists the rotation (power T_load w > 0)
+        assert!(
+            load[i] * w[i] > 0.0,
+            "rock load torque {:.1} N m at {:.2} rad/s: the rock must resist the rotation",
+            load[i],
+            w[i]
+        );
         // B -> T of the rotation valve (zero lap, spool at the command): turbulent at ~10 bar
         let q_bt = orifice_flow(100.0 * LPM, 10.0 * BAR, 0.1 * BAR, u_rot, pb[i]);
         assert_close(
