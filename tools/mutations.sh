@@ -34,9 +34,31 @@ restore() {
 }
 trap 'restore; rm -rf "$backup"' EXIT INT TERM
 
+args=()
+for t in "${tests[@]}"; do args+=(--test "$t"); done
+run_tests() { nice -n 15 cargo test -q -p tophammer --no-fail-fast "${args[@]}" 2>&1; }
+failed_in() {
+    sed -n 's/^test \([a-z0-9_]*\) \.\.\. FAILED$/\1/p; s/^    \([a-z0-9_]*\)$/\1/p' | sort -u
+}
+# the message of the first test of $2 (comma separated) that failed in log $1
+first_message() {
+    local w
+    IFS=',' read -ra want <<<"$2"
+    for w in "${want[@]}"; do
+        awk -v t="---- $w stdout ----" '$0 == t { on = 1; next }
+            on && /panicked at/ { getline; print substr($0, 1, 110); exit }' <<<"$1" |
+            grep . && return
+    done
+}
+
 selected=("$@")
-echo "| mutation | must fail | result | physics tests that failed |"
-echo "|---|---|---|---|"
+if [ ${#selected[@]} -eq 0 ]; then
+    base=$(echo "$(run_tests | failed_in)")
+    echo "baseline (no mutation): failing physics tests: ${base:-none}"
+    echo
+fi
+echo "| mutation | must fail | result | physics tests that failed | first message of a must-fail test |"
+echo "|---|---|---|---|---|"
 for m in "${mutations[@]}"; do
     IFS='#' read -r name file subs expect <<<"$m"
     if [ ${#selected[@]} -gt 0 ] && [[ ! " ${selected[*]} " == *" $name "* ]]; then
@@ -50,19 +72,18 @@ for m in "${mutations[@]}"; do
         echo "| $name | - | NOT APPLIED (pattern not found) | |"
         continue
     fi
-    args=()
-    for t in "${tests[@]}"; do args+=(--test "$t"); done
-    log=$(nice -n 15 cargo test -q -p tophammer --no-fail-fast "${args[@]}" 2>&1)
+    log=$(run_tests)
     cp "$backup/$key" "$file"
     if echo "$log" | grep -q "^error\(\[E[0-9]*\]\)\?: \(could not compile\|aborting\)"; then
         echo "| $name | $expect | BUILD FAILED | |"
         continue
     fi
-    failed=$(echo "$log" | sed -n 's/^test \([a-z0-9_]*\) \.\.\. FAILED$/\1/p; s/^    \([a-z0-9_]*\)$/\1/p' | sort -u)
+    failed=$(failed_in <<<"$log")
     caught=MISSED
     IFS=',' read -ra want <<<"$expect"
     for w in "${want[@]}"; do
         echo "$failed" | grep -qx "$w" && caught=caught
     done
-    echo "| $name | ${expect//,/, } | $caught | $(echo $failed | tr ' ' ',' | sed 's/,/, /g') |"
+    msg=$(first_message "$log" "$expect" | tr '|' '/')
+    echo "| $name | ${expect//,/, } | $caught | $(echo $failed | sed 's/ /, /g') | $msg |"
 done

@@ -426,12 +426,12 @@ fn first_blow_wave_energies_close_with_the_pulse_and_the_rock_work() {
     // An undamped string (Rayleigh off), one blow struck at t = 0, its incident and reflected
     // windows at the mid-rod gauge (1.55 m: W = 2 x / c = 0.6 ms, the echo from the bit
     // arrives one W after the incident wave; both closed at x/c - W/8 + 2 W = 1.43 ms). The
-    // run ends at 1.5 ms, before the echo, reflected again at the drill end, returns to the
-    // bit (2.5 ms): the rock work is that of the first arrival alone.
+    // run ends at 1.8 ms, before the echo, reflected again at the drill end, returns to the
+    // bit (3 L/c = 1.89 ms): the rock work is that of the first arrival alone.
     let sc = scenario(
         "paper.toml",
         &[
-            "drilling.duration_s=0.0015",
+            "drilling.duration_s=0.0018",
             "drilling.strain_period_s=1e-5",
             "drill_string.rayleigh.alpha_per_s=0.0",
             "drill_string.rayleigh.beta_s=0.0",
