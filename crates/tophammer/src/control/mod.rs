@@ -272,21 +272,31 @@ impl Default for ControllerConfig {
 }
 
 impl ControllerConfig {
-    /// Checks every range (also of the parameters of the controllers not selected).
+    /// Checks the ranges of the sample period, the sensors and the selected law's parameters
+    /// (the sections of the laws not selected are not read, and not checked).
     pub fn validate(&self) -> Result<(), ModelError> {
+        let law = match self.law() {
+            ControllerLaw::FeedPressure(p) => p.validate().map_err(|e| e.within("feed_pressure")),
+            ControllerLaw::AntiJamming(p) => p.validate().map_err(|e| e.within("anti_jamming")),
+            ControllerLaw::StressWave(p) => p.validate().map_err(|e| e.within("stress_wave")),
+            ControllerLaw::None | ControllerLaw::OpenLoop => Ok(()),
+        };
         all_of([
             check_positive("sample_period_s", self.sample_period_s),
             self.sensors.validate().map_err(|e| e.within("sensors")),
-            self.feed_pressure
-                .validate()
-                .map_err(|e| e.within("feed_pressure")),
-            self.anti_jamming
-                .validate()
-                .map_err(|e| e.within("anti_jamming")),
-            self.stress_wave
-                .validate()
-                .map_err(|e| e.within("stress_wave")),
+            law,
         ])
+    }
+
+    /// The selected law with its parameters (one variant per built-in law).
+    pub fn law(&self) -> ControllerLaw<'_> {
+        match self.kind {
+            ControllerKind::None => ControllerLaw::None,
+            ControllerKind::OpenLoop => ControllerLaw::OpenLoop,
+            ControllerKind::FeedPressure => ControllerLaw::FeedPressure(&self.feed_pressure),
+            ControllerKind::AntiJamming => ControllerLaw::AntiJamming(&self.anti_jamming),
+            ControllerKind::StressWave => ControllerLaw::StressWave(&self.stress_wave),
+        }
     }
 
     /// [`ControllerConfig::validate`], and, when a controller is selected, both sample
@@ -325,21 +335,32 @@ impl ControllerConfig {
     ) -> Result<Option<Box<dyn Controller + Send>>, ModelError> {
         self.validate()?;
         let t = self.sample_period_s;
-        Ok(match self.kind {
-            ControllerKind::None => None,
-            ControllerKind::OpenLoop => Some(Box::new(OpenLoop::new(open_loop.clone(), t)?)),
-            ControllerKind::FeedPressure => Some(Box::new(FeedPressureControl::new(
-                self.feed_pressure.clone(),
-                t,
-            )?)),
-            ControllerKind::AntiJamming => {
-                Some(Box::new(AntiJamming::new(self.anti_jamming.clone(), t)?))
+        Ok(match self.law() {
+            ControllerLaw::None => None,
+            ControllerLaw::OpenLoop => Some(Box::new(OpenLoop::new(open_loop.clone(), t)?)),
+            ControllerLaw::FeedPressure(p) => {
+                Some(Box::new(FeedPressureControl::new(p.clone(), t)?))
             }
-            ControllerKind::StressWave => {
-                Some(Box::new(StressWaveFeed::new(self.stress_wave.clone(), t)?))
-            }
+            ControllerLaw::AntiJamming(p) => Some(Box::new(AntiJamming::new(p.clone(), t)?)),
+            ControllerLaw::StressWave(p) => Some(Box::new(StressWaveFeed::new(p.clone(), t)?)),
         })
     }
+}
+
+/// The law `[controller]` selects, with its parameters: one variant per built-in controller
+/// ([`ControllerConfig::law`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ControllerLaw<'a> {
+    /// No controller: the open-loop commands act directly.
+    None,
+    /// [`OpenLoop`]: the schedules sampled at the controller period.
+    OpenLoop,
+    /// [`FeedPressureControl`] and its parameters.
+    FeedPressure(&'a FeedPressureParams),
+    /// [`AntiJamming`] and its parameters.
+    AntiJamming(&'a AntiJammingParams),
+    /// [`StressWaveFeed`] and its parameters.
+    StressWave(&'a StressWaveParams),
 }
 
 #[cfg(test)]
@@ -352,6 +373,20 @@ mod tests {
             feed_position_m: x,
             ..Default::default()
         }
+    }
+
+    #[test]
+    fn only_the_selected_laws_parameters_are_checked() {
+        let mut cfg = ControllerConfig::default();
+        cfg.anti_jamming.rotation_setpoint_pa = -1.0;
+        assert!(
+            cfg.validate().is_ok(),
+            "kind none must not read [controller.anti_jamming]"
+        );
+        cfg.kind = ControllerKind::AntiJamming;
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains("anti_jamming.rotation_setpoint_pa"), "{e}");
+        assert!(matches!(cfg.law(), ControllerLaw::AntiJamming(_)));
     }
 
     #[test]
