@@ -262,8 +262,9 @@ impl DrillingParams {
 pub enum StopReason {
     /// The requested time was reached.
     Reached,
-    /// The stop flag was raised (Ctrl-C, SIGTERM, a user): the state is consistent at the
-    /// end of the last whole interval.
+    /// The stop flag was raised (Ctrl-C, SIGTERM, a user): between intervals, or inside a
+    /// very long one (then the state is at its last whole string step, not at an interval's
+    /// end, and should only be summarised).
     Interrupted,
 }
 
@@ -521,7 +522,10 @@ impl<S: StringModel> Drill<S> {
                 break;
             }
             let plant = stepper.begin_interval(self, state)?;
-            stepper.finish_interval(self, state, &plant, &cmds, obs)?;
+            if !stepper.finish_interval(self, state, &plant, &cmds, obs, stop)? {
+                reason = StopReason::Interrupted;
+                break;
+            }
         }
         Ok(StepReport {
             reason,
@@ -590,7 +594,10 @@ impl<S: StringModel> Drill<S> {
                 self.sample_controller(c, state, tol)?;
                 cmds = cmds.with(&state.controller.held, t)?;
             }
-            stepper.finish_interval(self, state, &plant, &cmds, &mut obs)?;
+            if !stepper.finish_interval(self, state, &plant, &cmds, &mut obs, stop)? {
+                interrupted = true;
+                break;
+            }
             progress(state.t);
         }
         let mut sum = self.summary(state)?;

@@ -30,6 +30,7 @@ use crate::hydraulics::circuits::{
     FeedCircuit, FeedInputs, FeedOutputs, RotationCircuit, RotationInputs, RotationOutputs,
 };
 use crate::percussion::PercussionHold;
+use crate::record::StopFlag;
 use crate::rock::{BitContact, BitEnd, RockInputs, RockProperties};
 use crate::stress_wave::{BlowAnalyser, BlowEnergies};
 
@@ -42,6 +43,12 @@ const HELD_STEPS_MAX: u64 = 128;
 const HELD_REMAINDER_MAX: u64 = 32;
 /// Re-projected models kept; the cache (and the state's list) start anew beyond it.
 const PROJECTIONS_MAX: usize = 256;
+/// String steps between two looks at the stop flag inside an interval.
+const STOP_CHECK_STEPS: u64 = 1 << 16;
+/// Bound on the bit's displacement from the rock surface \[m\]: 300 times the static
+/// compression of the paper's boundary under its feed force (0.17 mm); beyond it there is no
+/// rock under the bit to speak of (a boundary stiffness of zero, a runaway).
+const MAX_BIT_DISPLACEMENT: f64 = 0.05;
 
 /// Bound on the gauge strain: four times the yield strain of drill-rod steel (about 1 GPa).
 const MAX_STRAIN: f64 = 0.02;
@@ -330,7 +337,9 @@ impl<S: StringModel> Stepper<S> {
     }
 
     /// The last stages of an interval with the commands `cmds`: the rock's loads, the
-    /// observers, the circuits over `H`, then the string and the percussion.
+    /// observers, the circuits over `H`, then the string and the percussion. Returns `false`
+    /// if `stop` was raised inside the interval's string steps (looked at every 65 536 steps):
+    /// the state is then part-way through the interval, at its last whole string step.
     pub fn finish_interval(
         &mut self,
         drill: &Drill<S>,
@@ -338,7 +347,8 @@ impl<S: StringModel> Stepper<S> {
         plant: &PlantReading,
         cmds: &CommandValues,
         obs: &mut impl Observer,
-    ) -> Result<(), SimError> {
+        stop: Option<&StopFlag>,
+    ) -> Result<bool, SimError> {
         let (fo, ro) = (&plant.feed, &plant.rotation);
         let (q_perc, p_perc) = (cmds.percussion_flow_m3_per_s, cmds.percussion_pressure_pa);
         state.last_commands = Some(*cmds);
@@ -395,17 +405,23 @@ impl<S: StringModel> Stepper<S> {
             plant.rock.boundary.k_axial_n_per_m,
             plant.rock.boundary.d_axial_n_s_per_m,
         );
-        self.advance_string(drill, state, f_rock, rock_kd, &hold, obs)?;
+        let whole = self.advance_string(drill, state, f_rock, rock_kd, &hold, obs, stop)?;
         state.bit = self.bit.motion;
-        state.interval += 1;
-        state.t = t_next;
-        Ok(())
+        check_bit(state.bit.u, t_next)?;
+        if whole {
+            state.interval += 1;
+            state.t = t_next;
+        }
+        Ok(whole)
     }
 
     /// The string's `H / dt` steps of an interval with the feed force `f_rock` at the drill
     /// end and the percussion `hold`: each step evaluates the bit motion and boundary force
     /// (energy accounting), the drill-end displacement while the percussion force acts, and
-    /// the rows `obs` wants; quiet spans come from the held-step tables.
+    /// the rows `obs` wants; quiet spans come from the held-step tables. Returns `false` if
+    /// `stop` was raised before the interval's last step.
+    // the interval's loads, the observer and the stop flag: each is needed
+    #[allow(clippy::too_many_arguments)]
     fn advance_string(
         &mut self,
         drill: &Drill<S>,
@@ -414,7 +430,8 @@ impl<S: StringModel> Stepper<S> {
         rock: (f64, f64),
         hold: &PercussionHold,
         obs: &mut impl Observer,
-    ) -> Result<(), SimError> {
+        stop: Option<&StopFlag>,
+    ) -> Result<bool, SimError> {
         let dt = self.string.dt();
         let ts = S::steps_taken(&state.string) as f64 * dt;
         if obs.string_row_due(ts) {
@@ -431,7 +448,14 @@ impl<S: StringModel> Stepper<S> {
             record_string_row(obs, ts, &self.fast, &mut state.totals.peak_gauge_stress_pa)?;
         }
         let mut j = 0;
+        let mut next_look = STOP_CHECK_STEPS;
         while j < self.n_sub {
+            if j >= next_look {
+                next_look = j + STOP_CHECK_STEPS;
+                if stop.is_some_and(StopFlag::is_stop_requested) {
+                    return Ok(false);
+                }
+            }
             if let Some(m) =
                 self.quiet_span(drill, state, f_rock, rock, hold, self.n_sub - j, obs)?
             {
@@ -441,7 +465,7 @@ impl<S: StringModel> Stepper<S> {
             j += 1;
             self.stepped_step(drill, state, f_rock, rock, hold, obs)?;
         }
-        Ok(())
+        Ok(true)
     }
 
     /// A quiet span from the state on, if one of at least two steps fits in the `left` steps
@@ -719,6 +743,23 @@ fn check_bounds(v: f64, w: f64, t: f64) -> Result<(), SimError> {
     Ok(())
 }
 
+/// The bit's displacement `u` \[m\] at `t` \[s\] within [`MAX_BIT_DISPLACEMENT`].
+fn check_bit(u: f64, t: f64) -> Result<(), SimError> {
+    if u.abs() <= MAX_BIT_DISPLACEMENT {
+        return Ok(());
+    }
+    Err(SimError::Runaway {
+        subsystem: "drill_string".into(),
+        quantity: "string.bit.displacement".into(),
+        value: u,
+        limit: format!("+-{MAX_BIT_DISPLACEMENT} m from the rock surface"),
+        t,
+        hint: "the rock under the bit gives no support: check the boundary's k and its \
+               multipliers (a stiffness of zero leaves the string free)"
+            .into(),
+    })
+}
+
 /// Checks a strain-group row (finite, gauge strain within [`MAX_STRAIN`]), keeps the most
 /// compressive gauge stress (`row[1]`) in `peak` and hands it to `obs` at `t`.
 fn record_string_row(
@@ -766,5 +807,16 @@ mod tests {
         );
         let e = check_bounds(0.0, 900.0, 1.0).unwrap_err().to_string();
         assert!(e.contains("rotation.speed") && e.contains("900"), "{e}");
+    }
+
+    #[test]
+    fn a_bit_far_off_the_rock_surface_stops_the_run_naming_the_boundary() {
+        // 0.17 mm is the paper's static compression (48 kN on 300 MN/m): well inside
+        assert!(check_bit(1.7e-4, 0.1).is_ok() && check_bit(-0.049, 0.1).is_ok());
+        let e = check_bit(-0.2, 0.3).unwrap_err().to_string();
+        assert!(
+            e.contains("string.bit.displacement") && e.contains("0.3 s") && e.contains("k"),
+            "{e}"
+        );
     }
 }
