@@ -21,7 +21,9 @@
 //! brings a little early):
 //!
 //! ```text
-//! incident window   [t_a, t_a + W),     reflected window [t_a + W, t_a + 2W)
+//! incident window   [t_a, t_a + W),     reflected window [t_a + R, t_a + R + W),
+//! R = 2 (L_rod − x_g)/c_rod             (the echo from the bit side arrives R after the
+//!                                        incident front; R = W for a gauge past mid-rod)
 //! ε'(t)  = ε(t) − ε(t_a)                (the static strain of the feed force removed)
 //! E_i    = E A c Σ_inc ε'² Δt,          E_r = E A c Σ_ref ε'² Δt
 //! E_r,t  = E A c Σ_ref max(0, ε')² Δt   (the part reflected as tension: the bit off the rock)
@@ -55,6 +57,9 @@ pub struct BlowWindows {
     pub lead_steps: u64,
     /// `n_W`: steps of each window \[-\].
     pub window_steps: u64,
+    /// `n_R`: steps from the incident window's start to the reflected window's, the round trip
+    /// from the gauge to the rod-bit junction and back (`>= n_W`) \[-\].
+    pub reflected_offset_steps: u64,
     /// Δt: the string's step \[s\].
     pub dt_s: f64,
     /// `E A c` of the rod \[N m/s\]: energy flux per unit squared strain.
@@ -78,9 +83,11 @@ impl BlowWindows {
             return None;
         }
         let lead = xg / c - w / 8.0;
+        let round_trip = 2.0 * (l - xg) / c;
         Some(Self {
             lead_steps: (lead / dt).round().max(0.0) as u64,
             window_steps,
+            reflected_offset_steps: ((round_trip / dt).round() as u64).max(window_steps),
             dt_s: dt,
             flux_per_strain2_w: p.rod.youngs_modulus_pa * p.rod.area_m2 * c,
         })
@@ -184,7 +191,12 @@ impl BlowAnalyser {
         match self.start {
             Some(s) => {
                 let k = step.wrapping_sub(s);
-                k >= self.w.lead_steps && k < self.w.lead_steps + 2 * self.w.window_steps
+                let (a, n, r) = (
+                    self.w.lead_steps,
+                    self.w.window_steps,
+                    self.w.reflected_offset_steps,
+                );
+                (k >= a && k < a + n) || (k >= a + r && k < a + r + n)
             }
             None => false,
         }
@@ -195,8 +207,14 @@ impl BlowAnalyser {
     pub fn push(&mut self, step: u64, eps: f64) -> Option<BlowEnergies> {
         let s = self.start?;
         let k = step.checked_sub(s)?;
-        let (a, n) = (self.w.lead_steps, self.w.window_steps);
-        if k < a || k >= a + 2 * n {
+        let (a, n, r) = (
+            self.w.lead_steps,
+            self.w.window_steps,
+            self.w.reflected_offset_steps,
+        );
+        let incident = k >= a && k < a + n;
+        let reflected = k >= a + r && k < a + r + n;
+        if !(incident || reflected) {
             return None;
         }
         let eps = match self.noise.as_mut() {
@@ -208,7 +226,7 @@ impl BlowAnalyser {
         }
         let e = eps - self.base;
         let de = self.w.flux_per_strain2_w * e * e * self.w.dt_s;
-        if k < a + n {
+        if incident {
             self.acc.incident_j += de;
             return None;
         }
@@ -216,7 +234,7 @@ impl BlowAnalyser {
         if e > 0.0 {
             self.acc.reflected_tension_j += de;
         }
-        if k + 1 < a + 2 * n {
+        if k + 1 < a + r + n {
             return None;
         }
         self.start = None;
@@ -257,6 +275,7 @@ mod tests {
         BlowWindows {
             lead_steps: 5,
             window_steps: 100,
+            reflected_offset_steps: 100,
             dt_s: 1e-6,
             flux_per_strain2_w: 2.0e12,
         }
@@ -361,6 +380,29 @@ mod tests {
         }
         assert_eq!((n, a.completed()), (1, 1));
         assert_eq!(a.last().unwrap().incident_j, 0.0);
+    }
+
+    #[test]
+    fn a_gauge_near_the_drill_end_waits_for_the_echo_of_the_bit_side() {
+        // Gauge at 1.0 m of 3.1 m: W = 2 x/c (the reflected wave's own echo from the drill
+        // end limits it) but the echo from the rod-bit junction arrives R = 2 (L - x)/c =
+        // 0.812 ms after the incident front, not W = 0.387 ms after.
+        let p = DrillStringParams {
+            gauge_positions_m: vec![1.0],
+            ..Default::default()
+        };
+        let c = p.rod.wave_speed();
+        let w = BlowWindows::for_gauge(&p, 0).unwrap();
+        let (n_w, n_r) = (
+            (2.0 * 1.0 / c / 1e-6).round() as u64,
+            (2.0 * 2.1 / c / 1e-6).round() as u64,
+        );
+        assert_eq!((w.window_steps, w.reflected_offset_steps), (n_w, n_r));
+        let mut a = BlowAnalyser::new(w);
+        a.start_blow(0);
+        let l = w.lead_steps;
+        assert!(a.wants(l) && a.wants(l + n_w - 1) && !a.wants(l + n_w));
+        assert!(!a.wants(l + n_r - 1) && a.wants(l + n_r) && !a.wants(l + n_r + n_w));
     }
 
     #[test]

@@ -347,6 +347,7 @@ impl<S: StringModel> Drill<S> {
             sensors: SensorParams::default(),
             held_steps: true,
         };
+        drill.check_wave_windows()?;
         let h_max = drill.exchange_stability_limit(&params.commands);
         check_param(
             "drilling.exchange_period_s",
@@ -409,6 +410,27 @@ impl<S: StringModel> Drill<S> {
     /// Whether a blows group is recorded: gauge 0 is on the rod with windows long enough.
     pub fn analyses_blows(&self) -> bool {
         BlowWindows::for_gauge(&self.string_params, 0).is_some()
+    }
+
+    /// Gauge 0's wave windows hold a whole pulse: shorter windows would cut the incident and
+    /// the reflected waves into each other and give nonsense energies.
+    fn check_wave_windows(&self) -> Result<(), ModelError> {
+        let Some(w) = BlowWindows::for_gauge(&self.string_params, 0) else {
+            return Ok(());
+        };
+        let pulse = self.percussion.pulse_duration_s();
+        let x = self.string_params.gauge_positions_m[0];
+        check_param(
+            "drill_string.gauge_positions_m",
+            x,
+            w.window_s() >= pulse,
+            &format!(
+                "puts gauge 0 where its wave windows, W = min(2 (L_rod - x)/c, 2 x/c) = {:.3e} s, \
+                 are shorter than the percussion pulse ({pulse:.3e} s): the incident and reflected \
+                 waves overlap there; move gauge 0 toward mid-rod",
+                w.window_s()
+            ),
+        )
     }
 
     fn check_periods(&self, controller_s: f64) -> Result<(), ModelError> {

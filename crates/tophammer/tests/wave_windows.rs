@@ -1,0 +1,55 @@
+//! The per-blow wave analysis of the coupled run against 1-D wave theory at gauges along the
+//! rod, near the drill end as well as past mid-rod (issue 25: the reflected window used to
+//! start one window after the incident one, before the echo of a gauge nearer the drill end
+//! had arrived).
+
+#[path = "control_support.rs"]
+mod support;
+
+use support::{run, scenario};
+
+#[test]
+fn first_blow_reflection_at_gauges_along_the_rod_matches_the_transmission_line_value() {
+    // The paper's first blow into a quiet rod (no feed force yet, t < 4 ms), Rayleigh damping
+    // off so that nothing but the bit end and the rock take energy from the wave. 1-D
+    // transmission-line theory for the paper's pulse through the rod-bit junction onto the
+    // Table I boundary reflects 0.927 of the incident energy (docs/model/rock.md); the FE
+    // string's dispersion and the windows' rounding to steps leave 0.01 (measured 0.929,
+    // 0.930, 0.931 at 1.0, 1.55, 2.0 m). At 0.6 m the window, W = 2 x/c = 232 us (the
+    // reflected wave's own echo from the free drill end comes back then), is shorter than the
+    // reflected wave (the 200 us pulse spread by the bit's reverberations): it cuts the
+    // wave's tail, measured 0.907, so 0.025 there (one gauge cannot separate the waves any
+    // further; two gauges can, issue 16).
+    for (x, tol) in [(1.0, 0.01), (1.55, 0.01), (2.0, 0.01), (0.6, 0.025)] {
+        let sc = scenario(
+            "paper.toml",
+            &[
+                "drilling.duration_s=0.004",
+                "drilling.strain_period_s=1e-4",
+                "drill_string.rayleigh.alpha_per_s=0",
+                "drill_string.rayleigh.beta_s=0",
+                &format!("drill_string.gauge_positions_m=[{x}]"),
+            ],
+        );
+        let (sum, rec) = run(&sc);
+        let r = rec.column("blows", "wave.reflected_fraction").unwrap();
+        assert!(!r.is_empty(), "gauge at {x} m: no blow analysed");
+        assert!(
+            (r[0] - 0.927).abs() < tol,
+            "gauge at {x} m: E_r/E_i of the first blow {:.4}, expected 0.927 +- {tol}",
+            r[0]
+        );
+        assert!(sum.wave_blows_analysed >= 1);
+    }
+}
+
+#[test]
+fn a_gauge_whose_windows_are_shorter_than_the_pulse_is_refused() {
+    // At 2.9 m of the 3.1 m rod the windows are 2 (L - x)/c = 77 us, the pulse about 200 us.
+    let sc = scenario("paper.toml", &["drill_string.gauge_positions_m=[2.9]"]);
+    let e = sc.drill().map(|_| ()).unwrap_err().to_string();
+    assert!(
+        e.contains("gauge_positions_m") && e.contains("shorter than the percussion pulse"),
+        "{e}"
+    );
+}
