@@ -194,7 +194,8 @@ pub struct DrillSummary {
     pub rotation_speed_std_rpm: f64,
     /// Blows struck.
     pub blows: u64,
-    /// Mean work of the percussion force per blow \[J\].
+    /// Mean work of the percussion force per completed blow (one whose force has ended; a blow
+    /// still under way at the end of the run does not count) \[J\].
     pub energy_per_blow_j: f64,
     /// Work of the percussion force \[J\].
     pub percussion_energy_j: f64,
@@ -685,8 +686,9 @@ impl<S: StringModel> Drill<S> {
                 ((tot.rotation_speed_sq_sum / n - m * m).max(0.0)).sqrt() * rpm;
         }
         let w_perc = tot.percussion_work_j;
-        sum.energy_per_blow_j = if sum.blows > 0 {
-            w_perc / sum.blows as f64
+        // over the blows whose force has ended: a blow just begun does not count
+        sum.energy_per_blow_j = if tot.completed_blows > 0 {
+            tot.completed_blow_work_j / tot.completed_blows as f64
         } else {
             0.0
         };

@@ -43,6 +43,12 @@ pub struct ControllerClock {
 pub struct RunTotals {
     /// Work of the percussion force on the drill end \[J\].
     pub percussion_work_j: f64,
+    /// The part of it done by the blow in progress \[J\].
+    pub blow_work_j: f64,
+    /// Blows whose force has ended.
+    pub completed_blows: u64,
+    /// The percussion work of the completed blows \[J\].
+    pub completed_blow_work_j: f64,
     /// Work on the bit-rock boundary, the trapezoid of `f_c v_b` \[J\].
     pub rock_work_j: f64,
     /// `f_c v_b` at the end of the last string step \[W\].
@@ -70,6 +76,21 @@ pub struct RunTotals {
 }
 
 impl RunTotals {
+    /// Adds the percussion work `w` \[J\] of a step of the blow in progress.
+    #[inline]
+    pub fn blow_step(&mut self, w: f64) {
+        self.percussion_work_j += w;
+        self.blow_work_j += w;
+    }
+
+    /// The blow in progress has ended: it counts among the completed ones.
+    #[inline]
+    pub fn end_blow(&mut self) {
+        self.completed_blows += 1;
+        self.completed_blow_work_j += self.blow_work_j;
+        self.blow_work_j = 0.0;
+    }
+
     /// Adds a string step that ended with the boundary power `p` \[W\] and a tensile boundary
     /// force or not: the trapezoid of the rock work and the poor-contact time.
     #[inline]

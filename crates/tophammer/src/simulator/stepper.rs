@@ -554,7 +554,9 @@ impl<S: StringModel> Stepper<S> {
             ..inputs
         };
         state.percussion_force_n = 0.0;
-        state.blow_drill_end_m = None;
+        if state.blow_drill_end_m.take().is_some() {
+            state.totals.end_blow();
+        }
         state.totals.held_steps += m as u64;
         Ok(Some(m))
     }
@@ -647,10 +649,10 @@ impl<S: StringModel> Stepper<S> {
         if blow {
             let xd = out[2];
             let x_prev = state.blow_drill_end_m.unwrap_or(xd);
-            state.totals.percussion_work_j += f_perc * (xd - x_prev);
+            state.totals.blow_step(f_perc * (xd - x_prev));
             state.blow_drill_end_m = Some(xd);
-        } else {
-            state.blow_drill_end_m = None;
+        } else if state.blow_drill_end_m.take().is_some() {
+            state.totals.end_blow();
         }
         let fb = cf.rock_force_n;
         state
