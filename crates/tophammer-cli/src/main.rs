@@ -166,7 +166,8 @@ fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
         .with_context(|| format!("{}: building the drill string", a.scenario.display()))?;
     let counts = model.reduced.kept_counts();
     let mut seen = [0usize; 3];
-    let rows: Vec<(usize, &str, usize, f64, bool)> = model
+    // (mode, family, index in family, frequency, kept, bending-mode number or "-")
+    let rows: Vec<(usize, &str, usize, f64, bool, String)> = model
         .modes
         .all_sorted()
         .into_iter()
@@ -180,6 +181,7 @@ fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
                 m.index + 1,
                 m.frequency_hz,
                 seen[f] <= counts[f],
+                m.bending_number.map_or("-".into(), |n| n.to_string()),
             )
         })
         .collect();
@@ -190,13 +192,14 @@ fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
         counts[1],
         counts[2]
     );
+    print_buckling(&sc.drill_string, model.assembled.buckling_load_n);
     println!(
-        "{:>5}  {:<8} {:>6}  {:>14}  kept",
-        "mode", "family", "index", "frequency [Hz]"
+        "{:>5}  {:<8} {:>6}  {:>14}  kept  {:>7}",
+        "mode", "family", "index", "frequency [Hz]", "bending"
     );
-    for (i, fam, j, f, kept) in rows.iter().take(show) {
+    for (i, fam, j, f, kept, bend) in rows.iter().take(show) {
         println!(
-            "{i:>5}  {fam:<8} {j:>6}  {f:>14.2}  {}",
+            "{i:>5}  {fam:<8} {j:>6}  {f:>14.2}  {:<4}  {bend:>7}",
             if *kept { "yes" } else { "no" }
         );
     }
@@ -209,20 +212,58 @@ fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
     if let Some(path) = csv {
         let mut w =
             csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
-        w.write_record(["mode", "family", "family_index", "frequency [Hz]", "kept"])?;
-        for (i, fam, j, f, kept) in &rows {
+        w.write_record([
+            "mode",
+            "family",
+            "family_index",
+            "frequency [Hz]",
+            "kept",
+            "bending_number",
+        ])?;
+        for (i, fam, j, f, kept, bend) in &rows {
             w.write_record([
                 i.to_string(),
                 fam.to_string(),
                 j.to_string(),
                 format!("{f}"),
                 kept.to_string(),
+                bend.clone(),
             ])?;
         }
         w.flush()?;
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// The lateral element and the static force against the buckling load, with a warning above
+/// half of it (the model build refuses a compression at or above it).
+fn print_buckling(p: &tophammer::drill_string::DrillStringParams, p_cr: Option<f64>) {
+    let element = match p.lateral.element {
+        tophammer::drill_string::LateralElement::EulerBernoulli => "Euler-Bernoulli beam",
+        tophammer::drill_string::LateralElement::Paper => "the paper's shear-spring chain",
+    };
+    let n = p.static_axial_force_n;
+    match p_cr {
+        Some(p_cr) => {
+            let share = (-n / p_cr).max(0.0);
+            println!(
+                "lateral element: {element}; lateral buckling load P_cr = {p_cr:.4e} N; static \
+                 axial force {n:.4e} N ({:.1} % of P_cr)",
+                100.0 * share
+            );
+            if share > 0.5 {
+                println!(
+                    "warning: the static compression is more than half the buckling load: the \
+                     lowest lateral frequency is lowered by about {:.0} %",
+                    100.0 * (1.0 - (1.0 - share).sqrt())
+                );
+            }
+        }
+        None => println!(
+            "lateral element: {element}; no buckling load (the lateral stiffness is singular)"
+        ),
+    }
 }
 
 /// Ends a run's results folder: `failed` with the error, or the summary, the plots (drawn by

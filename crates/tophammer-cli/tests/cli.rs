@@ -46,10 +46,10 @@ fn modes_lists_frequencies_by_family_and_writes_csv() {
     let mut lines = table.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "mode,family,family_index,frequency [Hz],kept"
+        "mode,family,family_index,frequency [Hz],kept,bending_number"
     );
-    // 95 axial + 94 lateral + 94 roll DOF
-    assert_eq!(lines.count(), 95 + 94 + 94);
+    // 95 axial + 188 lateral (Euler-Bernoulli: w and theta at 94 nodes) + 94 roll DOF
+    assert_eq!(lines.count(), 95 + 188 + 94);
     std::fs::remove_file(&csv).ok();
 }
 

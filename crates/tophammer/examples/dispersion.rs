@@ -84,6 +84,7 @@ fn model(n: usize) -> DrillStringModel {
             roll: 0,
             static_correction: false,
         },
+        lateral: Default::default(),
         time_step_s: 1e-6,
         gauge_positions_m: vec![1.55],
     };

@@ -106,7 +106,8 @@ fn non_physical_lengths_areas_stiffness_damping_name_line_key_value_range() {
 
 #[test]
 fn more_modes_than_degrees_of_freedom_is_caught_at_load() {
-    // 10 + 2 elements: 13 nodes, 13 axial DOF, 12 lateral and 12 roll.
+    // 10 + 2 elements: 13 nodes, 13 axial DOF, 24 lateral (displacement and rotation at the
+    // 12 nodes past the clamped drill end) and 12 roll.
     let text = "[drill_string.rod]\nn_elements = 10\n[drill_string.bit]\nn_elements = 2\n\
                 [drill_string.modes]\naxial = 14\nlateral = 2\nroll = 2\n";
     assert_has(
@@ -115,15 +116,15 @@ fn more_modes_than_degrees_of_freedom_is_caught_at_load() {
     );
     let ok = text.replace("axial = 14", "axial = 13");
     let sc = load(&ok, &[]).expect("13 axial modes on 13 axial DOF are allowed");
-    assert_eq!(sc.drill_string.dof_counts(), [13, 12, 12], "DOF counts");
+    assert_eq!(sc.drill_string.dof_counts(), [13, 24, 12], "DOF counts");
     let msg = message(
         &ok.replace(
             "[drill_string.modes]\n",
-            "[drill_string.modes]\nselection = \"lowest\"\ncount = 38\n",
+            "[drill_string.modes]\nselection = \"lowest\"\ncount = 50\n",
         ),
         &[],
     );
-    assert_has(&msg, &["drill_string.modes.count", "= 38", "1..=37"]);
+    assert_has(&msg, &["drill_string.modes.count", "= 50", "1..=49"]);
 }
 
 #[test]

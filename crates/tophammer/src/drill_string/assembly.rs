@@ -14,8 +14,25 @@
 //! entries of every element matrix are exactly zero; checked here), so the global matrices are
 //! stored as three independent family blocks, each tridiagonal in node order.
 //!
+//! The lateral family uses the element of `lateral.element`: the Euler-Bernoulli beam (two
+//! DOF per node, `theta_i` then `w_i`, so the bit-end displacement is the last DOF) or the
+//! paper's shear-spring chain (one DOF per node). The geometric stiffness takes the static
+//! axial force `N` in every element: the feed force enters at the drill end and is balanced
+//! by the rock at the bit, with no distributed axial load between (self-weight neglected).
+//!
+//! Buckling: with `K_e` the elastic lateral stiffness (boundary springs included) and `G` the
+//! geometric stiffness of a unit tension (positive semi-definite), the stiffness at a
+//! compression `P` is `K_e - P G`, singular at the smallest `P` of `K_e phi = P G phi`:
+//!
+//! ```text
+//! G phi = mu K_e phi,    P_cr = 1 / mu_max
+//! ```
+//!
+//! A static compression `-N >= P_cr` is an error naming `static_axial_force_n`.
+//!
 //! Boundary conditions (Fig. 4):
-//! - drill end, lateral: fixed (`w_0 = 0`, the DOF is removed);
+//! - drill end, lateral: `w_0 = 0`, and `theta_0 = 0` when clamped (`lateral.drill_end`);
+//!   constrained DOF are removed;
 //! - drill end, roll: driven at a constant speed. The string is modelled in the frame that
 //!   rotates with the drive, where the roll DOF is the twist relative to the rigid rotation and
 //!   the drill end is fixed (`phi_0 = 0`, removed);
@@ -23,12 +40,15 @@
 //! - bit end: spring `k` and damper `d` to ground in each family, added to the corresponding
 //!   diagonal cells of `K` and `D` after Rayleigh damping is formed, so `D` stays
 //!   `alpha M + beta K_structure + d e e^T` (the boundary damper is not proportional).
+//!   With the beam element an optional rotational spring `k_theta` acts on the bit-end
+//!   rotation (`lateral.k_bit_rotation_n_m_per_rad`, default 0), added to `K` alike.
 
 use faer::Mat;
 
-use super::element::{to_global, BeamElement, ElementMatrix};
-use super::params::{DrillStringParams, Family, SegmentParams};
+use super::element::{to_global, BeamElement, BendingMatrix, ElementMatrix};
+use super::params::{DrillEndSupport, DrillStringParams, Family, SegmentParams};
 use crate::error::ModelError;
+use crate::linalg::generalized_symmetric_eigen;
 
 /// Node positions and elements of the string.
 #[derive(Debug, Clone)]
@@ -92,6 +112,10 @@ pub struct FamilyMatrices {
     pub family: Family,
     /// Node index of each DOF of this family (constrained nodes are absent).
     pub node_of_dof: Vec<usize>,
+    /// `true` for a bending-rotation DOF `theta` \[rad\] (the lateral family with the
+    /// Euler-Bernoulli element); the other DOF are the family's displacement or roll angle. Per
+    /// node the rotation comes first, so the bit-end displacement is the last DOF.
+    pub rotation: Vec<bool>,
     /// M, eq. (19) \[kg or kg m^2\].
     pub m: Mat<f64>,
     /// Structural stiffness, elastic plus geometric (eqs. 14, 15), without the boundary spring.
@@ -102,6 +126,9 @@ pub struct FamilyMatrices {
     pub k_boundary: f64,
     /// Boundary damper at the bit-end DOF.
     pub d_boundary: f64,
+    /// Rotational spring at the bit-end bending rotation: `(dof, k_theta)` \[N m/rad\], with
+    /// the Euler-Bernoulli element only.
+    pub k_rotation_boundary: Option<(usize, f64)>,
 }
 
 impl FamilyMatrices {
@@ -110,21 +137,29 @@ impl FamilyMatrices {
         self.node_of_dof.len()
     }
 
-    /// Index of the bit-end DOF (the last node).
+    /// Index of the bit-end DOF (the displacement of the last node, the last DOF).
     pub fn bit_dof(&self) -> usize {
         self.n() - 1
     }
 
-    /// DOF index of a node, if the node is not constrained.
+    /// The displacement (or roll angle) DOF of a node, if the node's is not constrained.
     pub fn dof_of_node(&self, node: usize) -> Option<usize> {
-        self.node_of_dof.iter().position(|&n| n == node)
+        (0..self.n()).find(|&i| self.node_of_dof[i] == node && !self.rotation[i])
     }
 
-    /// K with the boundary spring.
+    /// The bending-rotation DOF of a node, if the family has one there.
+    pub fn rotation_of_node(&self, node: usize) -> Option<usize> {
+        (0..self.n()).find(|&i| self.node_of_dof[i] == node && self.rotation[i])
+    }
+
+    /// K with the boundary springs.
     pub fn k(&self) -> Mat<f64> {
         let mut k = self.k_structure.clone();
         let b = self.bit_dof();
         k[(b, b)] += self.k_boundary;
+        if let Some((r, kr)) = self.k_rotation_boundary {
+            k[(r, r)] += kr;
+        }
         k
     }
 
@@ -144,14 +179,178 @@ pub struct AssembledString {
     pub mesh: Mesh,
     /// Family blocks in the order axial, lateral, roll.
     pub families: [FamilyMatrices; 3],
+    /// P_cr: the compression \[N\] at which the lateral stiffness `K_e - P G` (boundary springs
+    /// included) turns singular, the buckling load; `None` if it cannot be computed (`K_e`
+    /// singular: a mechanism).
+    pub buckling_load_n: Option<f64>,
+}
+
+/// The global (displacement, rotation) DOF of every node, `None` where constrained or absent.
+type DofMap = Vec<[Option<usize>; 2]>;
+
+/// The DOF of one family: per node the rotation (if `rotations`, except a clamped drill end)
+/// then the displacement (from node `first_free` on).
+fn dof_map(
+    n_nodes: usize,
+    first_free: usize,
+    rotations: Option<DrillEndSupport>,
+) -> (DofMap, Vec<usize>, Vec<bool>) {
+    let (mut map, mut nodes, mut rot) = (Vec::new(), Vec::new(), Vec::new());
+    for node in 0..n_nodes {
+        let mut entry = [None, None];
+        let has_rotation = match rotations {
+            Some(DrillEndSupport::Clamped) => node > 0,
+            Some(DrillEndSupport::Pinned) => true,
+            None => false,
+        };
+        for (kind, present) in [(1, has_rotation), (0, node >= first_free)] {
+            if present {
+                entry[kind] = Some(nodes.len());
+                nodes.push(node);
+                rot.push(kind == 1);
+            }
+        }
+        map.push(entry);
+    }
+    (map, nodes, rot)
+}
+
+/// Sums element matrices into an `n x n` global matrix; each element gives its local DOF's
+/// global indices (`None`: constrained) and its local matrix.
+fn scatter<const L: usize>(
+    n: usize,
+    elements: impl Iterator<Item = ([Option<usize>; L], [[f64; L]; L])>,
+) -> Mat<f64> {
+    let mut g = Mat::<f64>::zeros(n, n);
+    for (dofs, local) in elements {
+        for (a, ia) in dofs.iter().enumerate() {
+            for (b, ib) in dofs.iter().enumerate() {
+                if let (Some(ia), Some(ib)) = (ia, ib) {
+                    g[(*ia, *ib)] += local[a][b];
+                }
+            }
+        }
+    }
+    g
+}
+
+/// The 2 x 2 block of family `f` of a 6 x 6 element matrix.
+fn bar_block(m: &ElementMatrix, f: usize) -> [[f64; 2]; 2] {
+    [[m[f][f], m[f][f + 3]], [m[f + 3][f], m[f + 3][f + 3]]]
+}
+
+/// The 4 local DOF `[w1, theta1, w2, theta2]` of bending element `e`.
+fn bending_dofs(map: &DofMap, e: usize) -> [Option<usize>; 4] {
+    [map[e][0], map[e][1], map[e + 1][0], map[e + 1][1]]
+}
+
+/// The element matrices of one family before assembly: elastic plus geometric stiffness at
+/// the static force, mass, and the geometric stiffness of a unit tension (for P_cr).
+struct FamilyParts {
+    k: Mat<f64>,
+    m: Mat<f64>,
+    g_unit: Mat<f64>,
+    dofs: (Vec<usize>, Vec<bool>),
+}
+
+impl FamilyParts {
+    /// A bar-type family (axial, roll, or the paper's lateral chain) from the global 6 x 6
+    /// element matrices `(k + k_g, m)`.
+    fn bar(mesh: &Mesh, family: Family, globals: &[(ElementMatrix, ElementMatrix)]) -> FamilyParts {
+        let f = family.index();
+        // Lateral and roll are fixed at the drill end (Fig. 4); axial is free there.
+        let first = if family == Family::Axial { 0 } else { 1 };
+        let (map, nodes, rot) = dof_map(mesh.n_nodes(), first, None);
+        let n = nodes.len();
+        let dofs = |e: usize| [map[e][0], map[e + 1][0]];
+        let k = scatter(
+            n,
+            globals
+                .iter()
+                .enumerate()
+                .map(|(e, g)| (dofs(e), bar_block(&g.0, f))),
+        );
+        let m = scatter(
+            n,
+            globals
+                .iter()
+                .enumerate()
+                .map(|(e, g)| (dofs(e), bar_block(&g.1, f))),
+        );
+        let g_unit = scatter(
+            n,
+            mesh.elements.iter().enumerate().map(|(e, el)| {
+                let g = to_global(&el.geometric_stiffness_local(1.0), 0.0);
+                (dofs(e), bar_block(&g, f))
+            }),
+        );
+        FamilyParts {
+            k,
+            m,
+            g_unit,
+            dofs: (nodes, rot),
+        }
+    }
+
+    /// The lateral family with the Euler-Bernoulli element at the static axial force `n_axial`.
+    fn bending(mesh: &Mesh, support: DrillEndSupport, n_axial: f64) -> FamilyParts {
+        let (map, nodes, rot) = dof_map(mesh.n_nodes(), 1, Some(support));
+        let n = nodes.len();
+        let each = |f: &dyn Fn(&BeamElement) -> BendingMatrix| {
+            let blocks = mesh.elements.iter().enumerate();
+            scatter(n, blocks.map(|(e, el)| (bending_dofs(&map, e), f(el))))
+        };
+        let k = each(&|el| {
+            let (ke, kg) = (
+                el.bending_stiffness(),
+                el.bending_geometric_stiffness(n_axial),
+            );
+            std::array::from_fn(|i| std::array::from_fn(|j| ke[i][j] + kg[i][j]))
+        });
+        FamilyParts {
+            k,
+            m: each(&|el| el.bending_mass()),
+            g_unit: each(&|el| el.bending_geometric_stiffness(1.0)),
+            dofs: (nodes, rot),
+        }
+    }
+
+    /// The family's matrices with Rayleigh damping and the bit-end boundary.
+    fn finish(self, params: &DrillStringParams, family: Family) -> FamilyMatrices {
+        let FamilyParts {
+            k,
+            m,
+            dofs: (node_of_dof, rotation),
+            ..
+        } = self;
+        let n = node_of_dof.len();
+        let d = Mat::<f64>::from_fn(n, n, |i, j| {
+            params.rayleigh.alpha_per_s * m[(i, j)] + params.rayleigh.beta_s * k[(i, j)]
+        });
+        let (kb, db) = params.boundary.of(family);
+        let bit_rotation = (n >= 2 && rotation[n - 2]).then_some(n - 2);
+        FamilyMatrices {
+            family,
+            node_of_dof,
+            rotation,
+            m,
+            k_structure: k,
+            d_rayleigh: d,
+            k_boundary: kb,
+            d_boundary: db,
+            k_rotation_boundary: bit_rotation
+                .map(|r| (r, params.lateral.k_bit_rotation_n_m_per_rad)),
+        }
+    }
 }
 
 impl AssembledString {
-    /// Assembles eqs. (14)-(21) with the boundary conditions of Fig. 4.
+    /// Assembles eqs. (14)-(21) with the boundary conditions of Fig. 4, the lateral family
+    /// with the element of `params.lateral`; checks the static compression against the
+    /// lateral buckling load.
     pub fn new(params: &DrillStringParams) -> Result<Self, ModelError> {
         params.validate()?;
         let mesh = Mesh::new(params);
-        let n_nodes = mesh.n_nodes();
         let n_axial = params.static_axial_force_n;
 
         let globals: Vec<(ElementMatrix, ElementMatrix)> = mesh
@@ -170,50 +369,62 @@ impl AssembledString {
             .collect();
         check_decoupled(&globals)?;
 
+        let mut g_lateral = None;
         let families = Family::ALL.map(|family| {
-            let f = family.index();
-            // Lateral and roll are fixed at the drill end (Fig. 4); axial is free there.
-            let first = if family == Family::Axial { 0 } else { 1 };
-            let node_of_dof: Vec<usize> = (first..n_nodes).collect();
-            let n = node_of_dof.len();
-            let mut m = Mat::<f64>::zeros(n, n);
-            let mut k = Mat::<f64>::zeros(n, n);
-            for (e, (ke, me)) in globals.iter().enumerate() {
-                for (a, node_a) in [e, e + 1].into_iter().enumerate() {
-                    for (b, node_b) in [e, e + 1].into_iter().enumerate() {
-                        if node_a < first || node_b < first {
-                            continue;
-                        }
-                        let (ia, ib) = (node_a - first, node_b - first);
-                        k[(ia, ib)] += ke[3 * a + f][3 * b + f];
-                        m[(ia, ib)] += me[3 * a + f][3 * b + f];
-                    }
-                }
+            let parts = if family == Family::Lateral && params.lateral.has_rotations() {
+                FamilyParts::bending(&mesh, params.lateral.drill_end, n_axial)
+            } else {
+                FamilyParts::bar(&mesh, family, &globals)
+            };
+            if family == Family::Lateral {
+                g_lateral = Some(parts.g_unit.clone());
             }
-            let mut d = Mat::<f64>::zeros(n, n);
-            for i in 0..n {
-                for j in 0..n {
-                    d[(i, j)] = params.rayleigh.alpha_per_s * m[(i, j)]
-                        + params.rayleigh.beta_s * k[(i, j)];
-                }
-            }
-            let (kb, db) = params.boundary.of(family);
-            FamilyMatrices {
-                family,
-                node_of_dof,
-                m,
-                k_structure: k,
-                d_rayleigh: d,
-                k_boundary: kb,
-                d_boundary: db,
-            }
+            parts.finish(params, family)
         });
-        Ok(Self { mesh, families })
+        let g = g_lateral.expect("the lateral family is assembled");
+        let buckling_load_n = buckling_load(&families[Family::Lateral.index()], &g, n_axial);
+        check_buckling(n_axial, buckling_load_n)?;
+        Ok(Self {
+            mesh,
+            families,
+            buckling_load_n,
+        })
     }
 
     /// The block of one family.
     pub fn family(&self, family: Family) -> &FamilyMatrices {
         &self.families[family.index()]
+    }
+}
+
+/// P_cr of the lateral family: with `K(N) = K_e + N G` (`G` the geometric stiffness of a unit
+/// tension, positive semi-definite), `K_e - P G` is singular at `G phi = (1/P) K_e phi`, so
+/// `P_cr = 1 / mu_max` of that generalized problem (`K_e` with the boundary springs must be
+/// positive definite). `None` if it is not, or if `G` vanishes.
+fn buckling_load(lateral: &FamilyMatrices, g_unit: &Mat<f64>, n_axial: f64) -> Option<f64> {
+    let k = lateral.k();
+    let k_elastic = Mat::<f64>::from_fn(k.nrows(), k.ncols(), |i, j| {
+        k[(i, j)] - n_axial * g_unit[(i, j)]
+    });
+    let eig = generalized_symmetric_eigen(g_unit.as_ref(), k_elastic.as_ref()).ok()?;
+    let mu_max = eig.eigenvalues.last().copied()?;
+    (mu_max > 0.0).then(|| 1.0 / mu_max)
+}
+
+/// A static compression at or above the buckling load is an error: the straight string is
+/// unstable and the lateral stiffness indefinite.
+fn check_buckling(n_axial: f64, p_cr: Option<f64>) -> Result<(), ModelError> {
+    match p_cr {
+        Some(p) if -n_axial >= p => Err(ModelError::ParamOutOfRange {
+            name: "static_axial_force_n".into(),
+            value: n_axial,
+            allowed: format!(
+                "the compression must stay below the lateral buckling load P_cr = {p:.6e} N of \
+                 this string and its supports (> {:.6e} N)",
+                -p
+            ),
+        }),
+        _ => Ok(()),
     }
 }
 
@@ -265,7 +476,9 @@ mod tests {
         let s = AssembledString::new(&p).unwrap();
         let nn = p.rod.n_elements + p.bit.n_elements + 1;
         assert_eq!(s.family(Family::Axial).n(), nn);
-        assert_eq!(s.family(Family::Lateral).n(), nn - 1);
+        // Euler-Bernoulli, clamped drill end: w and theta at every node but the first.
+        assert_eq!(s.family(Family::Lateral).n(), 2 * (nn - 1));
+        assert_eq!(s.family(Family::Lateral).rotation_of_node(0), None);
         assert_eq!(s.family(Family::Roll).n(), nn - 1);
         assert_eq!(s.family(Family::Roll).dof_of_node(0), None);
     }

@@ -18,11 +18,33 @@
 //!                           t = [cos th  sin th  0; -sin th  cos th  0; 0  0  1]
 //! ```
 //!
-//! There is no bending-rotation DOF, so the lateral term is a chain of shear springs rather than
-//! an Euler-Bernoulli element (see `docs/model.md`, "Deviations from the paper"): its
-//! frequencies depend on the mesh. The element is kept as the paper prints it; the axial and
-//! roll parts are the standard linear bar and shaft elements, whose frequencies converge as
-//! `O(h^2)`.
+//! The lateral term of eqs. (14), (15), (18) has no bending-rotation DOF: it is a chain of
+//! shear springs rather than an Euler-Bernoulli element (see `docs/model.md`, "Deviations from
+//! the paper"), and its frequencies depend on the mesh. It is kept as the paper prints it
+//! (`lateral.element = "paper"`); the axial and roll parts are the standard linear bar and
+//! shaft elements, whose frequencies converge as `O(h^2)`.
+//!
+//! # Euler-Bernoulli bending element (the default lateral element)
+//!
+//! Transverse displacement `w` \[m\] and bending rotation `theta = dw/dx` \[rad\] at each
+//! node, Hermite cubic shape functions, DOF order `[w1, theta1, w2, theta2]`:
+//!
+//! ```text
+//! stiffness:            (EI/L^3)    [ 12    6L   -12    6L  ;  6L  4L^2  -6L   2L^2 ;
+//!                                    -12   -6L    12   -6L  ;  6L  2L^2  -6L   4L^2 ]
+//! consistent mass:      (rhoAL/420) [ 156   22L   54   -13L ; 22L  4L^2  13L  -3L^2 ;
+//!                                      54   13L  156   -22L ; -13L -3L^2 -22L  4L^2 ]
+//! geometric stiffness:  (N/(30L))   [ 36    3L   -36    3L  ;  3L  4L^2  -3L   -L^2 ;
+//!                                    -36   -3L    36   -3L  ;  3L  -L^2  -3L   4L^2 ]
+//! ```
+//!
+//! The geometric stiffness is `N int (dw/dx)^2 dx` (tension `N > 0` stiffens, compression
+//! lowers the bending frequencies). All three share one pattern (see [`hermite_pattern`]).
+//! Rotary inertia and shear deformation (Timoshenko) are neglected. They lower a mode of
+//! wavenumber `beta` by about `(beta r_g)^2 (1 + E/(k_s G))/2` in frequency, `r_g = sqrt(I/A)`
+//! (1.94 cm for the paper's rod), `k_s` about 0.5 for a thick tube: about 0.2 % on the first
+//! clamped-pinned mode of the paper's string (`beta L = 3.93`) and 3 % on the fifth
+//! (`beta L = 16.5`).
 
 /// A 6 x 6 element matrix in the DOF order `[u1, w1, phi1, u2, w2, phi2]`.
 pub type ElementMatrix = [[f64; 6]; 6];
@@ -91,6 +113,55 @@ impl BeamElement {
     }
 }
 
+/// A 4 x 4 bending element matrix in the DOF order `[w1, theta1, w2, theta2]`.
+pub type BendingMatrix = [[f64; 4]; 4];
+
+/// The symmetric pattern shared by the Hermite bending matrices:
+///
+/// ```text
+/// s [ a    bL    c    dL  ;  bL   eL^2  -dL   fL^2 ;
+///     c   -dL    a   -bL  ;  dL   fL^2  -bL   eL^2 ]
+/// ```
+///
+/// for `[a, b, c, d, e, f]` (the mirror symmetry of a uniform element about its centre).
+pub fn hermite_pattern(s: f64, l: f64, [a, b, c, d, e, f]: [f64; 6]) -> BendingMatrix {
+    let (bl, dl, el, fl) = (b * l, d * l, e * l * l, f * l * l);
+    [
+        [a, bl, c, dl],
+        [bl, el, -dl, fl],
+        [c, -dl, a, -bl],
+        [dl, fl, -bl, el],
+    ]
+    .map(|row| row.map(|x| s * x))
+}
+
+impl BeamElement {
+    /// Euler-Bernoulli bending stiffness `(EI/L^3) [12 6L -12 6L; ...]`.
+    pub fn bending_stiffness(&self) -> BendingMatrix {
+        let l = self.length;
+        let s = self.youngs_modulus * self.area_moment / (l * l * l);
+        hermite_pattern(s, l, [12.0, 6.0, -12.0, 6.0, 4.0, 2.0])
+    }
+
+    /// Consistent bending mass `(rho A L/420) [156 22L 54 -13L; ...]` (no rotary inertia).
+    pub fn bending_mass(&self) -> BendingMatrix {
+        let l = self.length;
+        let s = self.density * self.area * l / 420.0;
+        hermite_pattern(s, l, [156.0, 22.0, 54.0, -13.0, 4.0, -3.0])
+    }
+
+    /// Bending geometric stiffness `(N/(30L)) [36 3L -36 3L; ...]`; `axial_force` is `N` \[N\],
+    /// negative in compression.
+    pub fn bending_geometric_stiffness(&self, axial_force: f64) -> BendingMatrix {
+        let l = self.length;
+        hermite_pattern(
+            axial_force / (30.0 * l),
+            l,
+            [36.0, 3.0, -36.0, 3.0, 4.0, -1.0],
+        )
+    }
+}
+
 /// The element transformation `T = diag(t, t)` of eqs. (16)-(17) for an element at angle
 /// `theta` \[rad\] to the global x axis.
 pub fn transformation(theta: f64) -> ElementMatrix {
@@ -142,18 +213,23 @@ mod tests {
 
     #[test]
     fn element_matrices_are_symmetric() {
-        let e = steel();
-        for m in [
-            e.stiffness_local(),
-            e.geometric_stiffness_local(-1e4),
-            e.mass_local(),
-        ] {
-            for i in 0..6 {
-                for j in 0..6 {
-                    assert_eq!(m[i][j], m[j][i], "entry ({i},{j}) not symmetric");
+        fn check<const N: usize>(m: &[[f64; N]; N], what: &str) {
+            for i in 0..N {
+                for j in 0..N {
+                    assert_eq!(m[i][j], m[j][i], "{what}: entry ({i},{j}) not symmetric");
                 }
             }
         }
+        let e = steel();
+        check(&e.stiffness_local(), "stiffness");
+        check(&e.geometric_stiffness_local(-1e4), "geometric stiffness");
+        check(&e.mass_local(), "mass");
+        check(&e.bending_stiffness(), "bending stiffness");
+        check(&e.bending_mass(), "bending mass");
+        check(
+            &e.bending_geometric_stiffness(-1e4),
+            "bending geometric stiffness",
+        );
     }
 
     #[test]
@@ -202,6 +278,67 @@ mod tests {
         let expected = e.shear_modulus * e.polar_moment / e.length;
         assert!((k[2][2] - expected).abs() <= 1e-9 * expected);
         assert_eq!(k[2][5], -k[2][2]);
+    }
+
+    /// `v^T m v`.
+    fn quadratic(m: &BendingMatrix, v: [f64; 4]) -> f64 {
+        (0..4)
+            .flat_map(|i| (0..4).map(move |j| (i, j)))
+            .map(|(i, j)| v[i] * m[i][j] * v[j])
+            .sum()
+    }
+
+    #[test]
+    fn rigid_bending_motions_carry_no_elastic_force() {
+        // A rigid translation (w = 1) and a rigid rotation (w = x, theta = 1) bend nothing:
+        // the elastic force K v vanishes up to round-off (1e-12 of the row's largest entry).
+        let e = steel();
+        let k = e.bending_stiffness();
+        for v in [[1.0, 0.0, 1.0, 0.0], [0.0, 1.0, e.length, 1.0]] {
+            for (i, row) in k.iter().enumerate() {
+                let f: f64 = row.iter().zip(v).map(|(a, b)| a * b).sum();
+                let scale = row.iter().map(|a| a.abs()).fold(0.0, f64::max) * e.length;
+                assert!(f.abs() <= 1e-12 * scale, "rigid {v:?}: row {i} force {f}");
+            }
+        }
+    }
+
+    #[test]
+    fn bending_energies_of_rigid_motions_match_their_integrals() {
+        // Kinetic energy of a unit translation: 2 T = rho A L (conservation of mass); the
+        // geometric work of a unit rigid rotation: N int (w')^2 dx = N L; the strain energy of
+        // a uniform curvature kappa (w = kappa x^2/2): 2 U = EI kappa^2 L. Each is exact for
+        // Hermite cubics (the fields are in the element's space): 1e-12 relative.
+        let e = steel();
+        let l = e.length;
+        let n = -1e4;
+        let kappa = 0.3;
+        let cases = [
+            (
+                "rigid mass",
+                quadratic(&e.bending_mass(), [1.0, 0.0, 1.0, 0.0]),
+                e.density * e.area * l,
+            ),
+            (
+                "geometric work",
+                quadratic(&e.bending_geometric_stiffness(n), [0.0, 1.0, l, 1.0]),
+                n * l,
+            ),
+            (
+                "bending energy",
+                quadratic(
+                    &e.bending_stiffness(),
+                    [0.0, 0.0, kappa * l * l / 2.0, kappa * l],
+                ),
+                e.youngs_modulus * e.area_moment * kappa * kappa * l,
+            ),
+        ];
+        for (what, got, expected) in cases {
+            assert!(
+                (got - expected).abs() <= 1e-12 * expected.abs(),
+                "{what}: measured {got}, expected {expected}, tolerance 1e-12 relative"
+            );
+        }
     }
 
     #[test]

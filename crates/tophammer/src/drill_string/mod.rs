@@ -1,6 +1,7 @@
-//! The finite-element drill string of paper section III: rod plus bit, three DOF per node,
-//! Rayleigh damping, the spring-damper bit-rock boundary, modal reduction and exact
-//! discretisation.
+//! The finite-element drill string of paper section III: rod plus bit, axial, lateral and roll
+//! DOF per node (the lateral family an Euler-Bernoulli beam with a bending rotation per node,
+//! or the paper's shear-spring chain), Rayleigh damping, the spring-damper bit-rock boundary,
+//! modal reduction and exact discretisation.
 //!
 //! Build a model with [`DrillStringModel::new`]; step its [`ReducedString`] with a
 //! [`StringState`] you own:
@@ -32,8 +33,8 @@ pub mod reduced;
 pub use assembly::{AssembledString, FamilyMatrices, Mesh};
 pub use modal::{ModeInfo, StringModes};
 pub use params::{
-    BoundaryParams, DrillStringParams, Family, ModeSelection, ModesParams, RayleighParams,
-    SegmentParams,
+    BoundaryParams, DrillEndSupport, DrillStringParams, Family, LateralElement, LateralParams,
+    ModeSelection, ModesParams, RayleighParams, SegmentParams,
 };
 pub use reduced::{EnergyTerms, HeldSteps, OutputDef, ReducedString, StringInputs, StringState};
 

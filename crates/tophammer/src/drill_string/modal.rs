@@ -35,6 +35,10 @@ pub struct FamilyModes {
     pub omega2: Vec<f64>,
     /// Mass-normalised mode shapes, one per column, in the family's DOF order.
     pub shapes: Mat<f64>,
+    /// Bending-mode number of every lateral mode (empty for the other families): one more
+    /// than the sign changes of its displacement along the string, so the `n`-th bending mode
+    /// of a beam (with `n - 1` interior nodes) is number `n`.
+    pub bending_number: Vec<usize>,
 }
 
 impl FamilyModes {
@@ -53,6 +57,34 @@ pub struct ModeInfo {
     pub index: usize,
     /// Natural frequency \[Hz\].
     pub frequency_hz: f64,
+    /// Bending-mode number of a lateral mode ([`FamilyModes::bending_number`]).
+    pub bending_number: Option<usize>,
+}
+
+/// One more than the sign changes of the displacement DOF (`rotation` false) of a mode shape
+/// in node order; entries below 1e-6 of the largest displacement are nodes of the shape, not
+/// signs.
+pub fn bending_number(shape: &[f64], rotation: &[bool]) -> usize {
+    let w: Vec<f64> = shape
+        .iter()
+        .zip(rotation)
+        .filter(|p| !*p.1)
+        .map(|(&v, _)| v)
+        .collect();
+    let scale = w.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let signs = w
+        .iter()
+        .filter(|v| v.abs() > 1e-6 * scale)
+        .map(|v| v.is_sign_positive());
+    let mut changes = 0;
+    let mut last = None;
+    for sign in signs {
+        if last.is_some_and(|l| l != sign) {
+            changes += 1;
+        }
+        last = Some(sign);
+    }
+    changes + 1
 }
 
 /// The modes of all three families.
@@ -73,10 +105,20 @@ impl StringModes {
                     detail: e.to_string(),
                 }
             })?;
+            let bending_number = match f {
+                Family::Lateral => (0..eig.vectors.ncols())
+                    .map(|j| {
+                        let col: Vec<f64> = (0..fm.n()).map(|i| eig.vectors[(i, j)]).collect();
+                        bending_number(&col, &fm.rotation)
+                    })
+                    .collect(),
+                _ => Vec::new(),
+            };
             Ok(FamilyModes {
                 family: f,
                 omega2: eig.eigenvalues,
                 shapes: eig.vectors,
+                bending_number,
             })
         };
         Ok(Self {
@@ -103,6 +145,7 @@ impl StringModes {
                     family: fm.family,
                     index: i,
                     frequency_hz: fm.frequency_hz(i),
+                    bending_number: fm.bending_number.get(i).copied(),
                 })
             })
             .collect();

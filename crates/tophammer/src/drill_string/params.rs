@@ -187,6 +187,70 @@ impl BoundaryParams {
     }
 }
 
+/// The element of the lateral (bending) family.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LateralElement {
+    /// Euler-Bernoulli beam: transverse displacement and bending rotation at every node,
+    /// Hermite cubic shape functions (the standard 4 x 4 stiffness, consistent mass and
+    /// geometric stiffness). Frequencies converge as `O(h^4)`.
+    EulerBernoulli,
+    /// The paper's eq. (14) term `12EI/L^3 [1 -1; -1 1]` with no rotation DOF: a chain of shear
+    /// springs whose frequencies depend on the mesh. Kept for comparison.
+    Paper,
+}
+
+/// How the drill end (the shank in the chuck) holds the string laterally (Fig. 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DrillEndSupport {
+    /// Displacement and bending rotation fixed (`w_0 = 0`, `theta_0 = 0`).
+    Clamped,
+    /// Displacement fixed, rotation free (`w_0 = 0`, zero moment).
+    Pinned,
+}
+
+/// The lateral (bending) family: element, drill-end support and the bit's rotational spring.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LateralParams {
+    /// Element of the lateral family; the paper's shear-spring chain as `"paper"`.
+    pub element: LateralElement,
+    /// Lateral support of the drill end.
+    pub drill_end: DrillEndSupport,
+    /// k_theta: rotational spring from the bit-end bending rotation to ground \[N m/rad\]
+    /// (0: the bit end is free to rotate, pinned on the lateral spring of
+    /// [`BoundaryParams`]). Only with the Euler-Bernoulli element (the paper's has no rotation).
+    pub k_bit_rotation_n_m_per_rad: f64,
+}
+
+impl Default for LateralParams {
+    fn default() -> Self {
+        Self {
+            element: LateralElement::EulerBernoulli, // issue 23: the paper's element is no beam
+            drill_end: DrillEndSupport::Clamped,     // the shank held in the chuck and bushing
+            k_bit_rotation_n_m_per_rad: 0.0,         // the bit seats in its hole, free to tilt
+        }
+    }
+}
+
+impl LateralParams {
+    /// Whether the element carries a bending rotation at every node.
+    pub fn has_rotations(&self) -> bool {
+        self.element == LateralElement::EulerBernoulli
+    }
+
+    /// Lateral DOF of a mesh of `nodes` nodes: `2 nodes` minus the drill-end constraints with
+    /// rotations (2 clamped, 1 pinned), `nodes - 1` for the paper's element.
+    pub fn dof_count(&self, nodes: usize) -> usize {
+        match (self.has_rotations(), self.drill_end) {
+            (false, _) => nodes.saturating_sub(1),
+            (true, DrillEndSupport::Clamped) => (2 * nodes).saturating_sub(2),
+            (true, DrillEndSupport::Pinned) => (2 * nodes).saturating_sub(1),
+        }
+    }
+}
+
 /// Rayleigh damping `D = alpha M + beta K`, eq. (21).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -308,6 +372,8 @@ pub struct DrillStringParams {
     pub static_axial_force_n: f64,
     /// Modal reduction, eq. (28).
     pub modes: ModesParams,
+    /// The lateral family's element and supports (issue 23; not the paper's element).
+    pub lateral: LateralParams,
     /// Delta t: the string's time step \[s\], eq. (25). 1 us resolves a 20 us rise.
     pub time_step_s: f64,
     /// Strain-gauge positions measured from the drill end \[m\]; each must lie on the string.
@@ -323,6 +389,7 @@ impl Default for DrillStringParams {
             rayleigh: RayleighParams::default(),
             static_axial_force_n: -15e3,
             modes: ModesParams::default(),
+            lateral: LateralParams::default(),
             time_step_s: 1e-6,
             gauge_positions_m: vec![1.55], // mid-rod; the paper does not say where its gauge is
         }
@@ -336,15 +403,15 @@ impl DrillStringParams {
     }
 
     /// Degrees of freedom of each family (axial, lateral, roll) of the mesh these parameters
-    /// make, without building it: `n_rod + n_bit + 1` nodes, lateral and roll fixed at the
-    /// drill end (Fig. 4), axial free.
+    /// make, without building it: `n_rod + n_bit + 1` nodes, roll fixed at the drill end
+    /// (Fig. 4), axial free, lateral as [`LateralParams::dof_count`].
     pub fn dof_counts(&self) -> [usize; 3] {
         let nodes = self
             .rod
             .n_elements
             .saturating_add(self.bit.n_elements)
             .saturating_add(1);
-        [nodes, nodes - 1, nodes - 1]
+        [nodes, self.lateral.dof_count(nodes), nodes - 1]
     }
 
     /// Checks the mode counts against the degrees of freedom ([`Self::dof_counts`]), with the
@@ -411,6 +478,10 @@ impl DrillStringParams {
             self.boundary.validate(),
             check_non_negative("rayleigh.alpha_per_s", self.rayleigh.alpha_per_s),
             check_non_negative("rayleigh.beta_s", self.rayleigh.beta_s),
+            check_non_negative(
+                "lateral.k_bit_rotation_n_m_per_rad",
+                self.lateral.k_bit_rotation_n_m_per_rad,
+            ),
             check_param(
                 "static_axial_force_n",
                 self.static_axial_force_n,
