@@ -1,6 +1,8 @@
 //! The `tophammer` command line: runs scenarios of the tophammer rock-drill simulator and writes
 //! results folders (CSV, NPZ, MAT, plots, `summary.json`, `status.json`).
 
+mod estimate;
+
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
@@ -49,6 +51,8 @@ struct OutArgs {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Estimate the bit-rock boundary (k, d) blow by blow from a gauge's strain.
+    Estimate(estimate::EstimateArgs),
     /// List the natural frequencies of the drill string with the DOF family of each mode.
     Modes {
         #[command(flatten)]
@@ -127,6 +131,7 @@ fn run() -> Result<()> {
             csv,
             show,
         } => modes(&scenario, csv.as_deref(), show),
+        Command::Estimate(a) => estimate::estimate(&a),
         Command::Impact { scenario, out } => impact(&scenario, &out),
         Command::Circuits { scenario, out } => circuits(&scenario, &out),
         Command::Run {

@@ -44,6 +44,7 @@
 pub mod control;
 pub mod drill_string;
 pub mod error;
+pub mod estimator;
 pub mod hydraulics;
 pub mod impact;
 pub mod linalg;

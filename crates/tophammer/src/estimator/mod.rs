@@ -1,0 +1,535 @@
+//! The bit-rock boundary estimator: the boundary's stiffness `k` and damping `d` from the strain
+//! one gauge measures, blow by blow (the paper's "next research step").
+//!
+//! # Data flow
+//!
+//! ```text
+//! strain samples --BlowFinder--> blow record (baseline and noise from the quiet part)
+//!     --ModelFit: F^ = P eps_inc (incident force), LM on (ln k, ln d), covariance--> k, d, stds
+//!     --WaveFit: R(w) from the separated windows, LM on (ln k, ln d)-------------> k, d, stds
+//!     --Tracker: Kalman over blows, CUSUM on ln d--------------------------------> tracked, change
+//! ```
+//!
+//! # The record of a blow
+//!
+//! With the gauge at `x_g` on a rod of length `L` and wave speed `c`, sampled every `dt`:
+//!
+//! ```text
+//! W   = min(2 (L - x_g) / c, 2 x_g / c)     the window (as stress_wave.rs)
+//! n_W = round(W / dt),  n_d = round(x_g / (c dt)),  n_lead = round(W / (8 dt))
+//! record index 0: n_d + n_lead samples before the trigger (the drill-end force's time origin)
+//! force support [0, n_W),  incident window [n_d, n_d + n_W),  reflected [n_d + n_W, n_d + 2 n_W)
+//! ```
+//!
+//! The drill-end force is not measured on a rig: it is reconstructed from the incident window
+//! ([`model_fit`]). The estimator never reads the boundary of the simulation that made its
+//! input; it is given the string's geometry and material, and a starting boundary.
+//!
+//! # Streaming
+//!
+//! [`Estimator::push`] takes one sample and returns a [`BlowEstimate`] when a blow's record
+//! closes. The finder, the reconstruction and the wave fit allocate nothing after
+//! construction; the model fit re-projects the string for each trial boundary
+//! ([`crate::drill_string::ReducedString::with_boundary`]), which allocates and costs
+//! milliseconds (docs/model/estimator.md gives the cost per blow).
+
+pub mod blows;
+mod lm;
+pub mod model_fit;
+pub mod noise;
+pub mod tracking;
+pub mod wave_fit;
+
+pub use blows::{BlowFinder, BlowRecord};
+pub use model_fit::ModelFit;
+pub use noise::GaussianNoise;
+pub use tracking::{Tracked, Tracker, TrackingParams};
+pub use wave_fit::WaveFit;
+
+use crate::drill_string::{DrillStringModel, DrillStringParams};
+use crate::error::{all_of, check_param, check_positive, ModelError, SimError};
+
+/// Sample counts and wave figures of one gauge's blow record (module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BlowGeometry {
+    /// Index of the gauge in `drill_string.gauge_positions_m`.
+    pub gauge: usize,
+    /// dt: the sampling period \[s\].
+    pub dt_s: f64,
+    /// n_d: samples of travel from the drill end to the gauge.
+    pub delay_steps: usize,
+    /// n_W: samples of each window.
+    pub window_steps: usize,
+    /// n_lead: samples from the force's origin to its expected onset.
+    pub lead_steps: usize,
+    /// n_d + 2 n_W: samples of a record.
+    pub record_steps: usize,
+    /// Z: rod impedance `EA/c` \[N s/m\].
+    pub rod_impedance: f64,
+    /// Z_b: bit impedance \[N s/m\].
+    pub bit_impedance: f64,
+    /// c_b: bit wave speed \[m/s\].
+    pub bit_wave_speed: f64,
+    /// L_b: bit length \[m\].
+    pub bit_length_m: f64,
+    /// tau = 2 (L - x_g) / c: the gauge-to-rod-end round trip \[s\].
+    pub round_trip_s: f64,
+    /// c: rod wave speed \[m/s\].
+    pub rod_wave_speed: f64,
+    /// Rayleigh damping `(alpha [1/s], beta [s])` of the string, eq. (21).
+    pub rayleigh: [f64; 2],
+}
+
+impl BlowGeometry {
+    /// The record of gauge `gauge` of `p` sampled every `dt_s`; errors name the key.
+    pub fn new(
+        p: &DrillStringParams,
+        gauge: usize,
+        dt_s: f64,
+        max_dt_s: f64,
+    ) -> Result<Self, ModelError> {
+        let Some(&xg) = p.gauge_positions_m.get(gauge) else {
+            return Err(ModelError::ParamOutOfRange {
+                name: "estimator.gauge".into(),
+                value: gauge as f64,
+                allowed: format!("the string has {} gauges", p.gauge_positions_m.len()),
+            });
+        };
+        let l = p.rod.length_m;
+        let c = p.rod.wave_speed();
+        check_param(
+            &format!("drill_string.gauge_positions_m[{gauge}]"),
+            xg,
+            xg > 0.0 && xg < l,
+            &format!("the estimator needs the gauge on the rod, in (0, {l}) m"),
+        )?;
+        check_param(
+            "sample period [s]",
+            dt_s,
+            dt_s > 0.0 && dt_s <= max_dt_s,
+            &format!(
+                "the sampling rate must be at least {:.0} kHz (the wave's 20 us fronts)",
+                1e-3 / max_dt_s
+            ),
+        )?;
+        let w = (2.0 * (l - xg) / c).min(2.0 * xg / c);
+        let window_steps = (w / dt_s).round() as usize;
+        let delay_steps = (xg / (c * dt_s)).round() as usize;
+        check_param(
+            "estimator window [samples]",
+            window_steps as f64,
+            window_steps >= 20,
+            "the gauge is too close to a rod end for this sampling rate (fewer than 20 samples)",
+        )?;
+        Ok(Self {
+            gauge,
+            dt_s,
+            delay_steps,
+            window_steps,
+            lead_steps: (w / (8.0 * dt_s)).round() as usize,
+            record_steps: delay_steps + 2 * window_steps,
+            rod_impedance: p.rod.impedance(),
+            bit_impedance: p.bit.impedance(),
+            bit_wave_speed: p.bit.wave_speed(),
+            bit_length_m: p.bit.length_m,
+            round_trip_s: 2.0 * (l - xg) / c,
+            rod_wave_speed: c,
+            rayleigh: [p.rayleigh.alpha_per_s, p.rayleigh.beta_s],
+        })
+    }
+
+    /// Record indices of the incident window.
+    pub fn incident_range(&self) -> std::ops::Range<usize> {
+        self.delay_steps..self.delay_steps + self.window_steps
+    }
+
+    /// Record indices of the reflected window.
+    pub fn reflected_range(&self) -> std::ops::Range<usize> {
+        self.delay_steps + self.window_steps..self.record_steps
+    }
+}
+
+/// What a fit of one blow gives, in `ln k`, `ln d`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FitOutcome {
+    /// `(ln k, ln d)`.
+    pub theta: [f64; 2],
+    /// Their covariance.
+    pub cov: [[f64; 2]; 2],
+    /// RMS of the residual over the fitted samples \[-\] (strain, or DFT units for the wave fit).
+    pub residual_rms: f64,
+    /// Iterations taken.
+    pub iterations: usize,
+}
+
+impl FitOutcome {
+    fn new(theta: [f64; 2], cov: [[f64; 2]; 2], rss: f64, n: usize, iterations: usize) -> Self {
+        Self {
+            theta,
+            cov,
+            residual_rms: (rss / n.max(1) as f64).sqrt(),
+            iterations,
+        }
+    }
+
+    /// `k` \[N/m\].
+    pub fn k(&self) -> f64 {
+        self.theta[0].exp()
+    }
+
+    /// `d` \[N s/m\].
+    pub fn d(&self) -> f64 {
+        self.theta[1].exp()
+    }
+
+    /// Relative standard deviations of `k` and `d` (of `ln k`, `ln d`) \[-\].
+    pub fn rel_std(&self) -> [f64; 2] {
+        [
+            self.cov[0][0].max(0.0).sqrt(),
+            self.cov[1][1].max(0.0).sqrt(),
+        ]
+    }
+}
+
+/// The estimator's settings (Rust API; the CLI sets a few by flags).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatorParams {
+    /// Which gauge of the string the strain comes from.
+    pub gauge: usize,
+    /// Absolute trigger: compressive strain below the baseline that starts a blow \[-\].
+    pub trigger_strain: f64,
+    /// Adaptive trigger: fraction of the last blow's incident peak (ignores ringing) \[-\].
+    pub trigger_fraction: f64,
+    /// No new blow within this time after a trigger \[s\].
+    pub hold_off_s: f64,
+    /// Quiet part before each record, for the baseline and the noise \[s\].
+    pub quiet_s: f64,
+    /// Upper frequency of the wave fit \[Hz\].
+    pub band_hz: f64,
+    /// Ridge of the incident deconvolution, relative to the mean diagonal of `T^T T` \[-\].
+    pub ridge: f64,
+    /// Iteration limit of each fit.
+    pub max_iterations: usize,
+    /// Allowed `k` \[N/m\].
+    pub k_bounds_n_per_m: [f64; 2],
+    /// Allowed `d` \[N s/m\].
+    pub d_bounds_n_s_per_m: [f64; 2],
+    /// `k` is reported identifiable when its relative standard deviation is below this \[-\].
+    pub k_identifiable_rel_std: f64,
+    /// Longest sampling period accepted \[s\].
+    pub max_sample_period_s: f64,
+    /// The filter over blows.
+    pub tracking: TrackingParams,
+}
+
+impl Default for EstimatorParams {
+    fn default() -> Self {
+        Self {
+            gauge: 0,
+            trigger_strain: 1e-4, // 10 % of the paper's 200 MPa incident wave (0.95e-3)
+            trigger_fraction: 0.5,
+            hold_off_s: 10e-3, // blow rates up to 100 Hz
+            quiet_s: 200e-6,
+            band_hz: 8e3,
+            ridge: 1e-4,
+            max_iterations: 20,
+            k_bounds_n_per_m: [1e6, 1e11],
+            d_bounds_n_s_per_m: [1e4, 1e9],
+            k_identifiable_rel_std: 0.3,
+            max_sample_period_s: 5e-6, // 200 kHz: four samples on a 20 us front
+            tracking: TrackingParams::default(),
+        }
+    }
+}
+
+impl EstimatorParams {
+    /// Checks the ranges.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let ordered = |b: [f64; 2]| b[0] > 0.0 && b[1] > b[0];
+        all_of([
+            check_positive("estimator.trigger_strain", self.trigger_strain),
+            check_param(
+                "estimator.trigger_fraction",
+                self.trigger_fraction,
+                (0.0..1.0).contains(&self.trigger_fraction),
+                "must be in [0, 1)",
+            ),
+            check_positive("estimator.hold_off_s", self.hold_off_s),
+            check_positive("estimator.quiet_s", self.quiet_s),
+            check_positive("estimator.band_hz", self.band_hz),
+            check_positive("estimator.ridge", self.ridge),
+            check_param(
+                "estimator.k_bounds_n_per_m[0]",
+                self.k_bounds_n_per_m[0],
+                ordered(self.k_bounds_n_per_m),
+                "need 0 < low < high",
+            ),
+            check_param(
+                "estimator.d_bounds_n_s_per_m[0]",
+                self.d_bounds_n_s_per_m[0],
+                ordered(self.d_bounds_n_s_per_m),
+                "need 0 < low < high",
+            ),
+            check_positive(
+                "estimator.k_identifiable_rel_std",
+                self.k_identifiable_rel_std,
+            ),
+            check_positive("estimator.max_sample_period_s", self.max_sample_period_s),
+        ])
+    }
+}
+
+/// One fitted boundary with its standard deviations.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct BoundaryEstimate {
+    /// k \[N/m\].
+    pub k_n_per_m: f64,
+    /// Standard deviation of k \[N/m\].
+    pub k_std_n_per_m: f64,
+    /// d \[N s/m\].
+    pub d_n_s_per_m: f64,
+    /// Standard deviation of d \[N s/m\].
+    pub d_std_n_s_per_m: f64,
+    /// True when the relative standard deviation of k is below the threshold.
+    pub k_identifiable: bool,
+}
+
+impl BoundaryEstimate {
+    fn of(theta: [f64; 2], cov: [[f64; 2]; 2], k_rel_std_max: f64) -> Self {
+        let rel = [cov[0][0].max(0.0).sqrt(), cov[1][1].max(0.0).sqrt()];
+        let (k, d) = (theta[0].exp(), theta[1].exp());
+        Self {
+            k_n_per_m: k,
+            k_std_n_per_m: k * rel[0],
+            d_n_s_per_m: d,
+            d_std_n_s_per_m: d * rel[1],
+            k_identifiable: rel[0] < k_rel_std_max,
+        }
+    }
+}
+
+/// The estimate of one blow.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct BlowEstimate {
+    /// Blow number, from 0.
+    pub blow: u64,
+    /// Time of the record's first sample (the force's time origin) \[s\].
+    pub t_s: f64,
+    /// Model-based fit.
+    pub model: BoundaryEstimate,
+    /// RMS residual of the model fit over the reflected window \[-\].
+    pub model_residual_rms: f64,
+    /// Iterations of the model fit.
+    pub model_iterations: usize,
+    /// Wave-based fit.
+    pub wave: BoundaryEstimate,
+    /// Tracked boundary (from the model fit) after this blow.
+    pub tracked: BoundaryEstimate,
+    /// True when this blow raised a change alarm.
+    pub change: bool,
+    /// Noise standard deviation measured on the quiet part \[-\].
+    pub noise_std: f64,
+    /// Most compressive incident strain (as a positive number) \[-\].
+    pub incident_peak: f64,
+    /// True when the signal saturated: no fit, the tracked value is carried over.
+    pub clipped: bool,
+}
+
+/// The streaming estimator of one gauge.
+#[derive(Debug, Clone)]
+pub struct Estimator {
+    p: EstimatorParams,
+    geo: BlowGeometry,
+    finder: BlowFinder,
+    model: ModelFit,
+    wave: WaveFit,
+    tracker: Tracker,
+    start: [f64; 2],
+    record: Vec<f64>,
+    blows: u64,
+}
+
+impl Estimator {
+    /// An estimator for gauge `p.gauge` of the string `string` (geometry and material; its
+    /// boundary is the starting guess) sampled every `sample_period_s`.
+    pub fn new(
+        string: &DrillStringParams,
+        sample_period_s: f64,
+        p: &EstimatorParams,
+    ) -> Result<Self, ModelError> {
+        p.validate()?;
+        let geo = BlowGeometry::new(string, p.gauge, sample_period_s, p.max_sample_period_s)?;
+        let mut sp = string.clone();
+        sp.time_step_s = sample_period_s;
+        let model = DrillStringModel::new(&sp)?;
+        let mut fit = ModelFit::new(&model.reduced, geo, p.ridge)?;
+        fit.max_iterations = p.max_iterations;
+        let wave = WaveFit::new(geo, p.band_hz)?;
+        let quiet = ((p.quiet_s / sample_period_s).round() as usize).max(8);
+        let hold = (p.hold_off_s / sample_period_s).round() as u64;
+        let b = &string.boundary;
+        Ok(Self {
+            p: *p,
+            geo,
+            finder: BlowFinder::new(geo, quiet, hold, p.trigger_strain, p.trigger_fraction),
+            model: fit,
+            wave,
+            tracker: Tracker::new(p.tracking),
+            start: [b.k_axial_n_per_m, b.d_axial_n_s_per_m],
+            record: vec![0.0; geo.record_steps],
+            blows: 0,
+        })
+    }
+
+    /// The record geometry.
+    pub fn geometry(&self) -> &BlowGeometry {
+        &self.geo
+    }
+
+    /// Feeds one strain sample; returns the blow's estimate when its record closes.
+    pub fn push(&mut self, strain: f64) -> Result<Option<BlowEstimate>, SimError> {
+        let t = self.finder.samples_seen() as f64 * self.geo.dt_s;
+        if !strain.is_finite() {
+            return Err(SimError::NonFinite {
+                subsystem: "estimator".into(),
+                quantity: "gauge strain sample".into(),
+                value: strain,
+                t,
+            });
+        }
+        let Some(rec) = self.finder.push(strain) else {
+            return Ok(None);
+        };
+        self.record.copy_from_slice(rec.strain);
+        let (start, noise, clipped) = (rec.start_sample, rec.noise_std, rec.clipped);
+        Ok(Some(self.estimate(start, noise, clipped)?))
+    }
+
+    fn estimate(
+        &mut self,
+        start: u64,
+        noise: f64,
+        clipped: bool,
+    ) -> Result<BlowEstimate, ModelError> {
+        let p = self.p;
+        let bounds = [p.k_bounds_n_per_m, p.d_bounds_n_s_per_m];
+        let incident_peak = self.record[self.geo.incident_range()]
+            .iter()
+            .fold(0.0_f64, |a, v| a.max(-v));
+        let mut e = BlowEstimate {
+            blow: self.blows,
+            t_s: start as f64 * self.geo.dt_s,
+            noise_std: noise,
+            incident_peak,
+            clipped,
+            ..Default::default()
+        };
+        self.blows += 1;
+        let guess = self
+            .tracker
+            .current()
+            .map_or(self.start, |t| t.theta.map(f64::exp));
+        let kmax = p.k_identifiable_rel_std;
+        if !clipped {
+            let m = self.fit_staged(true, guess, bounds, noise)?;
+            let w = self.fit_staged(false, guess, bounds, noise)?;
+            e.model = BoundaryEstimate::of(m.theta, m.cov, kmax);
+            e.model_residual_rms = m.residual_rms;
+            e.model_iterations = m.iterations;
+            e.wave = BoundaryEstimate::of(w.theta, w.cov, kmax);
+            let tr = self.tracker.update(m.theta, m.cov);
+            e.tracked = BoundaryEstimate::of(tr.theta, tr.cov, kmax);
+            e.change = tr.change;
+        } else if let Some(tr) = self.tracker.current() {
+            e.tracked = BoundaryEstimate::of(tr.theta, tr.cov, kmax);
+        }
+        Ok(e)
+    }
+
+    /// One fit of the record by the model (`model`) or the wave method.
+    fn fit_once(
+        &mut self,
+        model: bool,
+        start: [f64; 2],
+        bounds: [[f64; 2]; 2],
+        noise: f64,
+    ) -> Result<FitOutcome, ModelError> {
+        if model {
+            self.model.fit(&self.record, start, bounds, noise)
+        } else {
+            self.wave
+                .fit(&self.record, start, bounds, noise, self.p.max_iterations)
+        }
+    }
+
+    /// Fits in two stages: `d` alone with `k` held at the guess, then both from there. When
+    /// the second stage does not bound `k` (relative standard deviation above the threshold),
+    /// the first stage's outcome is kept, with `k` at the guess and its unconditional variance
+    /// (what the blow can tell about `k`), and `d` with its variance given `k` (the Schur
+    /// complement `C_dd - C_dk^2 / C_kk`, the inverse of `d`'s Fisher information for white
+    /// noise). Fitting `d` first keeps an unidentifiable `k` from wandering to a bound and
+    /// dragging `d` with it.
+    fn fit_staged(
+        &mut self,
+        model: bool,
+        guess: [f64; 2],
+        bounds: [[f64; 2]; 2],
+        noise: f64,
+    ) -> Result<FitOutcome, ModelError> {
+        let held = [[guess[0], guess[0]], bounds[1]];
+        let mut first = self.fit_once(model, guess, held, noise)?;
+        let both = self.fit_once(model, [guess[0], first.d()], bounds, noise)?;
+        if both.rel_std()[0] < self.p.k_identifiable_rel_std {
+            return Ok(both);
+        }
+        let c = first.cov;
+        let var_d = if c[0][0] > 0.0 {
+            c[1][1] - c[0][1] * c[0][1] / c[0][0]
+        } else {
+            c[1][1]
+        };
+        first.cov = [[c[0][0].max(both.cov[0][0]), 0.0], [0.0, var_d]];
+        Ok(first)
+    }
+
+    /// The last record (strain minus baseline): its incident and reflected windows are the
+    /// separated waves at the gauge.
+    pub fn last_record(&self) -> &[f64] {
+        &self.record
+    }
+
+    /// The drill-end force reconstructed for the last blow \[N\].
+    pub fn incident_force(&self) -> &[f64] {
+        &self.model.force
+    }
+}
+
+/// Runs the estimator over a whole signal sampled every `sample_period_s`.
+pub fn estimate_signal(
+    string: &DrillStringParams,
+    sample_period_s: f64,
+    strain: &[f64],
+    p: &EstimatorParams,
+) -> Result<Vec<BlowEstimate>, SimError> {
+    let mut est = Estimator::new(string, sample_period_s, p)?;
+    let need = est.geo.record_steps + est.finder_quiet();
+    check_param(
+        "signal length [samples]",
+        strain.len() as f64,
+        strain.len() >= need,
+        &format!("a blow needs at least {need} samples (quiet part and record)"),
+    )?;
+    let mut out = Vec::new();
+    for &s in strain {
+        if let Some(b) = est.push(s)? {
+            out.push(b);
+        }
+    }
+    Ok(out)
+}
+
+impl Estimator {
+    fn finder_quiet(&self) -> usize {
+        ((self.p.quiet_s / self.geo.dt_s).round() as usize).max(8)
+    }
+}
