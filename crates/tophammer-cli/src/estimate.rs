@@ -4,7 +4,8 @@
 //! Input: a CSV with columns `t [s]` and `strain [-]`, or a results folder of `tophammer run`
 //! (`strain.csv`, gauge channel `string.gauge_N.strain [-]`) or `tophammer impact`
 //! (`string.csv`). The scenario gives the string's geometry and material and the starting
-//! boundary. Output: `blows.csv`/`.npz` (one row per blow), `waves.csv`/`.npz` (the separated
+//! boundary. The signal is padded before its start with copies of its first sample, so a
+//! blow at once (an impact run) has its quiet part. Output: `blows.csv`/`.npz` (one row per blow), `waves.csv`/`.npz` (the separated
 //! incident and reflected waves and the reconstructed force of every blow), `summary.json` and
 //! `estimates.png` (the estimates with their one-sigma bands over time, against the true
 //! boundary when the input is a simulated results folder).
@@ -242,9 +243,13 @@ pub fn estimate(a: &EstimateArgs) -> Result<()> {
     let t0 = input.t[0];
     let mut blows = Vec::new();
     let clock = std::time::Instant::now();
-    for &s in &input.strain {
+    // pad before the start so that a blow at t = 0 (an impact run) has its quiet part
+    let pad = est.pre_samples();
+    let first = input.strain[0];
+    let samples = std::iter::repeat_n(first, pad).chain(input.strain.iter().copied());
+    for s in samples {
         let Some(mut e) = est.push(s)? else { continue };
-        e.t_s += t0;
+        e.t_s += t0 - pad as f64 * dt;
         dir.recorder().record(gb, e.t_s, &blow_row(&e))?;
         let r = est.last_record();
         for n in 0..geo.window_steps {

@@ -231,7 +231,7 @@ impl Default for EstimatorParams {
             hold_off_s: 10e-3, // blow rates up to 100 Hz
             quiet_s: 200e-6,
             band_hz: 8e3,
-            ridge: 1e-4,
+            ridge: 1e-4, // chosen: docs/model/estimator.md (1e-6 amplified the noise)
             max_iterations: 20,
             k_bounds_n_per_m: [1e6, 1e11],
             d_bounds_n_s_per_m: [1e4, 1e9],
@@ -531,5 +531,12 @@ pub fn estimate_signal(
 impl Estimator {
     fn finder_quiet(&self) -> usize {
         ((self.p.quiet_s / self.geo.dt_s).round() as usize).max(8)
+    }
+
+    /// Samples the finder needs before a blow's front (quiet part and record lead): a signal
+    /// whose first blow starts at once (`tophammer impact`) is padded with this many copies of
+    /// its first sample.
+    pub fn pre_samples(&self) -> usize {
+        self.finder_quiet() + self.geo.delay_steps + self.geo.lead_steps
     }
 }

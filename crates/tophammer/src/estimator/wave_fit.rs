@@ -15,7 +15,7 @@
 //! ```
 //!
 //! The damping matters: Table I's `beta` takes a third of the amplitude of a 5 kHz wave over
-//! the 3.1 m round trip. The fit needs no string model and costs a few microseconds, but it
+//! the 3.1 m round trip. The fit needs no string model and only a few thousand complex operations, but it
 //! assumes a continuous rod (no mesh dispersion) and that each window holds the whole wave: it fails when the bit rings
 //! longer than the window (soft boundaries, `d` near the bit's impedance), at high frequencies
 //! on a mesh that disperses, and for `k`, which acts only at the lowest bins.
