@@ -58,6 +58,7 @@
 pub mod control;
 pub mod drill_string;
 pub mod error;
+pub mod estimator;
 pub mod files;
 pub mod hydraulics;
 pub mod impact;
