@@ -369,7 +369,8 @@ fn end_stops_hold_the_piston() {
     assert_close("v held at the near stop", s.y[7], 0.0, 1e-7, 0.0);
 }
 
-/// The feed model with quadratures of e^(p/B) Q for each chamber: states [y(9), M_S, M_C, M_LS, M_A, M_B].
+/// The feed model with quadratures of ρ(p) Q for each chamber (ρ relative, `1/v(p)` of the
+/// fluid law): states [y(9), M_S, M_C, M_LS, M_A, M_B].
 struct Metered<'a> {
     m: &'a FeedModel,
     p: &'a FeedCircuitParams,
@@ -381,7 +382,7 @@ impl OdeSystem for Metered<'_> {
     fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64]) {
         let o = self.m.eval(&y[..9], self.spool, &self.inp, &mut dy[..9]);
         let s = &o.section;
-        let e = |p: f64, b: f64| (p / b).exp();
+        let e = |p: f64, b: f64| 1.0 / self.m.chambers.fluid.specific_volume(p, b);
         dy[9] = e(s.p_s, self.p.pump.bulk_modulus_pa) * (s.q_pump - s.q_relief - s.q_compensator);
         dy[10] = e(s.p_c, self.p.compensator.bulk_modulus_pa) * (s.q_compensator - s.q_valve_p);
         dy[11] = e(s.p_ls, self.p.load_sense.bulk_modulus_pa) * (s.q_ls_orifice - s.q_prv);
@@ -397,7 +398,7 @@ fn mass_is_conserved_in_every_chamber() {
     let cyl = &c.model.cylinder;
     let mass = |y: &[f64]| -> [f64; 5] {
         let (va, vb) = cyl.volumes(y[6]);
-        let e = |p: f64, b: f64| (p / b).exp();
+        let e = |p: f64, b: f64| 1.0 / c.model.chambers.fluid.specific_volume(p, b);
         [
             e(y[0], p.pump.bulk_modulus_pa) * p.pump.supply_volume_m3,
             e(y[2], p.compensator.bulk_modulus_pa) * p.compensator.volume_m3,
@@ -422,8 +423,14 @@ fn mass_is_conserved_in_every_chamber() {
     y[6] = 1.0;
     let m0 = mass(&y);
     let (mut t, mut h) = (0.0, 1e-6);
-    // extend against a force, retract (the B side pressurised), then with the PRV limiting
-    for (spool, f, t_end) in [(0.6, 5e3, 0.4), (-0.4, -2e3, 0.8), (1.0, 6e4, 1.2)] {
+    // extend against a force, retract (the B side pressurised), then with the PRV limiting,
+    // then pulled out by an assisting load that cavitates chamber A (its density falls)
+    for (spool, f, t_end) in [
+        (0.6, 5e3, 0.4),
+        (-0.4, -2e3, 0.8),
+        (1.0, 6e4, 1.2),
+        (1.0, -2e4, 1.5),
+    ] {
         let sys = Metered {
             m: &c.model,
             p: &p,
@@ -445,12 +452,17 @@ fn mass_is_conserved_in_every_chamber() {
         .enumerate()
         {
             // the quadrature and the state are integrated to rtol 1e-8 over about 1e3 steps:
-            // 1e-6 relative of the chamber's fluid volume
+            // 1e-6 relative of the chamber's fluid volume, plus the mass that 1 Pa of
+            // pressure (ten times the pressures' absolute tolerance) carries: near the vapour
+            // pressure a cavitating chamber's density is steep in p
+            let mut y_up = y.clone();
+            y_up[[0, 2, 3, 4, 5][i]] += 1.0;
+            let per_pa = (mass(&y_up)[i] - m1[i]).abs();
             assert_close(
                 &format!("{name}: ∫ρQ dt vs Δ(ρV) at t = {t_end} s"),
                 y[9 + i],
                 m1[i] - m0[i],
-                1e-6 * m1[i],
+                1e-6 * m1[i] + per_pa,
                 0.0,
             );
         }

@@ -29,6 +29,7 @@ use serde::{Deserialize, Serialize};
 
 use super::compensator::{CompensatorParams, PressureCompensator};
 use super::cylinder::{CylinderParams, FeedCylinder};
+use super::fluid::{Chambers, Fluid, FluidParams};
 use super::integrator::{OdeSystem, SolverParams, TrBdf2};
 use super::motor::{MotorParams, RotationMotor};
 use super::orifice::{Orifice, OrificeParams};
@@ -104,6 +105,8 @@ pub struct FeedCircuitParams {
     pub valve: DirectionalValveParams,
     /// Feed cylinder, eqs. (12)-(13).
     pub cylinder: CylinderParams,
+    /// Entrained air and vapour pressure of the oil in every chamber.
+    pub fluid: FluidParams,
     /// Integrator settings.
     pub solver: SolverParams,
 }
@@ -118,6 +121,7 @@ impl Default for FeedCircuitParams {
             load_sense: LoadSenseParams::default(),
             valve: DirectionalValveParams::default(),
             cylinder: CylinderParams::default(),
+            fluid: FluidParams::default(),
             solver: SolverParams::default(),
         }
     }
@@ -139,6 +143,8 @@ pub struct RotationCircuitParams {
     pub valve: DirectionalValveParams,
     /// Motor and rotating inertia, eqs. (9)-(11).
     pub motor: MotorParams,
+    /// Entrained air and vapour pressure of the oil in every chamber.
+    pub fluid: FluidParams,
     /// Integrator settings.
     pub solver: SolverParams,
 }
@@ -169,6 +175,7 @@ impl Default for RotationCircuitParams {
                 ..DirectionalValveParams::default()
             },
             motor: MotorParams::default(),
+            fluid: FluidParams::default(),
             solver: SolverParams::default(),
         }
     }
@@ -436,10 +443,8 @@ impl Section {
         jac[1] = k_s * dnet_dw;
         jac[2] = -k_s * dqc_dpc;
         jac[3] = -k_s * dqc_dpls;
-        // ẇ = (p_RS − p_S − w)/τ2, eq. (2)
-        let inv_tau = 1.0 / self.pump.params.lag_time_constant_s;
-        jac[n] = -inv_tau;
-        jac[n + 1] = -inv_tau;
+        // ẇ = (p_RS − p_S − w)/τ2, eq. (2), with the anti-windup
+        (jac[n], jac[n + 1]) = self.pump.lag_partials(p_s, w, p_rs);
         // ṗ_C = B/V_pc (Q_C − Q_P), eq. (6)
         let k_c = self.comp.stiffness();
         jac[2 * n] = k_c * dqc_dps;
@@ -455,15 +460,36 @@ impl Section {
         // net line flows: valve (eq. 8) plus make-up, minus the LS tap on the fed port
         let mut d = LineFlowPartials::default();
         d.q_a[2] = g.g_pa;
-        d.q_a[4] = -g.g_pa - g.g_at - g.g_makeup_a;
+        d.q_a[4] = -g.g_pa - g.g_at - g.g_makeup_a - g.g_relief_a;
         d.q_b[2] = g.g_pb;
-        d.q_b[5] = -g.g_pb - g.g_bt - g.g_makeup_b;
+        d.q_b[5] = -g.g_pb - g.g_bt - g.g_makeup_b - g.g_relief_b;
         if let Some(j) = src {
             let q = if j == 4 { &mut d.q_a } else { &mut d.q_b };
             q[j] -= g_ls;
             q[3] += g_ls;
         }
         d
+    }
+}
+
+/// The pressure states of either circuit, `[p_S, p_C, p_LS, p_A, p_B]` at indices 0, 2-5, with
+/// their liquid bulk moduli (the actuator's for both work ports).
+fn section_chambers(
+    fluid: Fluid,
+    pump: &PumpParams,
+    comp: &CompensatorParams,
+    ls: &LoadSenseParams,
+    actuator_bulk_modulus_pa: f64,
+) -> Chambers<5> {
+    Chambers {
+        fluid,
+        chambers: [
+            (0, pump.bulk_modulus_pa),
+            (2, comp.bulk_modulus_pa),
+            (3, ls.bulk_modulus_pa),
+            (4, actuator_bulk_modulus_pa),
+            (5, actuator_bulk_modulus_pa),
+        ],
     }
 }
 
@@ -505,11 +531,20 @@ pub struct FeedModel {
     section: Section,
     /// The feed cylinder.
     pub cylinder: FeedCylinder,
+    /// The fluid of the pressure states `p_S, p_C, p_LS, p_A, p_B`.
+    pub chambers: Chambers<5>,
 }
 
 impl FeedModel {
     /// Rates `dy` and outputs at state `y`, spool position `s` and inputs.
     pub fn eval(&self, y: &[f64], s: f64, inp: &FeedInputs, dy: &mut [f64]) -> FeedOutputs {
+        let out = self.eval_liquid(y, s, inp, dy);
+        self.chambers.scale_rates(y, dy);
+        out
+    }
+
+    /// [`FeedModel::eval`] with every chamber at its liquid bulk modulus `B_l`.
+    fn eval_liquid(&self, y: &[f64], s: f64, inp: &FeedInputs, dy: &mut [f64]) -> FeedOutputs {
         let (r, mut sec) = self.section.eval(y, s, inp.requested_supply_pressure_pa);
         let c = self.cylinder.rhs(
             y[4],
@@ -554,8 +589,9 @@ impl FeedModel {
             .section
             .jacobian(y, s, inp.requested_supply_pressure_pa, jac, N);
         let (x, v, z) = (y[6], y[7], y[8]);
-        // the chamber flows at y, for the volume terms ∂ṗ/∂x
-        let (_, sec) = self.section.eval(y, s, inp.requested_supply_pressure_pa);
+        // the rates and chamber flows at y, for the volume terms ∂ṗ/∂x and the fluid
+        let mut dy_l = [0.0; N];
+        let sec = self.eval_liquid(y, s, inp, &mut dy_l).section;
         let c = self.cylinder.partials(x, v, z, sec.q_a, sec.q_b);
         for j in 0..6 {
             jac[4 * N + j] = c.dpa_dqa * d.q_a[j];
@@ -573,6 +609,7 @@ impl FeedModel {
         jac[7 * N + 8] = c.dv_dz;
         jac[8 * N + 7] = c.dz_dv;
         jac[8 * N + 8] = c.dz_dz;
+        self.chambers.scale_jacobian(y, &dy_l, jac, N);
     }
 }
 
@@ -616,12 +653,19 @@ impl FeedCircuit {
         ));
         let cylinder =
             p.part(FeedCylinder::new(params.cylinder.clone()).map_err(|e| e.within("cylinder")));
+        let chambers = p
+            .part(Fluid::new(params.fluid.clone()).map_err(|e| e.within("fluid")))
+            .map(|f| {
+                let (pu, co, ls) = (&params.pump, &params.compensator, &params.load_sense);
+                section_chambers(f, pu, co, ls, params.cylinder.bulk_modulus_pa)
+            });
         let typical = [1e7, 1e6, 1e7, 1e7, 1e7, 1e7, 1.0, 0.1, 1e-4];
         let solver = p.part(TrBdf2::new(&typical, params.solver.clone(), "feed_circuit"));
         p.build(|| {
             Some(Self {
                 params,
                 model: FeedModel {
+                    chambers: chambers?,
                     section: section?,
                     cylinder: cylinder?,
                 },
@@ -738,11 +782,26 @@ pub struct RotationModel {
     section: Section,
     /// The rotation motor and rotating inertia.
     pub motor: RotationMotor,
+    /// The fluid of the pressure states `p_S, p_C, p_LS, p_A, p_B`.
+    pub chambers: Chambers<5>,
 }
 
 impl RotationModel {
     /// Rates `dy` and outputs at state `y`, spool position `s` and inputs.
     pub fn eval(&self, y: &[f64], s: f64, inp: &RotationInputs, dy: &mut [f64]) -> RotationOutputs {
+        let out = self.eval_liquid(y, s, inp, dy);
+        self.chambers.scale_rates(y, dy);
+        out
+    }
+
+    /// [`RotationModel::eval`] with every chamber at its liquid bulk modulus `B_l`.
+    fn eval_liquid(
+        &self,
+        y: &[f64],
+        s: f64,
+        inp: &RotationInputs,
+        dy: &mut [f64],
+    ) -> RotationOutputs {
         let (r, sec) = self.section.eval(y, s, inp.requested_supply_pressure_pa);
         let m = self
             .motor
@@ -790,6 +849,9 @@ impl RotationModel {
         jac[7 * N + 4] = m.domega_dpa;
         jac[7 * N + 5] = -m.domega_dpa;
         jac[7 * N + 7] = m.domega_domega;
+        let mut dy_l = [0.0; N];
+        self.eval_liquid(y, s, inp, &mut dy_l);
+        self.chambers.scale_jacobian(y, &dy_l, jac, N);
     }
 }
 
@@ -832,6 +894,12 @@ impl RotationCircuit {
             &params.valve,
         ));
         let motor = p.part(RotationMotor::new(params.motor.clone()).map_err(|e| e.within("motor")));
+        let chambers = p
+            .part(Fluid::new(params.fluid.clone()).map_err(|e| e.within("fluid")))
+            .map(|f| {
+                let (pu, co, ls) = (&params.pump, &params.compensator, &params.load_sense);
+                section_chambers(f, pu, co, ls, params.motor.bulk_modulus_pa)
+            });
         let typical = [1e7, 1e6, 1e7, 1e7, 1e7, 1e7, 1.0, 10.0];
         let solver = p.part(TrBdf2::new(
             &typical,
@@ -842,6 +910,7 @@ impl RotationCircuit {
             Some(Self {
                 params,
                 model: RotationModel {
+                    chambers: chambers?,
                     section: section?,
                     motor: motor?,
                 },

@@ -14,6 +14,7 @@
 //! | [`motor`] | rotation motor with port volumes and inertia | eqs. (9)-(11) |
 //! | [`friction`] | LuGre friction, steady state eq. (13) | eq. (13) |
 //! | [`cylinder`] | feed cylinder 70/50-2700 with end stops | eq. (12) |
+//! | [`fluid`] | entrained air, vapour-pressure floor: `B_eff(p)` of every chamber | not in the paper |
 //! | [`circuits`] | [`FeedCircuit`], [`RotationCircuit`] | Fig. 1 |
 //!
 //! ## Sign conventions
@@ -27,13 +28,15 @@
 //!
 //! ## Fluid
 //!
-//! Each chamber obeys `ṗ = B/V (ΣQ_in − V̇)` with a constant bulk modulus `B`; this conserves
-//! the chamber's fluid mass for the density law `ρ = ρ0 e^(p/B)` with volumetric flows `Q`
-//! measured at the chamber's own density.
+//! Each chamber obeys `ṗ = B_eff(p)/V (ΣQ_in − V̇)` with the pressure-dependent bulk modulus of
+//! oil with entrained air ([`fluid`]); this conserves the chamber's fluid mass for the mixture's
+//! density law `ρ(p)` with volumetric flows `Q` measured at the chamber's own density, and
+//! keeps every pressure above the vapour pressure.
 
 pub mod circuits;
 pub mod compensator;
 pub mod cylinder;
+pub mod fluid;
 pub mod friction;
 pub mod integrator;
 pub mod motor;

@@ -23,7 +23,21 @@
 //! ε_raw = K_P ( r e + (1 − r) w ),   ẇ = (e − w)/τ2,   e = p_RS − p_S
 //! ```
 //!
-//! The lag has no integrator, so the saturation of ε cannot wind it up.
+//! Anti-windup (deviation from eq. 2, which has none): while ε is clamped at 0 or 1 the lag
+//! state `w` keeps following the error `e`, so after a large error (start-up from tank
+//! pressure) `w` holds a value far beyond what saturates ε and the angle stays at full stroke
+//! after `p_S` has reached `p_RS`: the supply pressure overshoots. Back-calculation (Åström and
+//! Hägglund, *Advanced PID control*, 2006, section 3.5) feeds the excess of the raw angle over
+//! the clamped one back into the lag:
+//!
+//! ```text
+//! ẇ = (e − w)/τ2 − (ε_raw − ε) / (K_P (1 − r) T_t)
+//! ```
+//!
+//! with tracking time constant `T_t` (`anti_windup_time_constant_s`; 0 turns it off and gives
+//! eq. 2 as written; no effect when `r = 1`, where `w` does not reach ε). The term vanishes
+//! while ε is inside (0, 1), so the steady states and the small-signal dynamics of eq. (2)
+//! are unchanged, and it is continuous where ε meets a limit.
 //! Port convention: the pump's outlet port delivers `Q_P − Q_H` to the circuit; `Q_LS > 0` is
 //! flow out of the supply line into the circuit.
 
@@ -55,6 +69,9 @@ pub struct PumpParams {
     pub bulk_modulus_pa: f64,
     /// Relief valve giving `Q_H`, eq. (3).
     pub relief: PressureValveParams,
+    /// T_t: tracking time constant of the lag's back-calculation anti-windup \[s\] (not in
+    /// eq. 2; 0 turns it off).
+    pub anti_windup_time_constant_s: f64,
 }
 
 impl Default for PumpParams {
@@ -77,6 +94,9 @@ impl Default for PumpParams {
             // effective bulk modulus of mineral oil with hoses and some air (1.0-1.4 GPa)
             bulk_modulus_pa: 1.0e9,
             relief: PressureValveParams::default(),
+            // T_t = 2 ms, a tenth of τ2: w tracks the saturation limit within a few ms, so
+            // the start-up peaks within 5 % of p_RS (tests/hydraulics_limits.rs)
+            anti_windup_time_constant_s: 0.002,
         }
     }
 }
@@ -103,6 +123,9 @@ pub struct Pump {
     pub params: PumpParams,
     relief: PressureValve,
     ratio: f64,
+    /// 1/(K_P (1 − r) T_t) \[Pa\]: back-calculation gain per unit of excess angle per second,
+    /// 0 when the anti-windup is off or `r = 1`.
+    tracking: f64,
 }
 
 impl Pump {
@@ -118,12 +141,20 @@ impl Pump {
             check_positive("lag_time_constant_s", params.lag_time_constant_s),
             check_positive("supply_volume_m3", params.supply_volume_m3),
             check_positive("bulk_modulus_pa", params.bulk_modulus_pa),
+            check_non_negative(
+                "anti_windup_time_constant_s",
+                params.anti_windup_time_constant_s,
+            ),
         ]));
         let relief =
             p.part(PressureValve::new(params.relief.clone()).map_err(|e| e.within("relief")));
         p.build(|| {
+            let ratio = params.lead_time_constant_s / params.lag_time_constant_s;
+            let gain =
+                params.angle_gain_per_pa * (1.0 - ratio) * params.anti_windup_time_constant_s;
             Some(Self {
-                ratio: params.lead_time_constant_s / params.lag_time_constant_s,
+                ratio,
+                tracking: if gain != 0.0 { 1.0 / gain } else { 0.0 },
                 relief: relief?,
                 params,
             })
@@ -133,8 +164,36 @@ impl Pump {
     /// ε \[-\] for supply pressure `p_s`, lag state `w` and requested pressure `p_rs` \[Pa\], eq. (2).
     #[inline]
     pub fn angle(&self, p_s: f64, w: f64, p_rs: f64) -> f64 {
+        self.raw_angle(p_s, w, p_rs).clamp(0.0, 1.0)
+    }
+
+    /// ε_raw \[-\]: the angle of eq. (2) before its clamp to \[0, 1\].
+    #[inline]
+    fn raw_angle(&self, p_s: f64, w: f64, p_rs: f64) -> f64 {
         let e = p_rs - p_s;
-        (self.params.angle_gain_per_pa * (self.ratio * e + (1.0 - self.ratio) * w)).clamp(0.0, 1.0)
+        self.params.angle_gain_per_pa * (self.ratio * e + (1.0 - self.ratio) * w)
+    }
+
+    /// dw/dt \[Pa/s\]: the lag of eq. (2) with the back-calculation anti-windup.
+    #[inline]
+    pub fn lag_rate(&self, p_s: f64, w: f64, p_rs: f64) -> f64 {
+        let raw = self.raw_angle(p_s, w, p_rs);
+        let excess = raw - raw.clamp(0.0, 1.0);
+        ((p_rs - p_s) - w) / self.params.lag_time_constant_s - self.tracking * excess
+    }
+
+    /// `(∂ẇ/∂p_S, ∂ẇ/∂w)` \[1/s\] of [`Pump::lag_rate`]: `−1/τ2` each, plus the
+    /// back-calculation's `r/((1 − r) T_t)` and `−1/T_t` while ε is clamped.
+    #[inline]
+    pub fn lag_partials(&self, p_s: f64, w: f64, p_rs: f64) -> (f64, f64) {
+        let inv_tau = 1.0 / self.params.lag_time_constant_s;
+        let raw = self.raw_angle(p_s, w, p_rs);
+        if raw > 0.0 && raw < 1.0 {
+            (-inv_tau, -inv_tau)
+        } else {
+            let k = self.tracking * self.params.angle_gain_per_pa;
+            (-inv_tau + k * self.ratio, -inv_tau - k * (1.0 - self.ratio))
+        }
     }
 
     /// Q_P \[m^3/s\] at angle ε and supply pressure `p_s`, eq. (1).
@@ -153,11 +212,11 @@ impl Pump {
     /// `(∂Q_net/∂p_S, ∂Q_net/∂w)` \[m^3/(s·Pa)\] of the net delivery `Q_net = Q_P − Q_H` into the
     /// supply line (eqs. 1-3), for the circuits' analytic Jacobians: the angle's gains
     /// `−K_P r` and `K_P (1 − r)` while ε is inside (0, 1), the leakage and the relief valve.
-    /// `ṗ_S = B_H/V_H (Q_net − Q_LS)`, `ẇ = (p_RS − p_S − w)/τ2`.
+    /// `ṗ_S = B_H/V_H (Q_net − Q_LS)`; the lag's partials are [`Pump::lag_partials`].
     #[inline]
     pub fn delivery_partials(&self, p_s: f64, w: f64, p_rs: f64, p_t: f64) -> (f64, f64) {
         let p = &self.params;
-        let raw = p.angle_gain_per_pa * (self.ratio * (p_rs - p_s) + (1.0 - self.ratio) * w);
+        let raw = self.raw_angle(p_s, w, p_rs);
         let nv = p.speed_rad_per_s * p.displacement_m3_per_rad;
         let (de_dps, de_dw) = if raw > 0.0 && raw < 1.0 {
             (
@@ -189,7 +248,7 @@ impl Pump {
         let q_relief = self.relief_flow(p_s, p_t);
         PumpRates {
             dp_s: p.bulk_modulus_pa * (q_pump - q_ls - q_relief) / p.supply_volume_m3,
-            dw: ((p_rs - p_s) - w) / p.lag_time_constant_s,
+            dw: self.lag_rate(p_s, w, p_rs),
             angle,
             q_pump,
             q_relief,

@@ -24,6 +24,18 @@
 //! work port from tank when its pressure falls below tank pressure, so a decelerating load cannot
 //! drive a chamber to unphysical negative pressure.
 //!
+//! Port relief valves (not in the paper; present on real work sections) from each work port to
+//! tank, a [`PressureValve`] each: they limit the pressure that the *load* drives into a line
+//! (an overload pushing the cylinder back, a torque driving the motor), which the compensator
+//! and the LS relief cannot, since those only limit what the pump delivers. With the valve
+//! section's own check valves from tank (above) they form the usual combined port relief and
+//! anti-cavitation valve:
+//!
+//! ```text
+//! Q_A = Q_PA − Q_AT + Q_TA,makeup − Q_A,relief      (likewise B)
+//! Q_A,relief = Q_eq5(p_A − p_T, u(p_A)),  u(p) = clamp((p − p_i)/(p_f − p_i), 0, 1)
+//! ```
+//!
 //! Port convention: `Q_A`, `Q_B` > 0 from the valve into the actuator lines (as in eq. 11b);
 //! `Q_P` > 0 into the valve from the compensator node; `Q_T` > 0 out of the valve to tank.
 //!
@@ -39,6 +51,7 @@ use std::collections::VecDeque;
 use serde::{Deserialize, Serialize};
 
 use super::orifice::{Orifice, OrificeParams};
+use super::pressure_valve::{PressureValve, PressureValveParams};
 use crate::error::{all_of, check_non_negative, check_param, check_positive, ModelError, Problems};
 use crate::units::{BAR, LPM};
 
@@ -83,6 +96,8 @@ pub struct DirectionalValveParams {
     pub b_to_t: FlowPathParams,
     /// Fully open anti-cavitation check valve, tank to each work port (not in the paper).
     pub anticavitation: OrificeParams,
+    /// Port relief valve from each work port to tank (not in the paper).
+    pub port_relief: PressureValveParams,
 }
 
 impl Default for DirectionalValveParams {
@@ -101,6 +116,19 @@ impl Default for DirectionalValveParams {
                 nominal_flow_m3_per_s: 50.0 * LPM,
                 nominal_pressure_drop_pa: 2.0 * BAR,
                 transition_pressure_pa: 0.1 * BAR,
+            },
+            port_relief: PressureValveParams {
+                // 280 bar, above the pump relief (250 bar cracking, 270 bar full), so that it
+                // acts only on pressure the load drives; 20 bar override as the pump's
+                opening_pressure_pa: 280.0 * BAR,
+                full_opening_pressure_pa: 300.0 * BAR,
+                orifice: OrificeParams {
+                    // 200 L/min at 300 bar: a cartridge port relief of an NG16 section, which
+                    // passes the cylinder's piston side pushed back at 0.9 m/s
+                    nominal_flow_m3_per_s: 200.0 * LPM,
+                    nominal_pressure_drop_pa: 300.0 * BAR,
+                    transition_pressure_pa: 0.1 * BAR,
+                },
             },
         }
     }
@@ -121,9 +149,13 @@ pub struct ValveFlows {
     pub q_ta_makeup: f64,
     /// Make-up flow tank→B.
     pub q_tb_makeup: f64,
-    /// Q_A: net flow into actuator line A, eq. (8a) plus make-up.
+    /// Port relief flow A→tank.
+    pub q_relief_a: f64,
+    /// Port relief flow B→tank.
+    pub q_relief_b: f64,
+    /// Q_A: net flow into actuator line A, eq. (8a) plus make-up minus port relief.
     pub q_a: f64,
-    /// Q_B: net flow into actuator line B, eq. (8b) plus make-up.
+    /// Q_B: net flow into actuator line B, eq. (8b) plus make-up minus port relief.
     pub q_b: f64,
     /// Q_P: flow into the valve from the pump side (= Q_LS of eq. 6).
     pub q_p: f64,
@@ -133,8 +165,8 @@ pub struct ValveFlows {
 
 /// Conductances of the valve's flow paths \[m^3/(s·Pa)\], for the circuits' analytic Jacobians.
 ///
-/// With them: `∂Q_A/∂p_P = g_pa`, `∂Q_A/∂p_A = −g_pa − g_at − g_makeup_a`,
-/// `∂Q_B/∂p_P = g_pb`, `∂Q_B/∂p_B = −g_pb − g_bt − g_makeup_b`, `∂Q_P/∂p_P = g_pa + g_pb`,
+/// With them: `∂Q_A/∂p_P = g_pa`, `∂Q_A/∂p_A = −g_pa − g_at − g_makeup_a − g_relief_a`,
+/// `∂Q_B/∂p_P = g_pb`, `∂Q_B/∂p_B = −g_pb − g_bt − g_makeup_b − g_relief_b`, `∂Q_P/∂p_P = g_pa + g_pb`,
 /// `∂Q_P/∂p_A = −g_pa`, `∂Q_P/∂p_B = −g_pb`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ValveConductances {
@@ -150,6 +182,10 @@ pub struct ValveConductances {
     pub g_makeup_a: f64,
     /// d(make-up flow T→B)/d(p_T − p_B).
     pub g_makeup_b: f64,
+    /// d(port relief flow A→T)/dp_A.
+    pub g_relief_a: f64,
+    /// d(port relief flow B→T)/dp_B.
+    pub g_relief_b: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -196,6 +232,7 @@ pub struct DirectionalValve {
     pb: Path,
     bt: Path,
     makeup: Orifice,
+    relief: PressureValve,
     /// The spool dynamics (delay and rate limit).
     pub spool: SpoolDynamics,
 }
@@ -211,6 +248,9 @@ impl DirectionalValve {
         let makeup = p.part(
             Orifice::new(params.anticavitation.clone()).map_err(|e| e.within("anticavitation")),
         );
+        let relief = p.part(
+            PressureValve::new(params.port_relief.clone()).map_err(|e| e.within("port_relief")),
+        );
         let spool = p.part(SpoolDynamics::new(params.delay_s, params.rate_limit_per_s));
         p.build(|| {
             Some(Self {
@@ -219,6 +259,7 @@ impl DirectionalValve {
                 pb: pb?,
                 bt: bt?,
                 makeup: makeup?,
+                relief: relief?,
                 spool: spool?,
                 params,
             })
@@ -244,6 +285,8 @@ impl DirectionalValve {
         let q_bt = self.bt.orifice.flow(p_b - p_t, self.bt.opening(s));
         let q_ta_makeup = self.makeup.flow((p_t - p_a).max(0.0), 1.0);
         let q_tb_makeup = self.makeup.flow((p_t - p_b).max(0.0), 1.0);
+        let q_relief_a = self.relief.flow(p_a, p_t);
+        let q_relief_b = self.relief.flow(p_b, p_t);
         ValveFlows {
             q_pa,
             q_at,
@@ -251,10 +294,12 @@ impl DirectionalValve {
             q_bt,
             q_ta_makeup,
             q_tb_makeup,
-            q_a: q_pa - q_at + q_ta_makeup,
-            q_b: q_pb - q_bt + q_tb_makeup,
+            q_relief_a,
+            q_relief_b,
+            q_a: q_pa - q_at + q_ta_makeup - q_relief_a,
+            q_b: q_pb - q_bt + q_tb_makeup - q_relief_b,
             q_p: q_pa + q_pb,
-            q_t: q_at + q_bt - q_ta_makeup - q_tb_makeup,
+            q_t: q_at + q_bt - q_ta_makeup - q_tb_makeup + q_relief_a + q_relief_b,
         }
     }
 }
@@ -284,6 +329,8 @@ impl DirectionalValve {
             g_bt: self.bt.orifice.conductance(p_b - p_t, self.bt.opening(s)),
             g_makeup_a: makeup(p_t - p_a),
             g_makeup_b: makeup(p_t - p_b),
+            g_relief_a: self.relief.flow_derivative(p_a, p_t),
+            g_relief_b: self.relief.flow_derivative(p_b, p_t),
         }
     }
 }
