@@ -192,6 +192,19 @@ impl KeyLocator {
             return String::new();
         }
         let key = key.split(' ').next().unwrap_or(key);
+        // An override of the key or of any value enclosing it (`--set gauge_positions_m=[..]`
+        // for `gauge_positions_m[1]`) replaced what the file had there: the place is `--set`,
+        // even where the file has a line for it.
+        let mut k = key;
+        loop {
+            if self.overridden.iter().any(|o| o == k) {
+                return "--set".to_string();
+            }
+            match k.rfind(['.', '[']) {
+                Some(i) => k = &k[..i],
+                None => break,
+            }
+        }
         // The key itself or its nearest enclosing table that the text or an override names.
         let mut k = key;
         loop {
@@ -434,7 +447,7 @@ fn locate_in(path: &Path, section: &str, loc: &KeyLocator, e: ModelError) -> Con
                 path: path.to_path_buf(),
                 place: loc.place(&key),
                 key,
-                value: value.to_string(),
+                value: value_text(value),
                 allowed,
             }
         }
@@ -447,6 +460,16 @@ fn locate_in(path: &Path, section: &str, loc: &KeyLocator, e: ModelError) -> Con
             path: path.to_path_buf(),
             message: format!("{section}: {other}"),
         },
+    }
+}
+
+/// `v` as written in a message: plain decimals for ordinary magnitudes, the exponent form
+/// for very large or small ones (`1e-300`, not three hundred zeros).
+fn value_text(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-12..1e16).contains(&v.abs()) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
     }
 }
 

@@ -73,9 +73,33 @@ pub enum Signal {
 #[serde(deny_unknown_fields)]
 struct SignalTable {
     constant: Option<f64>,
+    #[serde(default, deserialize_with = "some_pairs")]
     steps: Option<Vec<[f64; 2]>>,
+    #[serde(default, deserialize_with = "some_pairs")]
     series: Option<Vec<[f64; 2]>>,
     csv_file: Option<PathBuf>,
+}
+
+/// Reads rows `[[a, b], ...]`, refusing a row of any other length with its index and values
+/// (serde's `[f64; 2]` alone would take the first two values of a longer row and drop the
+/// rest without a word). For `#[serde(deserialize_with = ...)]` on signal and table rows.
+pub(crate) fn pairs<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
+    Vec::<Vec<f64>>::deserialize(d)?
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            <[f64; 2]>::try_from(r.as_slice()).map_err(|_| {
+                serde::de::Error::custom(format!(
+                    "row {i} = {r:?} has {} values; each row is a pair [t, value] (or [x, y])",
+                    r.len()
+                ))
+            })
+        })
+        .collect()
+}
+
+fn some_pairs<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
+    pairs(d).map(Some)
 }
 
 const SIGNAL_FORMS: &str = "a number, or a table with one key: `{ constant = v }`, \
@@ -197,17 +221,40 @@ impl Signal {
     /// error.
     pub fn validate(&self, name: &str) -> Result<(), ModelError> {
         let check = |s: &Vec<[f64; 2]>, strict: bool| -> Result<(), ModelError> {
-            for w in s.windows(2) {
+            check_param(
+                &format!("{name} (number of points)"),
+                0.0,
+                !s.is_empty(),
+                "needs at least one point [t, value]; for a fixed value write a number",
+            )?;
+            // Finite first, so that a NaN time is named as such, at its own point.
+            for (i, e) in s.iter().enumerate() {
+                check_param(
+                    &format!("{name} time of point {i}"),
+                    e[0],
+                    true,
+                    "must be finite",
+                )?;
+                check_param(
+                    &format!("{name} value of point {i}"),
+                    e[1],
+                    true,
+                    "must be finite",
+                )?;
+            }
+            for (i, w) in s.windows(2).enumerate() {
                 let ok = if strict {
                     w[1][0] > w[0][0]
                 } else {
                     w[1][0] >= w[0][0]
                 };
-                check_param(&format!("{name} time"), w[1][0], ok, "times must increase")?;
-            }
-            for e in s {
-                check_param(&format!("{name} value"), e[1], true, "must be finite")?;
-                check_param(&format!("{name} time"), e[0], true, "must be finite")?;
+                let order = if strict { "increase" } else { "not decrease" };
+                check_param(
+                    &format!("{name} time of point {}", i + 1),
+                    w[1][0],
+                    ok,
+                    &format!("times must {order}: the previous point is at {} s", w[0][0]),
+                )?;
             }
             Ok(())
         };

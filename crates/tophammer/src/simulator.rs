@@ -161,6 +161,16 @@ impl DrillingParams {
             self.duration_s > 0.0 && self.duration_s <= 3600.0,
             "must be in (0, 3600] s",
         ));
+        let steps = self.duration_s / string_dt;
+        let max = crate::drill_string::params::MAX_STRING_STEPS;
+        p.check(check_param(
+            "duration_s",
+            self.duration_s,
+            steps <= max || !steps.is_finite(),
+            &format!(
+                "gives {steps:.3e} string steps (duration_s / drill_string.time_step_s = {string_dt} s), more than {max:e}: at a few microseconds per step that is more than half a day of computing; shorten the run or lengthen the step"
+            ),
+        ));
         let in_range = p.part(check_param(
             "exchange_period_s",
             self.exchange_period_s,

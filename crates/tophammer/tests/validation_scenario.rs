@@ -86,7 +86,7 @@ fn non_physical_lengths_areas_stiffness_damping_name_line_key_value_range() {
                 "line 2",
                 "drill_string.boundary.k_axial_n_per_m",
                 "-1000000",
-                "must be >= 0",
+                "must be >= 1e3 N/m",
             ],
         ),
         (
@@ -130,7 +130,7 @@ fn more_modes_than_degrees_of_freedom_is_caught_at_load() {
 fn time_steps_and_output_rates_the_model_cannot_honour() {
     assert_has(
         &message("[drill_string]\ntime_step_s = 0.01\n", &[]),
-        &["line 2", "drill_string.time_step_s", "0.01", "(0, 1e-3]"],
+        &["line 2", "drill_string.time_step_s", "0.01", "[1e-9, 1e-3]"],
     );
     // The fast recording period below the string step cannot be honoured.
     assert_has(

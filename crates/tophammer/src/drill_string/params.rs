@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{all_of, check_non_negative, check_param, check_positive, ModelError};
+use crate::error::{all_of, check_non_negative, check_param, ModelError};
 
 /// One uniform segment of the string (the rod or the bit).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -76,24 +76,122 @@ impl SegmentParams {
 
     fn validate(&self, name: &str) -> Result<(), ModelError> {
         let k = |f: &str| format!("{name}.{f}");
+        let within = |f: &str, v: f64, (lo, hi): (f64, f64), unit: &str| {
+            check_param(
+                &k(f),
+                v,
+                v > lo && v <= hi,
+                &format!(
+                    "must be > {} and <= {} {unit} (physically plausible values)",
+                    short(lo),
+                    short(hi)
+                ),
+            )
+        };
         all_of([
-            check_positive(&k("length_m"), self.length_m),
-            check_positive(&k("area_m2"), self.area_m2),
+            within("length_m", self.length_m, LENGTH_RANGE_M, "m"),
+            within("area_m2", self.area_m2, SECTION_RANGE_M2, "m^2"),
             check_param(
                 &k("n_elements"),
                 self.n_elements as f64,
-                (1..=20_000).contains(&self.n_elements),
-                "must be an integer in 1..=20000",
+                self.n_elements >= 1,
+                &format!("must be an integer >= 1 (rod and bit together at most {MAX_ELEMENTS})"),
             ),
-            check_positive(&k("youngs_modulus_pa"), self.youngs_modulus_pa),
-            check_positive(&k("shear_modulus_pa"), self.shear_modulus_pa),
-            check_positive(&k("polar_moment_m4"), self.polar_moment_m4),
-            self.area_moment_m4
-                .map_or(Ok(()), |i| check_positive(&k("area_moment_m4"), i)),
-            check_positive(&k("density_kg_per_m3"), self.density_kg_per_m3),
+            within(
+                "youngs_modulus_pa",
+                self.youngs_modulus_pa,
+                MODULUS_RANGE_PA,
+                "Pa",
+            ),
+            within(
+                "shear_modulus_pa",
+                self.shear_modulus_pa,
+                MODULUS_RANGE_PA,
+                "Pa",
+            ),
+            within(
+                "polar_moment_m4",
+                self.polar_moment_m4,
+                MOMENT_RANGE_M4,
+                "m^4",
+            ),
+            self.area_moment_m4.map_or(Ok(()), |i| {
+                within("area_moment_m4", i, MOMENT_RANGE_M4, "m^4")
+            }),
+            within(
+                "density_kg_per_m3",
+                self.density_kg_per_m3,
+                DENSITY_RANGE_KG_PER_M3,
+                "kg/m^3",
+            ),
         ])
     }
 }
+
+/// `x` short: plain from 0.01 to 1000 (`0`, `1`, `100`), else the exponent form (`1e3`,
+/// `1.2e12`).
+fn short(x: f64) -> String {
+    if x == 0.0 || (0.01..1e3).contains(&x) {
+        x.to_string()
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Plausible segment length (exclusive, inclusive) \[m\]: rods are 3 to 6 m, extension strings
+/// tens of metres; 1 km bounds every drill string while keeping the eigen-solver's numbers far
+/// from overflow (a length of 1e300 failed inside it with a residual message and no key).
+pub const LENGTH_RANGE_M: (f64, f64) = (0.0, 1e3);
+/// Plausible cross-section (exclusive, inclusive) \[m^2\]: top-hammer rods are 5 to 50 cm^2.
+pub const SECTION_RANGE_M2: (f64, f64) = (0.0, 1.0);
+/// Plausible Young's and shear moduli (exclusive, inclusive) \[Pa\]: from stiff polymers
+/// (about 1 GPa) to diamond (1.2 TPa); steel is 210 GPa.
+pub const MODULUS_RANGE_PA: (f64, f64) = (1e8, 1.2e12);
+/// Plausible polar and area moments (exclusive, inclusive) \[m^4\]: a rod of 1 m^2 has about
+/// 0.16 m^4.
+pub const MOMENT_RANGE_M4: (f64, f64) = (0.0, 1.0);
+/// Plausible density (exclusive, inclusive) \[kg/m^3\]: from polymers to osmium (22.6 t/m^3);
+/// steel is 7850.
+pub const DENSITY_RANGE_KG_PER_M3: (f64, f64) = (100.0, 25e3);
+/// Most finite elements of the rod and of the bit together. The model build holds dense
+/// matrices of each DOF family (about n + 1 rows each) and decomposes them: memory grows as
+/// n^2 and time as n^3. Measured (`tophammer validate`, paper scenario, 2 shared cores):
+/// n = 500: 2 s, 57 MB; 1000: 8.5 s, 0.2 GB; 2000: 83 s, 0.8 GB; 20000 would need 80 GB.
+pub const MAX_ELEMENTS: usize = 2000;
+
+/// Peak memory of the model build for `n` elements in all \[bytes\]: 200 n^2, the measured
+/// figures of [`MAX_ELEMENTS`].
+pub fn build_memory_bytes(n: usize) -> f64 {
+    200.0 * (n as f64).powi(2)
+}
+
+/// Smallest axial bit-rock spring k_x \[N/m\]. The string is free axially at the drill end
+/// (Fig. 4), so k_x = 0 leaves a rigid-body axial mode of zero frequency that the modal
+/// form cannot step (a run gave 7e14 J per blow, marked complete). Rock contacts are 1e8 to
+/// 1e9 N/m; 1e3 N/m is five orders below and still a proper (if very low) mode.
+pub const MIN_K_AXIAL_N_PER_M: f64 = 1e3;
+
+/// Checks an axial bit-rock spring `name` against [`MIN_K_AXIAL_N_PER_M`].
+pub fn check_k_axial(name: &str, k: f64) -> Result<(), ModelError> {
+    check_param(
+        name,
+        k,
+        k >= MIN_K_AXIAL_N_PER_M,
+        &format!(
+            "must be >= {MIN_K_AXIAL_N_PER_M:e} N/m (k = 0 leaves the string a free rigid body axially, which cannot be simulated)"
+        ),
+    )
+}
+
+/// Smallest string time step \[s\]: 1 ns is a thousandth of the default 1 us and resolves
+/// waves in elements of 5 um; below it a run cannot finish (and one exchange interval would
+/// take minutes, deaf to an interrupt).
+pub const MIN_TIME_STEP_S: f64 = 1e-9;
+
+/// Most string steps a run may take (its duration over the string's time step). A step costs
+/// a few microseconds (docs/performance.md: a 600 s hole, 6e8 steps, took 42 min), so 1e10
+/// steps are about half a day; more is refused up front with the count.
+pub const MAX_STRING_STEPS: f64 = 1e10;
 
 /// A `[drill_string.rod]` or `[drill_string.bit]` table as written: every key optional, the
 /// missing ones taken from the paper's segment ([`SegmentParams::paper_rod`] or
@@ -177,7 +275,7 @@ impl BoundaryParams {
 
     fn validate(&self) -> Result<(), ModelError> {
         all_of([
-            check_non_negative("boundary.k_axial_n_per_m", self.k_axial_n_per_m),
+            check_k_axial("boundary.k_axial_n_per_m", self.k_axial_n_per_m),
             check_non_negative("boundary.d_axial_n_s_per_m", self.d_axial_n_s_per_m),
             check_non_negative("boundary.k_lateral_n_per_m", self.k_lateral_n_per_m),
             check_non_negative("boundary.d_lateral_n_s_per_m", self.d_lateral_n_s_per_m),
@@ -420,8 +518,8 @@ impl DrillStringParams {
             check_param(
                 "time_step_s",
                 self.time_step_s,
-                self.time_step_s > 0.0 && self.time_step_s <= 1e-3,
-                "must be in (0, 1e-3] s",
+                self.time_step_s >= MIN_TIME_STEP_S && self.time_step_s <= 1e-3,
+                &format!("must be in [{MIN_TIME_STEP_S:e}, 1e-3] s"),
             ),
         ];
         errors.extend(
@@ -437,7 +535,25 @@ impl DrillStringParams {
                     errors.extend(e.into_list());
                 }
             }
+            let n = self.rod.n_elements.saturating_add(self.bit.n_elements);
+            if n > MAX_ELEMENTS {
+                errors.push(ModelError::ParamOutOfRange {
+                    name: "rod.n_elements + bit.n_elements".into(),
+                    value: n as f64,
+                    allowed: format!(
+                        "must be at most {MAX_ELEMENTS}: the model build would need about {:.1} GB of memory and hours (it grows as n^2 and n^3; {MAX_ELEMENTS} elements take 0.8 GB and 1.5 min)",
+                        build_memory_bytes(n) / 1e9
+                    ),
+                });
+            }
             let len = self.total_length();
+            if self.gauge_positions_m.is_empty() {
+                errors.push(ModelError::ParamOutOfRange {
+                    name: "gauge_positions_m (number of gauges)".into(),
+                    value: 0.0,
+                    allowed: "needs at least one gauge: the wave analysis of a run (energy per blow, reflected fraction) and its strain runaway check read gauge 0".into(),
+                });
+            }
             for (i, &x) in self.gauge_positions_m.iter().enumerate() {
                 if let Err(e) = check_param(
                     &format!("gauge_positions_m[{i}]"),

@@ -289,13 +289,44 @@ fn push_row(
 }
 
 /// Runs the feed and rotation circuits alone from rest (pressures at tank) for `t_end` \[s\],
-/// recording every `sample_period` \[s\] (and at t = 0).
+/// recording every `sample_period` \[s\] (and at t = 0), all samples in memory. See
+/// [`run_circuits_into`] for a run of any length in flat memory.
 pub fn run_circuits(
     params: &CircuitsParams,
     commands: &CircuitCommands,
     t_end: f64,
     sample_period: f64,
 ) -> Result<CircuitRun, SimError> {
+    let mut run = CircuitRun {
+        channels: channel_list(),
+        t: Vec::new(),
+        rows: Vec::new(),
+    };
+    run_circuits_into(params, commands, (t_end, sample_period), None, |t, row| {
+        run.t.push(t);
+        run.rows.push(row.to_vec());
+        Ok(())
+    })?;
+    Ok(run)
+}
+
+/// The channels `(name, unit)` of a circuits run, in the order of the rows that
+/// [`run_circuits_into`] hands out.
+pub fn circuit_channels() -> Vec<(String, String)> {
+    channel_list()
+}
+
+/// [`run_circuits`] handing each sample `(t, row)` to `sample` as it comes (rows in the order of
+/// [`circuit_channels`]; one row buffer reused), over `(t_end, sample_period)` \[s\]. Polls
+/// `stop` between samples: a raised flag ends the run early. Returns the time reached \[s\]
+/// (`t_end` unless stopped).
+pub fn run_circuits_into(
+    params: &CircuitsParams,
+    commands: &CircuitCommands,
+    (t_end, sample_period): (f64, f64),
+    stop: Option<&crate::record::StopFlag>,
+    mut sample: impl FnMut(f64, &[f64]) -> Result<(), SimError>,
+) -> Result<f64, SimError> {
     check_non_negative("t_end", t_end)?;
     crate::error::check_positive("sample_period", sample_period)?;
     for (name, s) in commands.all() {
@@ -330,32 +361,26 @@ pub fn run_circuits(
     };
 
     let n_samples = (t_end / sample_period + 1e-9).floor() as usize;
-    let mut run = CircuitRun {
-        channels: channel_list(),
-        t: Vec::with_capacity(n_samples + 1),
-        rows: Vec::with_capacity(n_samples + 1),
-    };
-    let record = |run: &mut CircuitRun,
-                  t: f64,
-                  fs: &FeedState,
-                  rs: &RotationState,
-                  feed: &FeedCircuit,
-                  rot: &RotationCircuit| {
-        let (fi, ri) = inputs(t);
-        let mut row = Vec::with_capacity(run.channels.len());
-        push_row(
-            &mut row,
-            &feed.outputs(fs, &fi),
-            &fi,
-            &rot.outputs(rs, &ri),
-            &ri,
-        );
-        run.t.push(t);
-        run.rows.push(row);
-    };
-    record(&mut run, 0.0, &fs, &rs, &feed, &rot);
+    let mut row = Vec::with_capacity(channel_list().len());
+    let mut record =
+        |t: f64, fs: &FeedState, rs: &RotationState, feed: &FeedCircuit, rot: &RotationCircuit| {
+            let (fi, ri) = inputs(t);
+            row.clear();
+            push_row(
+                &mut row,
+                &feed.outputs(fs, &fi),
+                &fi,
+                &rot.outputs(rs, &ri),
+                &ri,
+            );
+            sample(t, &row)
+        };
+    record(0.0, &fs, &rs, &feed, &rot)?;
     let mut bi = 0;
     for k in 1..=n_samples {
+        if stop.is_some_and(|s| s.is_stop_requested()) {
+            return Ok(fs.t);
+        }
         let t_sample = (k as f64 * sample_period).min(t_end);
         loop {
             while bi < breaks.len() && breaks[bi] <= fs.t {
@@ -373,9 +398,9 @@ pub fn run_circuits(
                 break;
             }
         }
-        record(&mut run, t_sample, &fs, &rs, &feed, &rot);
+        record(t_sample, &fs, &rs, &feed, &rot)?;
     }
-    Ok(run)
+    Ok(t_end)
 }
 
 /// Writes `run` as CSV with header `t [s],feed.p_s [Pa],...`.

@@ -14,7 +14,7 @@ use crate::error::{check_param, ConfigError, ModelError, Problems};
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Table {
     /// Rows `[x, y]`, x strictly increasing.
-    Rows(Vec<[f64; 2]>),
+    Rows(#[serde(deserialize_with = "crate::signal::pairs")] Vec<[f64; 2]>),
     /// A CSV file; must be loaded before a model is built.
     CsvFile(PathBuf),
 }

@@ -38,10 +38,12 @@
 //! The layout (groups and channels) is frozen at the first [`Recorder::record`]; adding a group or
 //! a channel afterwards is an error. Writing a row allocates nothing on the streaming backend.
 
+mod folder;
 mod results_dir;
 mod stop;
 mod stream;
 
+pub use folder::{is_results_folder, remove_results};
 pub use results_dir::{
     ChannelManifest, Columns, GroupManifest, Manifest, OutputFormats, ResultsDir, RunStatus,
     StatusFile, StatusState,

@@ -1,5 +1,6 @@
 //! The results folder: creation, `status.json` and its manifest, `summary.json`, finish.
 
+use super::folder::{remove_results, FolderLock};
 use super::stream::{self, io_err, RAW_DIR};
 use super::{Backend, Recorder};
 use crate::error::SimError;
@@ -164,6 +165,9 @@ pub struct ResultsDir {
     recorder: Recorder,
     started_unix_s: f64,
     summary: bool,
+    /// Files written by the `before` callback of [`ResultsDir::finish_with`] (plots), listed
+    /// in the manifest.
+    extra: Vec<String>,
 }
 
 fn now_unix_s() -> f64 {
@@ -194,12 +198,25 @@ fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), SimError> {
     Ok(())
 }
 
-fn manifest(rec: &Recorder, finished: bool, summary: bool) -> Manifest {
+/// The names in folder `dir`, sorted.
+fn entries(dir: &Path) -> Result<Vec<String>, SimError> {
+    let mut names = Vec::new();
+    for e in std::fs::read_dir(dir).map_err(|e| io_err(dir, e))? {
+        let e = e.map_err(|e| io_err(dir, e))?;
+        names.push(e.file_name().to_string_lossy().into_owned());
+    }
+    names.sort();
+    Ok(names)
+}
+
+/// The manifest of `rec`; `extra` are files written besides the groups' (plots).
+fn manifest(rec: &Recorder, finished: bool, summary: bool, extra: &[String]) -> Manifest {
     let formats = match &rec.backend {
         Backend::Stream { formats, .. } => formats.clone(),
         Backend::Memory => OutputFormats::default(),
     };
     let mut files = vec![STATUS_FILE.to_string()];
+    files.extend(extra.iter().cloned());
     if summary {
         files.push(SUMMARY_FILE.to_string());
     }
@@ -287,7 +304,7 @@ pub(crate) fn write_running_manifest(rec: &Recorder) -> Result<(), SimError> {
             dir,
             StatusState::Running,
             *started_unix_s,
-            manifest(rec, false, false),
+            manifest(rec, false, false, &[]),
         )?;
     }
     Ok(())
@@ -303,9 +320,11 @@ impl ResultsDir {
     /// Creates the results folder `path` (and its parents) and writes `status.json` =
     /// `running` at once.
     ///
-    /// An existing non-empty folder is refused unless `overwrite`; with `overwrite` it is
-    /// emptied first, but only if it is a results folder (it holds a `status.json`): a folder
-    /// of other files is never deleted.
+    /// An existing non-empty folder is refused unless `overwrite`; with `overwrite` the files of
+    /// the earlier run are removed first, but only if the folder is provably a results folder
+    /// (see [`remove_results`]): a folder of other files is never touched. Two processes
+    /// creating one folder at once are kept apart by a lock file beside it (see
+    /// [`FolderLock`]): the second waits, then finds the folder taken.
     pub fn create_with(
         path: impl AsRef<Path>,
         overwrite: bool,
@@ -320,6 +339,7 @@ impl ResultsDir {
                 "no output format is enabled: turn on at least one of csv, npz, mat".to_string(),
             ));
         }
+        let _lock = FolderLock::take(&path)?;
         if path.exists() {
             if !path.is_dir() {
                 return Err(invalid(
@@ -340,14 +360,7 @@ impl ResultsDir {
                         "the results folder exists and is not empty; choose another folder, or allow overwriting it (overwrite = true; the CLI's overwrite option)".to_string(),
                     ));
                 }
-                if !path.join(STATUS_FILE).is_file() {
-                    return Err(invalid(
-                        &path,
-                        ErrorKind::AlreadyExists,
-                        format!("the folder is not empty and is not a results folder (no {STATUS_FILE}); it is not deleted even with overwrite: choose another folder"),
-                    ));
-                }
-                std::fs::remove_dir_all(&path).map_err(|e| io_err(&path, e))?;
+                remove_results(&path)?;
             }
         }
         std::fs::create_dir_all(&path).map_err(|e| io_err(&path, e))?;
@@ -357,13 +370,14 @@ impl ResultsDir {
             &path,
             StatusState::Running,
             started_unix_s,
-            manifest(&recorder, false, false),
+            manifest(&recorder, false, false, &[]),
         )?;
         Ok(Self {
             path,
             recorder,
             started_unix_s,
             summary: false,
+            extra: Vec::new(),
         })
     }
 
@@ -416,7 +430,7 @@ impl ResultsDir {
                 &self.path,
                 status.into(),
                 self.started_unix_s,
-                manifest(&self.recorder, true, self.summary),
+                manifest(&self.recorder, true, self.summary, &self.extra),
             ),
             Err(e) => {
                 let described = match status {
@@ -431,7 +445,7 @@ impl ResultsDir {
                     &self.path,
                     state,
                     self.started_unix_s,
-                    manifest(&self.recorder, false, self.summary),
+                    manifest(&self.recorder, false, self.summary, &self.extra),
                 );
                 Err(e)
             }
@@ -449,7 +463,7 @@ impl ResultsDir {
                 s.close()?;
             }
         }
-        let m = manifest(rec, true, false);
+        let m = manifest(rec, true, false, &[]);
         for (g, gm) in rec.groups.iter().zip(&m.groups) {
             if gm.npz.is_some() {
                 stream::write_npz(&self.path, g)?;
@@ -458,10 +472,15 @@ impl ResultsDir {
                 stream::write_mat(&self.path, g)?;
             }
         }
+        let listed = entries(&self.path)?;
         before(&Columns {
             dir: &self.path,
             rec,
         })?;
+        self.extra = entries(&self.path)?
+            .into_iter()
+            .filter(|e| !listed.contains(e))
+            .collect();
         let raw = self.path.join(RAW_DIR);
         if raw.exists() {
             std::fs::remove_dir_all(&raw).map_err(|e| io_err(&raw, e))?;

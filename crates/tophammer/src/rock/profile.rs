@@ -165,7 +165,7 @@ impl RockLayer {
                 self.to_m > self.from_m,
                 &format!("must be greater than from_m = {}", self.from_m),
             ),
-            check_non_negative(&k("k_axial_n_per_m"), self.k_axial_n_per_m),
+            crate::drill_string::params::check_k_axial(&k("k_axial_n_per_m"), self.k_axial_n_per_m),
             check_positive(&k("d_axial_n_s_per_m"), self.d_axial_n_s_per_m),
         ]));
         for (name, v) in [
