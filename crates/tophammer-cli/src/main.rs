@@ -1,18 +1,19 @@
 //! The `tophammer` command line: runs scenarios of the tophammer rock-drill simulator and writes
 //! results folders (CSV, NPZ, MAT, plots, `summary.json`, `status.json`).
 
+mod interrupt;
+mod sweep;
+
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 
 use tophammer::drill_string::DrillStringModel;
-use tophammer::hydraulics::runner::run_circuits;
+use tophammer::hydraulics::runner::{circuit_channels, run_circuits_into, CircuitScenario};
 use tophammer::impact::{run_impact, IMPACT_GROUP};
-use tophammer::plot::{
-    line_plot, line_plot_streamed, Figure, Panel, Series, StreamedPanel, StreamedSeries,
-};
-use tophammer::record::{Columns, ResultsDir, RunStatus, StopFlag};
+use tophammer::plot::{line_plot_streamed, StreamedPanel, StreamedSeries};
+use tophammer::record::{Columns, Recorder, ResultsDir, RunStatus};
 use tophammer::scenario::Scenario;
 use tophammer::simulator::{Drill, DRILL_GROUP, STRAIN_GROUP};
 use tophammer::SimError;
@@ -113,8 +114,18 @@ enum Command {
 }
 
 fn main() {
-    if let Err(e) = run() {
+    // First, before any thread exists (see `interrupt`).
+    interrupt::install();
+    let result = run();
+    if let Err(e) = &result {
         eprintln!("error: {e:#}");
+    }
+    if let Some((n, name)) = interrupt::received() {
+        let status = interrupt::exit_status(n);
+        eprintln!("tophammer: interrupted by {name} (exit status {status})");
+        std::process::exit(status);
+    }
+    if result.is_err() {
         std::process::exit(1);
     }
 }
@@ -140,7 +151,7 @@ fn run() -> Result<()> {
             overwrite,
             vary,
             jobs,
-        } => sweep(&scenario, &out, overwrite, &vary, jobs),
+        } => sweep::sweep(&scenario, &out, overwrite, &vary, jobs),
         Command::Defaults => {
             print!("{}", toml::to_string_pretty(&Scenario::default())?);
             Ok(())
@@ -225,14 +236,16 @@ fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
     Ok(())
 }
 
-/// Ends a run's results folder: `failed` with the error, or the summary, the plots (drawn by
-/// `plot` from the recorded columns, before `status.json` is written) then `partial` (when
-/// `stopped` says the run was interrupted, with the time reached) or `complete`.
+/// Ends a run's results folder: `failed` with the error, or the summary (`summary.json` when
+/// `write_summary`), the plots (drawn by `plot` from the recorded columns, before `status.json`
+/// is written) then `partial` (when `stopped` says the run was interrupted, with the time
+/// reached) or `complete`.
 fn finish_run<S: serde::Serialize>(
     mut dir: ResultsDir,
     result: Result<S, SimError>,
     stopped: impl Fn(&S) -> (bool, f64),
     plot: impl FnOnce(&Columns) -> Result<(), SimError>,
+    write_summary: bool,
 ) -> Result<S> {
     let summary = match result {
         Ok(s) => s,
@@ -243,11 +256,14 @@ fn finish_run<S: serde::Serialize>(
             return Err(e.into());
         }
     };
-    dir.write_summary(&summary)?;
+    if write_summary {
+        dir.write_summary(&summary)?;
+    }
     let (interrupted, t) = stopped(&summary);
     let status = if interrupted {
+        let by = interrupt::received().map_or("a stop request", |(_, name)| name);
         RunStatus::Partial {
-            reason: format!("interrupted at t = {t} s"),
+            reason: format!("interrupted by {by} at t = {t} s"),
         }
     } else {
         RunStatus::Complete
@@ -257,29 +273,22 @@ fn finish_run<S: serde::Serialize>(
     Ok(summary)
 }
 
-/// A stop flag raised by Ctrl-C.
-fn ctrl_c_flag() -> StopFlag {
-    let flag = StopFlag::new();
-    let f = flag.clone();
-    // A second handler cannot be installed in one process; ignoring that error keeps the first.
-    let _ = ctrlc::set_handler(move || f.request_stop());
-    flag
-}
-
 fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     let sc = load(a)?;
     let name = sc.display_name(&a.scenario);
     let model = DrillStringModel::new(&sc.drill_string)
         .with_context(|| format!("{}: building the drill string", a.scenario.display()))?;
+    interrupt::stoppable();
     let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
-    let stop = ctrl_c_flag();
-    let result = run_impact(&model, &sc.impact, dir.recorder(), Some(&stop));
+    let stop = interrupt::stop_flag();
+    let result = run_impact(&model, &sc.impact, dir.recorder(), Some(stop));
     let out = o.out.clone();
     let summary = finish_run(
         dir,
         result,
         |s| (s.interrupted, s.simulated_s),
         |c| plot_impact(c, &out, &name),
+        true,
     )?;
     println!(
         "{name}: {} steps, blow energy {:.1} J, {:.1} % reached the rock, peak gauge stress {:.1} MPa",
@@ -353,120 +362,84 @@ fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     let sc = load(a)?;
     let name = sc.display_name(&a.scenario);
     let c = &sc.circuits;
+    interrupt::stoppable();
     let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
-    let run = match run_circuits(&c.params, &c.commands, c.t_end_s, c.sample_period_s) {
-        Ok(r) => r,
-        Err(e) => {
-            dir.finish(RunStatus::Failed {
-                error: e.to_string(),
-            })?;
-            return Err(e.into());
-        }
+    let result = record_circuits(c, dir.recorder());
+    let out = o.out.clone();
+    let t = finish_run(
+        dir,
+        result,
+        |t| (*t < c.t_end_s, *t),
+        |cols| plot_circuits(cols, &out, &name),
+        false,
+    )?;
+    let note = if t < c.t_end_s {
+        " (interrupted: results marked partial)"
+    } else {
+        ""
     };
-    {
-        let rec = dir.recorder();
-        let g = rec.add_group("circuits", c.sample_period_s)?;
-        for (n, u) in &run.channels {
-            rec.add_channel(g, n, u)?;
-        }
-        for (t, row) in run.t.iter().zip(&run.rows) {
-            rec.record(g, *t, row)?;
-        }
-    }
-    let out = dir.path().to_path_buf();
-    dir.finish(RunStatus::Complete)?;
-    let col = |n: &str| run.column(n).unwrap_or_default();
-    let bar = |n: &str| col(n).iter().map(|p| p / 1e5).collect::<Vec<f64>>();
-    let (ps, pa, pb) = (bar("feed.p_s"), bar("feed.p_a"), bar("feed.p_b"));
-    let (rps, rpa, rpb) = (
-        bar("rotation.p_s"),
-        bar("rotation.p_a"),
-        bar("rotation.p_b"),
-    );
-    let x = col("feed.x");
-    let v: Vec<f64> = col("feed.v").iter().map(|v| v * 60.0).collect();
-    let rpm: Vec<f64> = col("rotation.speed")
-        .iter()
-        .map(|w| w * 60.0 / (2.0 * std::f64::consts::PI))
-        .collect();
-    let t = &run.t;
-    let fig = Figure::new(
-        &format!("{name}: feed and rotation circuits"),
-        "t [s]",
-        vec![
-            Panel {
-                y_label: "feed pressure [bar]".into(),
-                series: vec![
-                    Series {
-                        label: "supply p_S",
-                        x: t,
-                        y: &ps,
-                    },
-                    Series {
-                        label: "side A",
-                        x: t,
-                        y: &pa,
-                    },
-                    Series {
-                        label: "side B",
-                        x: t,
-                        y: &pb,
-                    },
-                ],
-            },
-            Panel {
-                y_label: "position [m]".into(),
-                series: vec![Series {
-                    label: "cylinder x",
-                    x: t,
-                    y: &x,
-                }],
-            },
-            Panel {
-                y_label: "feed speed [m/min]".into(),
-                series: vec![Series {
-                    label: "cylinder v",
-                    x: t,
-                    y: &v,
-                }],
-            },
-            Panel {
-                y_label: "rotation pressure [bar]".into(),
-                series: vec![
-                    Series {
-                        label: "supply p_S",
-                        x: t,
-                        y: &rps,
-                    },
-                    Series {
-                        label: "port A",
-                        x: t,
-                        y: &rpa,
-                    },
-                    Series {
-                        label: "port B",
-                        x: t,
-                        y: &rpb,
-                    },
-                ],
-            },
-            Panel {
-                y_label: "rotation speed [rpm]".into(),
-                series: vec![Series {
-                    label: "motor",
-                    x: t,
-                    y: &rpm,
-                }],
-            },
-        ],
-    );
-    line_plot(out.join("circuits.png"), &fig).context("plotting")?;
     println!(
-        "{name}: {} samples; results in {}",
-        run.t.len(),
+        "{name}: {t} s of {} s simulated{note}; results in {}",
+        c.t_end_s,
         out.display()
     );
     Ok(())
+}
+
+/// Runs the circuits of `c`, streaming every sample into group `circuits` of `rec` (flat
+/// memory); returns the time reached \[s\] (short of `t_end_s` when interrupted).
+fn record_circuits(c: &CircuitScenario, rec: &mut Recorder) -> Result<f64, SimError> {
+    let g = rec.add_group("circuits", c.sample_period_s)?;
+    for (n, u) in circuit_channels() {
+        rec.add_channel(g, &n, &u)?;
+    }
+    run_circuits_into(
+        &c.params,
+        &c.commands,
+        (c.t_end_s, c.sample_period_s),
+        Some(interrupt::stop_flag()),
+        |t, row| rec.record(g, t, row),
+    )
+}
+
+fn plot_circuits(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
+    let g = "circuits";
+    let rpm = 60.0 / (2.0 * std::f64::consts::PI);
+    let panel = |y_label: &str, s: f64, series: &[(&str, &'static str)]| StreamedPanel {
+        y_label: y_label.to_string(),
+        series: series
+            .iter()
+            .map(|(label, y)| streamed(cols, g, label, y, (1.0, s), None))
+            .collect(),
+    };
+    line_plot_streamed(
+        out.join("circuits.png"),
+        &format!("{name}: feed and rotation circuits"),
+        "t [s]",
+        vec![
+            panel(
+                "feed pressure [bar]",
+                1e-5,
+                &[
+                    ("supply p_S", "feed.p_s"),
+                    ("side A", "feed.p_a"),
+                    ("side B", "feed.p_b"),
+                ],
+            ),
+            panel("position [m]", 1.0, &[("cylinder x", "feed.x")]),
+            panel("feed speed [m/min]", 60.0, &[("cylinder v", "feed.v")]),
+            panel(
+                "rotation pressure [bar]",
+                1e-5,
+                &[
+                    ("supply p_S", "rotation.p_s"),
+                    ("port A", "rotation.p_a"),
+                    ("port B", "rotation.p_b"),
+                ],
+            ),
+            panel("rotation speed [rpm]", rpm, &[("motor", "rotation.speed")]),
+        ],
+    )
 }
 
 /// Builds the drill string and the coupled drill of a scenario.
@@ -480,8 +453,9 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
     let name = sc.display_name(&a.scenario);
     let drill = build_drill(a, &sc)?;
     let mut state = drill.initial_state()?;
+    interrupt::stoppable();
     let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
-    let stop = ctrl_c_flag();
+    let stop = interrupt::stop_flag();
     let duration = sc.drilling.duration_s;
     let bar = if quiet {
         indicatif::ProgressBar::hidden()
@@ -496,7 +470,7 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
         b
     };
     let mut last = 0u64;
-    let result = drill.run(&mut state, dir.recorder(), Some(&stop), |t| {
+    let result = drill.run(&mut state, dir.recorder(), Some(stop), |t| {
         let pos = (1000.0 * t / duration) as u64;
         if pos > last {
             last = pos;
@@ -511,6 +485,7 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
         result,
         |s| (s.interrupted, s.simulated_s),
         |c| plot_drill(c, &out, &name),
+        true,
     )?;
     println!(
         "{name}: {:.3} s drilled to {:.4} m, {:.2} m/min, {:.0} rpm, {} blows of {:.0} J, {:.1} % of the wave energy not delivered to the rock{}",
@@ -598,135 +573,5 @@ fn plot_drill(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
             }],
         )?;
     }
-    Ok(())
-}
-
-/// Every combination of the varied values, first key slowest.
-fn combinations(vary: &[(String, Vec<String>)]) -> Vec<Vec<String>> {
-    let mut out = vec![Vec::new()];
-    for (_, values) in vary {
-        out = out
-            .into_iter()
-            .flat_map(|c| {
-                values.iter().map(move |v| {
-                    let mut c = c.clone();
-                    c.push(v.clone());
-                    c
-                })
-            })
-            .collect();
-    }
-    out
-}
-
-fn sweep(
-    a: &ScenarioArgs,
-    out: &Path,
-    overwrite: bool,
-    vary: &[String],
-    jobs: Option<usize>,
-) -> Result<()> {
-    use rayon::prelude::*;
-    let mut axes = Vec::new();
-    for v in vary {
-        let (k, vals) = v
-            .split_once('=')
-            .with_context(|| format!("--vary {v}: expected KEY=V1,V2,..."))?;
-        let vals: Vec<String> = vals.split(',').map(|s| s.trim().to_string()).collect();
-        anyhow::ensure!(
-            vals.iter().all(|s| !s.is_empty()),
-            "--vary {v}: an empty value"
-        );
-        axes.push((k.trim().to_string(), vals));
-    }
-    let combos = combinations(&axes);
-    // Check (and build) every combination before any run starts, in parallel: the builds
-    // (eigen-decompositions) are a large part of a short run.
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()?;
-    let scenarios: Vec<(Scenario, Drill)> = pool.install(|| {
-        combos
-            .par_iter()
-            .map(|c| -> Result<(Scenario, Drill)> {
-                let mut sets = a.set.clone();
-                sets.extend(axes.iter().zip(c).map(|((k, _), v)| format!("{k}={v}")));
-                let sa = ScenarioArgs {
-                    scenario: a.scenario.clone(),
-                    set: sets,
-                };
-                let sc = load(&sa)?;
-                let drill = build_drill(&sa, &sc)?;
-                Ok((sc, drill))
-            })
-            .collect::<Result<_>>()
-    })?;
-    if out.exists() && std::fs::read_dir(out)?.next().is_some() {
-        anyhow::ensure!(
-            overwrite && out.join("sweep.csv").exists(),
-            "{}: the folder exists and is not empty; pass --overwrite to replace an earlier sweep",
-            out.display()
-        );
-        std::fs::remove_dir_all(out)?;
-    }
-    std::fs::create_dir_all(out)?;
-    let stop = ctrl_c_flag();
-    let results: Vec<Result<serde_json::Value>> = pool.install(|| {
-        scenarios
-            .par_iter()
-            .enumerate()
-            .map(|(i, (sc, drill))| -> Result<serde_json::Value> {
-                let mut state = drill.initial_state()?;
-                let dir_path = out.join(format!("run_{:04}", i + 1));
-                let mut dir = ResultsDir::create_with(&dir_path, false, sc.output.clone())?;
-                let result = drill.run(&mut state, dir.recorder(), Some(&stop), |_| {});
-                let summary =
-                    finish_run(dir, result, |s| (s.interrupted, s.simulated_s), |_| Ok(()))?;
-                Ok(serde_json::to_value(&summary)?)
-            })
-            .collect()
-    });
-    // One table of all summaries, in combination order (the same for any number of jobs).
-    let mut w = csv::Writer::from_path(out.join("sweep.csv"))?;
-    let mut header = vec!["run".to_string()];
-    header.extend(axes.iter().map(|(k, _)| k.clone()));
-    let mut fields: Vec<String> = Vec::new();
-    for r in results.iter().flatten() {
-        if let Some(o) = r.as_object() {
-            fields = o.keys().cloned().collect();
-            break;
-        }
-    }
-    header.extend(fields.iter().cloned());
-    header.push("error".into());
-    w.write_record(&header)?;
-    let mut failed = 0;
-    for (i, (c, r)) in combos.iter().zip(&results).enumerate() {
-        let mut row = vec![format!("run_{:04}", i + 1)];
-        row.extend(c.iter().cloned());
-        match r {
-            Ok(v) => {
-                row.extend(fields.iter().map(|f| v[f].to_string()));
-                row.push(String::new());
-            }
-            Err(e) => {
-                failed += 1;
-                row.extend(fields.iter().map(|_| String::new()));
-                row.push(format!("{e:#}"));
-            }
-        }
-        w.write_record(&row)?;
-    }
-    w.flush()?;
-    println!(
-        "{} runs ({failed} failed); summaries in {}",
-        combos.len(),
-        out.join("sweep.csv").display()
-    );
-    anyhow::ensure!(
-        failed == 0,
-        "{failed} of {} runs failed (see sweep.csv)",
-        combos.len()
-    );
     Ok(())
 }

@@ -260,16 +260,17 @@ fn the_same_run_writes_byte_identical_files() {
     std::fs::remove_dir_all(&b_dir).ok();
 }
 
-/// Starts a long run, waits until it has recorded for a while, then sends `signal`.
-fn interrupt_run(name: &str, signal: &str) -> PathBuf {
+/// Starts a long run, waits until it has recorded for a while, then sends `signal`; returns the
+/// folder, the exit code (`None` when killed by the signal) and the run's stderr.
+fn interrupt_run(name: &str, signal: &str) -> (PathBuf, Option<i32>, String) {
     let out = tmp(name);
-    let mut child = bin()
+    let child = bin()
         .arg("run")
         .arg(repo().join("scenarios/paper.toml"))
         .args(["--quiet", "--set", "drilling.duration_s=600", "--out"])
         .arg(&out)
         .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
     // wait for data to reach the disk (the CSV writer flushes 64 KiB at a time)
@@ -291,18 +292,25 @@ fn interrupt_run(name: &str, signal: &str) -> PathBuf {
         .args([signal, &child.id().to_string()])
         .status()
         .unwrap();
-    child.wait().unwrap();
-    out
+    let res = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&res.stderr).into_owned();
+    (out, res.status.code(), err)
 }
 
 #[test]
 fn an_interrupted_run_leaves_a_valid_result_marked_partial() {
     // SIGINT (Ctrl-C) and SIGTERM stop the run between exchange intervals; the results written
-    // so far are finished (CSV, NPZ, MAT, summary) and status.json says partial.
-    for (name, sig) in [("sigint", "-INT"), ("sigterm", "-TERM")] {
-        let out = interrupt_run(name, sig);
+    // so far are finished (CSV, NPZ, MAT, summary) and status.json says partial. The exit
+    // status is the conventional 128 + signal (issue 15: it was 0) and stderr says so.
+    for (name, sig, code) in [("sigint", "-INT", 130), ("sigterm", "-TERM", 143)] {
+        let (out, exit, err) = interrupt_run(name, sig);
+        assert_eq!(exit, Some(code), "{name}: exit status; stderr: {err}");
+        assert!(err.contains("interrupted by SIG"), "{name}: {err}");
         let status = std::fs::read_to_string(out.join("status.json")).unwrap();
-        assert!(status.contains("\"partial\""), "{name}: {status}");
+        assert!(
+            status.contains("\"partial\"") && status.contains("interrupted by SIG"),
+            "{name}: {status}"
+        );
         let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
         assert!(
             summary.contains("\"interrupted\": true"),
@@ -325,7 +333,8 @@ fn an_interrupted_run_leaves_a_valid_result_marked_partial() {
 #[test]
 fn a_killed_run_never_looks_complete() {
     // SIGKILL cannot be caught: status.json stays "running".
-    let out = interrupt_run("sigkill", "-KILL");
+    let (out, exit, _) = interrupt_run("sigkill", "-KILL");
+    assert_eq!(exit, None, "killed by the signal");
     let status = std::fs::read_to_string(out.join("status.json")).unwrap();
     assert!(
         status.contains("\"running\"") && !status.contains("\"complete\""),

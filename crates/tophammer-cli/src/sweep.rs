@@ -1,0 +1,459 @@
+//! `tophammer sweep`: one coupled run per combination of varied keys, in parallel, each in its
+//! own results folder, every summary in `sweep.csv`.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+
+use tophammer::record::{is_results_folder, remove_results, ResultsDir};
+use tophammer::scenario::Scenario;
+use tophammer::simulator::Drill;
+use tophammer::ConfigError;
+
+use crate::{build_drill, finish_run, interrupt, load, ScenarioArgs};
+
+/// The table of all summaries.
+const TABLE: &str = "sweep.csv";
+
+/// The parsed `--vary` options: each key with its values, in the order given.
+type Axes = Vec<(String, Vec<String>)>;
+
+/// The values of `list` split at the commas outside brackets, braces and quotes, so that an
+/// array or inline table is one value: `[1, 2],[3, 4]` gives `[1, 2]` and `[3, 4]`.
+fn split_values(list: &str) -> Vec<String> {
+    let (mut out, mut cur, mut depth, mut quote) = (Vec::new(), String::new(), 0i32, None);
+    for ch in list.chars() {
+        match (quote, ch) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, '"' | '\'') => quote = Some(ch),
+            (None, '[' | '{') => depth += 1,
+            (None, ']' | '}') => depth -= 1,
+            (None, ',') if depth == 0 => {
+                out.push(cur.trim().to_string());
+                cur.clear();
+                continue;
+            }
+            _ => {}
+        }
+        cur.push(ch);
+    }
+    out.push(cur.trim().to_string());
+    out
+}
+
+/// Parses every `--vary KEY=V1,V2,...`; all problems are reported together.
+fn parse_axes(vary: &[String]) -> Result<Axes> {
+    let mut axes: Axes = Vec::new();
+    let mut errors = Vec::new();
+    for v in vary {
+        let Some((k, vals)) = v.split_once('=') else {
+            errors.push(format!("--vary {v}: expected KEY=V1,V2,..."));
+            continue;
+        };
+        let k = k.trim().to_string();
+        let vals = split_values(vals);
+        if axes.iter().any(|(a, _)| *a == k) {
+            errors.push(format!(
+                "--vary {v}: `{k}` is varied twice; give all its values in one --vary"
+            ));
+        } else if vals.iter().any(String::is_empty) {
+            errors.push(format!("--vary {v}: an empty value"));
+        } else {
+            axes.push((k, vals));
+        }
+    }
+    anyhow::ensure!(errors.is_empty(), "{}", errors.join("\n"));
+    Ok(axes)
+}
+
+/// `e` with the overrides of `--vary` (keys `varied`) named as such instead of `--set`.
+fn name_vary(e: ConfigError, varied: &str) -> ConfigError {
+    let from_vary = |key: &str| {
+        key == varied
+            || key
+                .strip_prefix(varied)
+                .is_some_and(|r| r.starts_with(['.', '[']))
+    };
+    match e {
+        ConfigError::OutOfRange {
+            path,
+            place,
+            key,
+            value,
+            allowed,
+        } if place == "--set" && from_vary(&key) => ConfigError::OutOfRange {
+            path,
+            place: "--vary".into(),
+            key,
+            value,
+            allowed,
+        },
+        ConfigError::WrongType {
+            path,
+            place,
+            key,
+            value,
+            message,
+        } if place == "--set" && from_vary(&key) => ConfigError::WrongType {
+            path,
+            place: "--vary".into(),
+            key,
+            value,
+            message,
+        },
+        ConfigError::BadOverride { text, reason }
+            if text
+                .split_once('=')
+                .is_some_and(|(k, _)| from_vary(k.trim())) =>
+        {
+            ConfigError::Parse {
+                path: "--vary".into(),
+                message: format!("{text}: {reason}"),
+            }
+        }
+        ConfigError::Many(list) => {
+            ConfigError::Many(list.into_iter().map(|e| name_vary(e, varied)).collect())
+        }
+        other => other,
+    }
+}
+
+/// Loads the scenario with every single varied value (cheap: no model is built), so that every
+/// bad value is reported at once, named `--vary`.
+fn check_values(a: &ScenarioArgs, axes: &Axes) -> Result<()> {
+    let mut errors = Vec::new();
+    for (k, vals) in axes {
+        for v in vals {
+            let mut set = a.set.clone();
+            set.push(format!("{k}={v}"));
+            if let Err(e) = Scenario::load(&a.scenario, &set) {
+                errors.push(name_vary(e, k).to_string());
+            }
+        }
+    }
+    anyhow::ensure!(errors.is_empty(), "{}", errors.join("\n"));
+    Ok(())
+}
+
+/// Every combination of the varied values, first key slowest.
+fn combinations(vary: &Axes) -> Vec<Vec<String>> {
+    let mut out = vec![Vec::new()];
+    for (_, values) in vary {
+        out = out
+            .into_iter()
+            .flat_map(|c| {
+                values.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.push(v.clone());
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// The number of parallel runs: `jobs` (default: the cores) bounded by the number of runs.
+fn job_count(jobs: Option<usize>, runs: usize) -> Result<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let asked = jobs.unwrap_or(cores);
+    anyhow::ensure!(asked >= 1, "--jobs 0: at least one run at a time");
+    if asked > runs {
+        if jobs.is_some() {
+            eprintln!("--jobs {asked}: {runs} runs, so {runs} at a time");
+        }
+        return Ok(runs);
+    }
+    Ok(asked)
+}
+
+/// What is in the sweep folder `out` that a new sweep replaces (with `overwrite`), or why it
+/// cannot be used. Only a folder holding nothing but `sweep.csv` and `run_NNNN` results folders
+/// is replaced, and only their files are removed ([`clear_folder`]). Checked before the runs
+/// are built, so that a refused folder costs nothing.
+fn check_folder(out: &Path, overwrite: bool) -> Result<Vec<std::path::PathBuf>> {
+    if out.exists() && !out.is_dir() {
+        anyhow::bail!(
+            "--out {}: exists and is not a folder; choose another sweep folder",
+            out.display()
+        );
+    }
+    let entries: Vec<_> = match std::fs::read_dir(out) {
+        Ok(d) => d.collect::<std::io::Result<_>>()?,
+        Err(_) => Vec::new(),
+    };
+    if entries.is_empty() {
+        return Ok(Vec::new());
+    }
+    anyhow::ensure!(
+        overwrite,
+        "--out {}: the folder exists and is not empty; pass --overwrite to replace an earlier sweep",
+        out.display()
+    );
+    let is_run = |name: &str| {
+        name.strip_prefix("run_")
+            .is_some_and(|n| n.len() == 4 && n.bytes().all(|b| b.is_ascii_digit()))
+    };
+    let foreign: Vec<String> = entries
+        .iter()
+        .map(|e| (e.file_name().to_string_lossy().into_owned(), e.path()))
+        .filter(|(n, p)| !(n == TABLE || (is_run(n) && is_results_folder(p))))
+        .map(|(n, _)| n)
+        .collect();
+    anyhow::ensure!(
+        foreign.is_empty(),
+        "--out {}: not replaced even with --overwrite: it is not a sweep folder (it holds {}, which no sweep wrote there); choose another folder",
+        out.display(),
+        foreign.join(", ")
+    );
+    Ok(entries.iter().map(|e| e.path()).collect())
+}
+
+/// Removes the `entries` of an earlier sweep found by [`check_folder`] and creates `out`.
+fn clear_folder(out: &Path, entries: &[std::path::PathBuf]) -> Result<()> {
+    for e in entries {
+        if e.is_dir() {
+            remove_results(e)?;
+            std::fs::remove_dir(e).with_context(|| format!("removing {}", e.display()))?;
+        } else {
+            std::fs::remove_file(e).with_context(|| format!("removing {}", e.display()))?;
+        }
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    Ok(())
+}
+
+/// How one run of the sweep ended.
+enum Outcome {
+    /// Its summary (complete, or partial when interrupted).
+    Ran(serde_json::Value),
+    /// It failed.
+    Failed(anyhow::Error),
+    /// An interrupt came before it started: no folder was created.
+    NotStarted,
+}
+
+/// Runs combination `i` into `out/run_NNNN`, unless an interrupt came first.
+fn run_one(out: &Path, i: usize, sc: &Scenario, drill: &Drill) -> Outcome {
+    if interrupt::stop_flag().is_stop_requested() {
+        return Outcome::NotStarted;
+    }
+    let go = || -> Result<serde_json::Value> {
+        let mut state = drill.initial_state()?;
+        let mut dir = ResultsDir::create_with(out.join(run_name(i)), false, sc.output.clone())?;
+        let stop = interrupt::stop_flag();
+        let result = drill.run(&mut state, dir.recorder(), Some(stop), |_| {});
+        let summary = finish_run(
+            dir,
+            result,
+            |s| (s.interrupted, s.simulated_s),
+            |_| Ok(()),
+            true,
+        )?;
+        Ok(serde_json::to_value(&summary)?)
+    };
+    match go() {
+        Ok(v) => Outcome::Ran(v),
+        Err(e) => Outcome::Failed(e),
+    }
+}
+
+fn run_name(i: usize) -> String {
+    format!("run_{:04}", i + 1)
+}
+
+/// Loads and builds every combination (in parallel: the eigen-decompositions are a large part
+/// of a short run); all failures are reported together, each with its combination.
+fn build_all(
+    a: &ScenarioArgs,
+    axes: &Axes,
+    combos: &[Vec<String>],
+    pool: &rayon::ThreadPool,
+) -> Result<Vec<(Scenario, Drill)>> {
+    use rayon::prelude::*;
+    let built: Vec<Result<(Scenario, Drill)>> = pool.install(|| {
+        combos
+            .par_iter()
+            .map(|c| {
+                let mut set = a.set.clone();
+                set.extend(axes.iter().zip(c).map(|((k, _), v)| format!("{k}={v}")));
+                let sa = ScenarioArgs {
+                    scenario: a.scenario.clone(),
+                    set,
+                };
+                let sc = load(&sa)?;
+                let drill = build_drill(&sa, &sc)?;
+                Ok((sc, drill))
+            })
+            .collect()
+    });
+    let mut errors = Vec::new();
+    let mut ok = Vec::new();
+    for (i, (c, r)) in combos.iter().zip(built).enumerate() {
+        match r {
+            Ok(x) => ok.push(x),
+            Err(e) => {
+                let values: Vec<String> = axes
+                    .iter()
+                    .zip(c)
+                    .map(|((k, _), v)| format!("{k}={v}"))
+                    .collect();
+                errors.push(format!(
+                    "{} (--vary {}): {e:#}",
+                    run_name(i),
+                    values.join(" ")
+                ));
+            }
+        }
+    }
+    anyhow::ensure!(errors.is_empty(), "{}", errors.join("\n"));
+    Ok(ok)
+}
+
+/// `tophammer sweep`.
+pub fn sweep(
+    a: &ScenarioArgs,
+    out: &Path,
+    overwrite: bool,
+    vary: &[String],
+    jobs: Option<usize>,
+) -> Result<()> {
+    use rayon::prelude::*;
+    let axes = parse_axes(vary)?;
+    let earlier = check_folder(out, overwrite)?;
+    check_values(a, &axes)?;
+    let combos = combinations(&axes);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(job_count(jobs, combos.len())?)
+        .build()?;
+    let scenarios = build_all(a, &axes, &combos, &pool)?;
+    interrupt::stoppable();
+    clear_folder(out, &earlier)?;
+    let results: Vec<Outcome> = pool.install(|| {
+        scenarios
+            .par_iter()
+            .enumerate()
+            .map(|(i, (sc, drill))| run_one(out, i, sc, drill))
+            .collect()
+    });
+    let counts = write_table(out, &axes, &combos, &results)
+        .with_context(|| format!("writing {}", out.join(TABLE).display()))?;
+    report(out, combos.len(), counts)
+}
+
+/// Runs that failed, were interrupted (partial) and were not started.
+type Counts = (usize, usize, usize);
+
+/// Writes `sweep.csv`: one row per combination, in combination order (the same table for any
+/// number of jobs), with the summary, or the error, or `not started (interrupted)`.
+fn write_table(
+    out: &Path,
+    axes: &Axes,
+    combos: &[Vec<String>],
+    results: &[Outcome],
+) -> Result<Counts> {
+    let mut w = csv::Writer::from_path(out.join(TABLE))?;
+    let mut header = vec!["run".to_string()];
+    header.extend(axes.iter().map(|(k, _)| k.clone()));
+    let fields: Vec<String> = results
+        .iter()
+        .find_map(|r| match r {
+            Outcome::Ran(serde_json::Value::Object(o)) => Some(o.keys().cloned().collect()),
+            _ => None,
+        })
+        .unwrap_or_default();
+    header.extend(fields.iter().cloned());
+    header.push("error".into());
+    w.write_record(&header)?;
+    let (mut failed, mut partial, mut not_started) = (0, 0, 0);
+    for (i, (c, r)) in combos.iter().zip(results).enumerate() {
+        let mut row = vec![run_name(i)];
+        row.extend(c.iter().cloned());
+        let blank = || fields.iter().map(|_| String::new());
+        match r {
+            Outcome::Ran(v) => {
+                partial += usize::from(v["interrupted"] == serde_json::Value::Bool(true));
+                row.extend(fields.iter().map(|f| v[f].to_string()));
+                row.push(String::new());
+            }
+            Outcome::Failed(e) => {
+                failed += 1;
+                row.extend(blank());
+                row.push(format!("{e:#}"));
+            }
+            Outcome::NotStarted => {
+                not_started += 1;
+                row.extend(blank());
+                row.push("not started (interrupted)".into());
+            }
+        }
+        w.write_record(&row)?;
+    }
+    w.flush()?;
+    Ok((failed, partial, not_started))
+}
+
+/// The console line of a finished sweep, and its error when a run failed.
+fn report(out: &Path, n: usize, (failed, partial, not_started): Counts) -> Result<()> {
+    let table = out.join(TABLE);
+    if let Some((_, name)) = interrupt::received() {
+        println!(
+            "interrupted by {name}: {} of {n} runs complete, {partial} partial, {failed} failed, {not_started} not started; summaries in {}",
+            n - partial - failed - not_started,
+            table.display()
+        );
+        return Ok(());
+    }
+    println!(
+        "{n} runs ({failed} failed); summaries in {}",
+        table.display()
+    );
+    anyhow::ensure!(failed == 0, "{failed} of {n} runs failed (see {TABLE})");
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vary_values_split_at_top_level_commas_only() {
+        assert_eq!(split_values("4e6, 5e6"), ["4e6", "5e6"]);
+        assert_eq!(
+            split_values("[0.5, 1.0],[2.0]"),
+            ["[0.5, 1.0]", "[2.0]"],
+            "arrays are whole values"
+        );
+        assert_eq!(
+            split_values("{ steps = [[0, 1], [1, 2]] },\"a,b\""),
+            ["{ steps = [[0, 1], [1, 2]] }", "\"a,b\""]
+        );
+        assert_eq!(
+            split_values("1,"),
+            ["1", ""],
+            "an empty value stays visible"
+        );
+    }
+
+    #[test]
+    fn a_key_varied_twice_and_every_bad_option_are_reported_together() {
+        let e = parse_axes(&["a=1,2".into(), "b".into(), "a=3".into(), "c=1,,2".into()])
+            .unwrap_err()
+            .to_string();
+        for part in [
+            "--vary b: expected",
+            "`a` is varied twice",
+            "--vary c=1,,2: an empty",
+        ] {
+            assert!(e.contains(part), "missing `{part}` in: {e}");
+        }
+    }
+
+    #[test]
+    fn jobs_are_bounded_by_the_number_of_runs() {
+        assert_eq!(job_count(Some(100_000), 3).unwrap(), 3);
+        assert_eq!(job_count(Some(2), 3).unwrap(), 2);
+        assert!(job_count(Some(0), 3).is_err());
+    }
+}

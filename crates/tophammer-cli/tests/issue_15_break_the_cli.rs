@@ -1,0 +1,256 @@
+//! Issue 15: the command line tried as a new user would, with bad input and faults. Found:
+//! `--overwrite` deleted a folder holding a foreign `status.json` (and a thesis beside it);
+//! interrupted runs and sweeps exited 0 and a sweep kept starting runs; `circuits` ignored
+//! SIGTERM and wrote `complete` before its plot; `--vary` took one key twice and blamed its
+//! values on `--set`; `--jobs 100000` sat silent; `sweep --out FILE` gave an error without
+//! the path. Each test here checks one of those through the binary: exit status, console,
+//! and what is left on disk.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tophammer"))
+}
+
+fn scenario(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../scenarios/{name}.toml"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("tophammer-i15-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    let _ = std::fs::remove_file(&d);
+    d
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// Waits (at most 120 s) until `file` holds more than `bytes`.
+fn wait_for(file: &Path, bytes: u64) {
+    let t0 = Instant::now();
+    while std::fs::metadata(file).map(|m| m.len()).unwrap_or(0) <= bytes {
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "{} was not written in 120 s",
+            file.display()
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+fn kill(child: &std::process::Child, signal: &str) {
+    Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+}
+
+#[test]
+fn overwrite_refuses_a_folder_that_is_not_provably_a_results_folder_and_touches_nothing() {
+    let out = tmp("thesis");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("status.json"), r#"{"build":"ok"}"#).unwrap();
+    std::fs::write(out.join("thesis.tex"), "chapter 1").unwrap();
+    let res = bin()
+        .arg("circuits")
+        .arg(scenario("circuits"))
+        .args(["--set", "circuits.t_end_s=0.01", "--overwrite", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(res.status.code(), Some(1));
+    let err = text(&res.stderr);
+    assert!(
+        err.contains("not provably a tophammer results folder")
+            && err.contains("not a tophammer status file"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("thesis.tex")).unwrap(),
+        "chapter 1"
+    );
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn circuits_stops_on_sigterm_with_status_143_marked_partial_and_its_plot_listed() {
+    // An hour of circuits: far longer than the test; SIGTERM must stop it (it was ignored).
+    let out = tmp("circuits-term");
+    let child = bin()
+        .arg("circuits")
+        .arg(scenario("circuits"))
+        .args(["--set", "circuits.t_end_s=3600", "--out"])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&out.join("circuits.csv"), 100_000);
+    kill(&child, "-TERM");
+    let res = child.wait_with_output().unwrap();
+    assert_eq!(res.status.code(), Some(143), "{}", text(&res.stderr));
+    assert!(
+        text(&res.stdout).contains("interrupted"),
+        "{}",
+        text(&res.stdout)
+    );
+    let status = std::fs::read_to_string(out.join("status.json")).unwrap();
+    assert!(
+        status.contains("\"partial\"") && status.contains("SIGTERM"),
+        "{status}"
+    );
+    // The plot is drawn before status.json is written, so the manifest lists it.
+    assert!(out.join("circuits.png").exists());
+    assert!(status.contains("\"circuits.png\""), "{status}");
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn an_interrupted_sweep_exits_130_says_so_and_starts_no_new_run() {
+    let out = tmp("sweep-int");
+    let child = bin()
+        .arg("sweep")
+        .arg(scenario("paper"))
+        .args([
+            "--set",
+            "drilling.duration_s=600",
+            "--vary",
+            "drilling.commands.rotation_valve=0.6,0.7,0.8",
+            "--jobs",
+            "1",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&out.join("run_0001/strain.csv"), 100_000);
+    kill(&child, "-INT");
+    let res = child.wait_with_output().unwrap();
+    let (stdout, stderr) = (text(&res.stdout), text(&res.stderr));
+    assert_eq!(res.status.code(), Some(130), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("interrupted by SIGINT") && stdout.contains("2 not started"),
+        "{stdout}"
+    );
+    let status = std::fs::read_to_string(out.join("run_0001/status.json")).unwrap();
+    assert!(status.contains("\"partial\""), "{status}");
+    for run in ["run_0002", "run_0003"] {
+        assert!(
+            !out.join(run).exists(),
+            "{run} was created after the interrupt"
+        );
+    }
+    let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert_eq!(
+        table.matches("not started (interrupted)").count(),
+        2,
+        "{table}"
+    );
+    std::fs::remove_dir_all(&out).ok();
+}
+
+fn sweep(args: &[&str], out: &Path) -> Output {
+    bin()
+        .arg("sweep")
+        .arg(scenario("paper"))
+        .args(["--set", "drilling.duration_s=0.005"])
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn vary_refuses_a_key_twice_and_reports_every_bad_value_named_vary() {
+    let out = tmp("vary-bad");
+    let res = sweep(
+        &[
+            "--vary",
+            "drilling.commands.rotation_valve=0.6",
+            "--vary",
+            "drilling.commands.rotation_valve=0.7",
+        ],
+        &out,
+    );
+    assert_eq!(res.status.code(), Some(1));
+    let err = text(&res.stderr);
+    assert!(err.contains("is varied twice"), "{err}");
+    let res = sweep(&["--vary", "drill_string.rod.area_m2=-1,1e-3,-2"], &out);
+    assert_eq!(res.status.code(), Some(1));
+    let err = text(&res.stderr);
+    for v in ["-1", "-2"] {
+        assert!(
+            err.contains(&format!("--vary: key `drill_string.rod.area_m2` = {v}:")),
+            "value {v} not reported as --vary: {err}"
+        );
+    }
+    assert!(!err.contains("--set"), "{err}");
+    assert!(!out.exists(), "no folder for a refused sweep");
+}
+
+#[test]
+fn sweep_folder_errors_name_the_path_and_the_reason() {
+    let file = tmp("sweep-file");
+    std::fs::write(&file, "x").unwrap();
+    let res = sweep(&["--vary", "drilling.commands.rotation_valve=0.6"], &file);
+    let err = text(&res.stderr);
+    assert!(
+        res.status.code() == Some(1)
+            && err.contains(&file.display().to_string())
+            && err.contains("not a folder"),
+        "{err}"
+    );
+    std::fs::remove_file(&file).ok();
+    let dir = tmp("sweep-foreign");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("data.txt"), "mine").unwrap();
+    let res = sweep(
+        &[
+            "--vary",
+            "drilling.commands.rotation_valve=0.6",
+            "--overwrite",
+        ],
+        &dir,
+    );
+    let err = text(&res.stderr);
+    assert!(
+        res.status.code() == Some(1)
+            && err.contains("not a sweep folder")
+            && err.contains("data.txt")
+            && !err.contains("pass --overwrite"),
+        "{err}"
+    );
+    assert!(dir.join("data.txt").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn jobs_beyond_the_number_of_runs_are_bounded_and_said() {
+    let out = tmp("jobs");
+    let t0 = Instant::now();
+    let res = sweep(
+        &[
+            "--vary",
+            "drilling.commands.rotation_valve=0.6,0.7",
+            "--jobs",
+            "100000",
+        ],
+        &out,
+    );
+    let err = text(&res.stderr);
+    assert!(res.status.success(), "{err}");
+    assert!(
+        err.contains("--jobs 100000: 2 runs, so 2 at a time"),
+        "{err}"
+    );
+    // It took over 50 s before (100000 threads); two 5 ms runs take a few seconds.
+    assert!(t0.elapsed() < Duration::from_secs(60), "{:?}", t0.elapsed());
+    std::fs::remove_dir_all(&out).ok();
+}
