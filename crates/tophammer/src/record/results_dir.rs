@@ -324,7 +324,7 @@ impl ResultsDir {
     /// the earlier run are removed first, but only if the folder is provably a results folder
     /// (see [`remove_results`]): a folder of other files is never touched. Two processes
     /// creating one folder at once are kept apart by a lock file beside it (see
-    /// [`FolderLock`]): the second waits, then finds the folder taken.
+    /// `FolderLock` in `record/folder.rs`): the second waits, then finds the folder taken.
     pub fn create_with(
         path: impl AsRef<Path>,
         overwrite: bool,
