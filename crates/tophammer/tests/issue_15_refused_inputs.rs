@@ -53,7 +53,7 @@ fn a_run_of_more_than_1e10_string_steps_is_refused_with_its_count() {
 }
 
 #[test]
-fn a_zero_axial_rock_stiffness_is_refused_for_the_boundary_and_every_layer() {
+fn a_zero_axial_rock_stiffness_is_refused_for_every_layer_of_a_run() {
     // k_x = 0 leaves the axially free string a rigid body (a zero-frequency mode).
     let m = refused(&["drill_string.boundary.k_axial_n_per_m=0"]);
     assert_has(

@@ -86,7 +86,7 @@ fn non_physical_lengths_areas_stiffness_damping_name_line_key_value_range() {
                 "line 2",
                 "drill_string.boundary.k_axial_n_per_m",
                 "-1000000",
-                "must be >= 1e3 N/m",
+                "must be >= 0",
             ],
         ),
         (

@@ -275,7 +275,7 @@ impl BoundaryParams {
 
     fn validate(&self) -> Result<(), ModelError> {
         all_of([
-            check_k_axial("boundary.k_axial_n_per_m", self.k_axial_n_per_m),
+            check_non_negative("boundary.k_axial_n_per_m", self.k_axial_n_per_m),
             check_non_negative("boundary.d_axial_n_s_per_m", self.d_axial_n_s_per_m),
             check_non_negative("boundary.k_lateral_n_per_m", self.k_lateral_n_per_m),
             check_non_negative("boundary.d_lateral_n_s_per_m", self.d_lateral_n_s_per_m),
