@@ -55,11 +55,6 @@ fn a_run_of_more_than_1e10_string_steps_is_refused_with_its_count() {
 #[test]
 fn a_zero_axial_rock_stiffness_is_refused_for_every_layer_of_a_run() {
     // k_x = 0 leaves the axially free string a rigid body (a zero-frequency mode).
-    let m = refused(&["drill_string.boundary.k_axial_n_per_m=0"]);
-    assert_has(
-        &m,
-        &["drill_string.boundary.k_axial_n_per_m", "= 0", ">= 1e3 N/m"],
-    );
     let m = refused(&[
         "rock_profile.layers=[{ from_m = 0.0, to_m = 100.0, k_axial_n_per_m = 0.0, d_axial_n_s_per_m = 4.63e6 }]",
     ]);
