@@ -185,7 +185,10 @@ fn existing_folders_are_protected() {
     std::fs::create_dir_all(&other).unwrap();
     std::fs::write(other.join("thesis.tex"), "precious").unwrap();
     let err = ResultsDir::create(&other, true).unwrap_err().to_string();
-    assert!(err.contains("not a results folder"), "error: {err}");
+    assert!(
+        err.contains("not provably a tophammer results folder"),
+        "error: {err}"
+    );
     assert!(other.join("thesis.tex").is_file(), "nothing deleted");
 
     // An existing empty folder is fine without overwrite.
