@@ -16,7 +16,9 @@ use tophammer::impact::{run_impact, IMPACT_GROUP};
 use tophammer::plot::{line_plot_streamed, StreamedPanel, StreamedSeries};
 use tophammer::record::{Columns, Recorder, ResultsDir, RunStatus};
 use tophammer::scenario::Scenario;
-use tophammer::simulator::{Drill, DRILL_GROUP, STRAIN_GROUP};
+use tophammer::simulator::{
+    drill_channel, gauge_channel, strain_channel, Drill, DRILL_GROUP, STRAIN_GROUP,
+};
 use tophammer::SimError;
 
 #[derive(Parser)]
@@ -560,13 +562,33 @@ fn plot_drill(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
         &format!("{name}: plunger position and velocity, rotation speed (Fig. 10)"),
         "t [s]",
         vec![
-            drill("position [m]", "feed cylinder x", "feed.x", 1.0),
-            drill("velocity [m/min]", "feed cylinder v", "feed.v", 60.0),
-            drill("rotation [rpm]", "motor speed", "rotation.speed", rpm),
-            drill("boundary d [MN s/m]", "d_x", "rock.d_axial", 1e-6),
+            drill(
+                "position [m]",
+                "feed cylinder x",
+                drill_channel::feed_x,
+                1.0,
+            ),
+            drill(
+                "velocity [m/min]",
+                "feed cylinder v",
+                drill_channel::feed_v,
+                60.0,
+            ),
+            drill(
+                "rotation [rpm]",
+                "motor speed",
+                drill_channel::rotation_speed,
+                rpm,
+            ),
+            drill(
+                "boundary d [MN s/m]",
+                "d_x",
+                drill_channel::rock_d_axial,
+                1e-6,
+            ),
         ],
     )?;
-    let gauge = "string.gauge_0.stress";
+    let gauge = &gauge_channel(0, "stress");
     line_plot_streamed(
         out.join("stress_wave_run.png"),
         &format!("{name}: stress wave during drilling and the boundary values (Fig. 8)"),
@@ -583,24 +605,38 @@ fn plot_drill(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
                     None,
                 )],
             },
-            drill("boundary k [MN/m]", "k_x", "rock.k_axial", 1e-6),
-            drill("boundary d [MN s/m]", "d_x", "rock.d_axial", 1e-6),
+            drill(
+                "boundary k [MN/m]",
+                "k_x",
+                drill_channel::rock_k_axial,
+                1e-6,
+            ),
+            drill(
+                "boundary d [MN s/m]",
+                "d_x",
+                drill_channel::rock_d_axial,
+                1e-6,
+            ),
         ],
     )?;
     // Fig. 9: one impact cycle, from the third-last to the second-last blow start (the last
     // three starts, row index and time, are kept while streaming the force).
     let mut starts: Vec<(u64, f64)> = Vec::new();
     let (mut i, mut before) = (0u64, None::<f64>);
-    cols.for_each_row(STRAIN_GROUP, &["t", "percussion.force"], |r| {
-        if before.is_some_and(|b| b <= 0.0) && r[1] > 0.0 {
-            if starts.len() == 3 {
-                starts.remove(0);
+    cols.for_each_row(
+        STRAIN_GROUP,
+        &["t", strain_channel::percussion_force],
+        |r| {
+            if before.is_some_and(|b| b <= 0.0) && r[1] > 0.0 {
+                if starts.len() == 3 {
+                    starts.remove(0);
+                }
+                starts.push((i, r[0]));
             }
-            starts.push((i, r[0]));
-        }
-        (i, before) = (i + 1, Some(r[1]));
-        Ok(())
-    })?;
+            (i, before) = (i + 1, Some(r[1]));
+            Ok(())
+        },
+    )?;
     if let [(i0, t0), (i1, _), _] = starts[..] {
         line_plot_streamed(
             out.join("impact_cycle.png"),
