@@ -46,7 +46,7 @@
 use faer::Mat;
 
 use super::element::{to_global, BeamElement, BendingMatrix, ElementMatrix};
-use super::params::{DrillEndSupport, DrillStringParams, Family, SegmentParams};
+use super::params::{BoundaryParams, DrillEndSupport, DrillStringParams, Family, SegmentParams};
 use crate::error::ModelError;
 use crate::linalg::generalized_symmetric_eigen;
 
@@ -345,6 +345,18 @@ impl FamilyParts {
 }
 
 impl AssembledString {
+    /// The same matrices with the bit-rock springs and dampers of `boundary` (Fig. 4) in place
+    /// of the built ones: only the boundary terms change, not the elements.
+    pub fn with_boundary(&self, boundary: &BoundaryParams) -> Self {
+        let mut out = self.clone();
+        for fm in out.families.iter_mut() {
+            let (k, d) = boundary.of(fm.family);
+            fm.k_boundary = k;
+            fm.d_boundary = d;
+        }
+        out
+    }
+
     /// Assembles eqs. (14)-(21) with the boundary conditions of Fig. 4, the lateral family
     /// with the element of `params.lateral`; checks the static compression against the
     /// lateral buckling load.

@@ -232,12 +232,7 @@ impl DenseReducedString {
         let mut params = self.params.clone();
         params.boundary = *boundary;
         params.validate()?;
-        let mut assembled = (*self.assembled).clone();
-        for fm in assembled.families.iter_mut() {
-            let (k, d) = boundary.of(fm.family);
-            fm.k_boundary = k;
-            fm.d_boundary = d;
-        }
+        let assembled = self.assembled.with_boundary(boundary);
         let reductions = self
             .families
             .iter()

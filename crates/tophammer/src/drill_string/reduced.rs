@@ -283,12 +283,7 @@ impl ReducedString {
         let mut params = self.params.clone();
         params.boundary = *boundary;
         params.validate()?;
-        let mut assembled = (*self.assembled).clone();
-        for fm in assembled.families.iter_mut() {
-            let (k, d) = boundary.of(fm.family);
-            fm.k_boundary = k;
-            fm.d_boundary = d;
-        }
+        let assembled = self.assembled.with_boundary(boundary);
         let mut families = Vec::with_capacity(self.families.len());
         let mut offset = 0;
         for f in &self.families {

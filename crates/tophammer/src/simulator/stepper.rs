@@ -72,6 +72,15 @@ pub struct PlantReading {
     pub measurements: Measurements,
 }
 
+/// The loads of an interval on the string, held over it: the feed force at the drill end
+/// \[N\], the rock's axial `(k, d)` under the bit \[N/m, N s/m\] and the percussion's hold.
+#[derive(Debug, Clone, Copy)]
+struct IntervalLoads {
+    f_rock: f64,
+    rock: (f64, f64),
+    hold: PercussionHold,
+}
+
 /// The string rows the coupled loop evaluates.
 #[derive(Debug, Clone)]
 struct Rows {
@@ -400,12 +409,15 @@ impl<S: StringModel> Stepper<S> {
         self.feed.advance(&mut state.feed, t_next, &fin)?;
         self.rotation.advance(&mut state.rotation, t_next, &rin_h)?;
         // the string and the percussion
-        let hold = drill.percussion.hold(q_perc, p_perc, dt);
-        let rock_kd = (
-            plant.rock.boundary.k_axial_n_per_m,
-            plant.rock.boundary.d_axial_n_s_per_m,
-        );
-        let whole = self.advance_string(drill, state, f_rock, rock_kd, &hold, obs, stop)?;
+        let loads = IntervalLoads {
+            f_rock,
+            rock: (
+                plant.rock.boundary.k_axial_n_per_m,
+                plant.rock.boundary.d_axial_n_s_per_m,
+            ),
+            hold: drill.percussion.hold(q_perc, p_perc, dt),
+        };
+        let whole = self.advance_string(drill, state, &loads, obs, stop)?;
         state.bit = self.bit.motion;
         check_bit(state.bit.u, t_next)?;
         if whole {
@@ -420,18 +432,15 @@ impl<S: StringModel> Stepper<S> {
     /// (energy accounting), the drill-end displacement while the percussion force acts, and
     /// the rows `obs` wants; quiet spans come from the held-step tables. Returns `false` if
     /// `stop` was raised before the interval's last step.
-    // the interval's loads, the observer and the stop flag: each is needed
-    #[allow(clippy::too_many_arguments)]
     fn advance_string(
         &mut self,
         drill: &Drill<S>,
         state: &mut DrillState<S::State>,
-        f_rock: f64,
-        rock: (f64, f64),
-        hold: &PercussionHold,
+        loads: &IntervalLoads,
         obs: &mut impl Observer,
         stop: Option<&StopFlag>,
     ) -> Result<bool, SimError> {
+        let rock = loads.rock;
         let dt = self.string.dt();
         let ts = S::steps_taken(&state.string) as f64 * dt;
         if obs.string_row_due(ts) {
@@ -456,14 +465,12 @@ impl<S: StringModel> Stepper<S> {
                     return Ok(false);
                 }
             }
-            if let Some(m) =
-                self.quiet_span(drill, state, f_rock, rock, hold, self.n_sub - j, obs)?
-            {
+            if let Some(m) = self.quiet_span(drill, state, loads, self.n_sub - j, obs)? {
                 j += m as u64;
                 continue;
             }
             j += 1;
-            self.stepped_step(drill, state, f_rock, rock, hold, obs)?;
+            self.stepped_step(drill, state, loads, obs)?;
         }
         Ok(true)
     }
@@ -472,18 +479,15 @@ impl<S: StringModel> Stepper<S> {
     /// of the interval: no percussion force, no wave window open, the linear contact law (so
     /// the bit force is the boundary's remainder, linear in the bit's motion), the drill-end
     /// force the held feed force. Returns its length.
-    // the interval's loads and the observer: each is needed
-    #[allow(clippy::too_many_arguments)]
     fn quiet_span(
         &mut self,
         drill: &Drill<S>,
         state: &mut DrillState<S::State>,
-        f_rock: f64,
-        rock: (f64, f64),
-        hold: &PercussionHold,
+        loads: &IntervalLoads,
         left: u64,
         obs: &mut impl Observer,
     ) -> Result<Option<usize>, SimError> {
+        let IntervalLoads { f_rock, rock, hold } = *loads;
         let Some(held) = self.held.as_mut() else {
             return Ok(None);
         };
@@ -521,7 +525,7 @@ impl<S: StringModel> Stepper<S> {
             let mut trial = pc.clone();
             if drill
                 .percussion
-                .force_held(&mut trial, step as f64 * dt, dt, hold)
+                .force_held(&mut trial, step as f64 * dt, dt, &hold)
                 != 0.0
             {
                 break;
@@ -567,17 +571,16 @@ impl<S: StringModel> Stepper<S> {
         &mut self,
         drill: &Drill<S>,
         state: &mut DrillState<S::State>,
-        f_rock: f64,
-        rock: (f64, f64),
-        hold: &PercussionHold,
+        loads: &IntervalLoads,
         obs: &mut impl Observer,
     ) -> Result<(), SimError> {
+        let IntervalLoads { f_rock, rock, hold } = *loads;
         let dt = self.string.dt();
         let step = S::steps_taken(&state.string);
         let ts = step as f64 * dt;
         let f_perc = drill
             .percussion
-            .force_held(&mut state.percussion, ts, dt, hold);
+            .force_held(&mut state.percussion, ts, dt, &hold);
         let blow = f_perc != 0.0;
         state.percussion_force_n = f_perc;
         let rows = &self.rows;
