@@ -13,7 +13,9 @@
 //!    difference `(dk, dd)` acts as a bit-end force `-(dk u_b + dd v_b)` from the previous string
 //!    step (explicit, one step of lag); with `rock.bit_contact = "unilateral"` that force also
 //!    cancels the whole boundary while it would pull the bit (`rock/contact.rs`);
-//! 2. the operator commands and the percussion flow and pressure are read from their signals;
+//! 2. the sensors sample the plant, and the interval's commands are taken: the schedules of
+//!    `[drilling.commands]`, a controller's held commands, or the caller's
+//!    ([`Drill::advance`]);
 //! 3. the rock's resisting force on the feed, `F_rock(v)` (eq. 29 solved for the force that
 //!    makes its steady penetration rate equal the feed speed `v`), and its load torque on the
 //!    motor, `T_load(w)` (eq. 30), are evaluated at the current feed speed and rotation speed
@@ -31,7 +33,8 @@
 //! about 0.19 ms (`docs/model/rock.md`, "As a load on the hydraulic circuits"); the default
 //! 0.1 ms is inside it. [`Drill::new`] refuses an `H` beyond the limit of the scenario's own
 //! feed mass and rock ([`Drill::exchange_stability_limit`], `2 m / c` less 10 %). During a run,
-//! a feed speed, rotation speed or gauge strain beyond every physical bound stops the run with
+//! a feed speed, rotation speed, gauge strain or bit displacement from the rock surface beyond
+//! every physical bound stops the run with
 //! [`SimError::Runaway`]; what was recorded is kept and the results are marked failed.
 //! The string and percussion do not feed back on the hydraulics (the paper's assumption of
 //! constant contact); their coupling to the rock is through the boundary values.
@@ -41,9 +44,9 @@
 //! # Controllers
 //!
 //! With a [`Controller`] (the scenario's `[controller]`, or any user type through
-//! [`Drill::run_with_controller`]), step 2 changes: at each interval start
-//! the sensors ([`Sensors`](crate::control::Sensors)) are offered the true measurements of that instant (the circuit
-//! outputs, gauge 0's strain, the depth, the percussion flow and pressure of the last
+//! [`Drill::run_with_controller`]), step 2 reads it: at each interval start the sensors
+//! ([`Sensors`](crate::control::Sensors)) are offered the true measurements of that instant (the
+//! circuit outputs, gauge 0's strain, the depth, the percussion flow and pressure of the last
 //! interval); when the controller's sample is due it reads the sensors' delayed reading and
 //! returns its commands, which replace the schedules of `[drilling.commands]` it sets and are
 //! held until its next sample (ZOH). Without a controller the schedules act directly, as
@@ -56,7 +59,6 @@
 //! finished blow gives a row of the `blows` group, the `wave.*` channels of the `drill` group,
 //! the summary's wave figures and the controller's `reflected_*_fraction` measurements (of a
 //! second analyser that adds the sensors' strain noise, when they have some).
-
 //!
 //! # The step API
 //!
