@@ -617,18 +617,8 @@ impl Scenario {
         );
         push("impact", self.impact.validate());
         let ds_dt = self.drill_string.time_step_s;
-        push(
-            "impact",
-            crate::error::check_param(
-                "sample_period_s",
-                self.impact.sample_period_s,
-                self.impact.sample_period_s >= ds_dt * (1.0 - 1e-9),
-                &format!(
-                    "must be >= drill_string.time_step_s = {ds_dt} s (nothing happens between \
-                     steps)"
-                ),
-            ),
-        );
+        // `impact.sample_period_s` below the string's step records every step: not refused,
+        // so a `run` with a longer step is not stopped by a key it does not read
         let c = &self.circuits;
         push(
             "circuits",

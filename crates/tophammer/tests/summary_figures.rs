@@ -34,3 +34,33 @@ fn energy_per_blow_counts_completed_blows_only() {
         );
     }
 }
+
+#[test]
+fn a_run_with_a_longer_string_step_is_not_refused_for_an_impact_key() {
+    // issue 25: `run` with drill_string.time_step_s = 2 us was refused because
+    // impact.sample_period_s (1 us, a key `run` does not read) was below the step. A recording
+    // period below the step records every step, for `impact` too.
+    let sc = scenario(
+        "paper.toml",
+        &[
+            "drill_string.time_step_s=2e-6",
+            "drilling.strain_period_s=2e-6",
+            "drilling.duration_s=0.01",
+        ],
+    );
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml");
+    sc.validate(&path).unwrap();
+    let (s, rec) = run(&sc);
+    assert!(s.blows >= 1);
+    let t = rec.time("strain").unwrap();
+    assert_eq!(t.len(), 5001, "every 2 us step of 10 ms and t = 0");
+    let model = tophammer::drill_string::DrillStringModel::new(&sc.drill_string).unwrap();
+    let mut rec = tophammer::record::Recorder::in_memory();
+    let imp = tophammer::impact::run_impact(&model, &sc.impact, &mut rec, None).unwrap();
+    let n = rec.time(tophammer::impact::IMPACT_GROUP).unwrap().len() as u64;
+    assert_eq!(
+        n,
+        imp.steps + 1,
+        "impact at a 1 us period on 2 us steps records every step"
+    );
+}
