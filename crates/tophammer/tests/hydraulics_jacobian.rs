@@ -22,16 +22,12 @@
 use tophammer::hydraulics::*;
 use tophammer::units::BAR;
 
-/// SplitMix64 (Steele, Lea & Flood 2014): a fixed-seed, dependency-free generator.
-struct Rng(u64);
+/// A fixed-seed generator: the library's SplitMix64 (`tophammer::noise`).
+struct Rng(tophammer::noise::SplitMix64);
 
 impl Rng {
     fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     /// Uniform in [a, b).
     fn range(&mut self, a: f64, b: f64) -> f64 {
@@ -285,7 +281,7 @@ fn feed_jacobian_matches_central_differences_on_every_branch() {
     let cyl = &p.cylinder;
     let fr = &cyl.friction;
     let typ = [1e7, 1e6, 1e7, 1e7, 1e7, 1e7, 1.0, 0.1, 1e-4];
-    let mut rng = Rng(0x5EED_F00D);
+    let mut rng = Rng(tophammer::noise::SplitMix64(0x5EED_F00D));
     let mut cov = Coverage::default();
     let mut cmp = Comparison::default();
     for k in 0..SAMPLES {
@@ -363,7 +359,7 @@ fn rotation_jacobian_matches_central_differences_on_every_branch() {
     let c = RotationCircuit::new(RotationCircuitParams::default()).unwrap();
     let p = &c.params;
     let typ = [1e7, 1e6, 1e7, 1e7, 1e7, 1e7, 1.0, 10.0];
-    let mut rng = Rng(0x0B0E_5EED);
+    let mut rng = Rng(tophammer::noise::SplitMix64(0x0B0E_5EED));
     let mut cov = Coverage::default();
     let mut cmp = Comparison::default();
     for k in 0..SAMPLES {

@@ -13,21 +13,17 @@
 use faer::{Mat, MatRef};
 use nalgebra::DMatrix;
 
-/// SplitMix64 (Steele, Lea & Flood 2014): a fixed-seed, dependency-free generator.
-pub struct Rng(u64);
+/// A fixed-seed generator: the library's SplitMix64 (`tophammer::noise`).
+pub struct Rng(tophammer::noise::SplitMix64);
 
 impl Rng {
     /// A generator with the given seed.
     pub fn new(seed: u64) -> Self {
-        Rng(seed)
+        Rng(tophammer::noise::SplitMix64(seed))
     }
     /// Next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     /// Uniform in [-1, 1).
     pub fn uniform(&mut self) -> f64 {
