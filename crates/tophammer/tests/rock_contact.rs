@@ -9,7 +9,7 @@ use support::{mean, trapezoid, uniform_rod};
 use tophammer::drill_string::{
     BoundaryParams, DrillStringModel, DrillStringParams, ModesParams, StringInputs,
 };
-use tophammer::rock::{BitContact, BitEnd};
+use tophammer::rock::{BitContact, BitEnd, BitState};
 
 /// What a run returns: gauge strain, and whether the linear law was ever tensile.
 struct Run {
@@ -39,7 +39,8 @@ fn run(
         ..Default::default()
     };
     let mut st = s.static_state(&inp);
-    let mut bit = BitEnd::new(law, s);
+    let bit = BitEnd::new(law, s);
+    let mut bs = BitState::default();
     let mut r = Run {
         t: Vec::with_capacity(n),
         strain: Vec::with_capacity(n),
@@ -47,10 +48,14 @@ fn run(
     };
     for k in 0..n {
         inp.drill_axial_force_n = static_n + pulse((k as f64 + 0.5) * s.dt());
-        inp.bit_axial_force_n = bit.input(kd);
+        inp.bit_axial_force_n = bit.input(&bs, kd);
         s.step(&mut st, &inp);
         let uv = (s.output(&st, &inp, i_u), s.output(&st, &inp, i_v));
-        if bit.after_step(s, &mut st, &mut inp, kd, uv).0.tensile {
+        if bit
+            .after_step(s, &mut st, &mut inp, &mut bs, kd, uv)
+            .0
+            .tensile
+        {
             r.tensile_steps += 1;
         }
         r.t.push((k + 1) as f64 * s.dt());

@@ -44,11 +44,56 @@
 //! In contact with the rock of the model (`k = k_m`, `d = d_m`) `F_bit = 0` under both laws, so
 //! they agree bit for bit in compression. Tested against 1D theory (a free end reflects
 //! with R = −1), a string model built with a free bit end, and the linear law.
+//!
+//! # Laws as a trait
+//!
+//! A law is a [`ContactLaw`]: piecewise affine in the bit's motion, `f_c = α u_b + β v_b + γ`
+//! on each of its branches (contact and lift-off above; loading, unloading and lift-off for a
+//! law with memory), with a test of which branch holds at a motion. The implicit step above
+//! solves each branch in turn, `F = (k_m − α) u_b(F) + (d_m − β) v_b(F) − γ`, and keeps the
+//! first that holds at the end of the step (the last if none does). What the law remembers
+//! between steps (its [`ContactLaw::Memory`], e.g. the deepest indentation of a blow) is part
+//! of the bit's state ([`BitState`]) and so of the run's (`DrillState::bit`): a run split,
+//! saved and restored continues the law's memory. A law that is always the linear spring and
+//! damper ([`ContactLaw::is_linear`]) is held explicitly and lets quiet spans come from
+//! tables. [`BitContact`], the scenario's choice, is the built-in law; `Drill::with_contact_law`
+//! runs the drill on any other (`tests/contact_law.rs` runs one with memory).
 
+use std::fmt::Debug;
+
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::drill_string::{DrillStringModel, Family, StringInputs, StringModel};
 use crate::error::{check_param, ModelError};
+
+/// A bit-rock contact law (see the module docs): the force `f_c` of the rock on the bit
+/// (compression positive) from the bit's displacement and velocity `(u_b, v_b)` \[m, m/s\]
+/// (positive into the rock), the rock's `(k, d)` under the bit \[N/m, N s/m\] and what the
+/// law remembers. Piecewise affine: on branch `i`, `f_c = α u_b + β v_b + γ`.
+pub trait ContactLaw: Debug + Clone + Send + Sync + 'static {
+    /// What the law remembers between steps: part of the run's state (`()` for none).
+    type Memory: Debug + Clone + Default + PartialEq + Serialize + DeserializeOwned + Send + Sync;
+
+    /// Whether `f_c = k u_b + d v_b` always (no memory, no branch): the drill then holds the
+    /// bit force explicitly from the last step, and evaluates quiet spans from tables.
+    fn is_linear(&self) -> bool;
+
+    /// Branch `i`'s `(α, β, γ)` \[N/m, N s/m, N\] for the rock's `(k, d)`, `None` past the
+    /// last; the implicit step tries them in order.
+    fn branch(&self, memory: &Self::Memory, i: usize, rock: (f64, f64)) -> Option<[f64; 3]>;
+
+    /// Whether branch `i` holds at the motion `(u, v)` (the last branch may always hold).
+    fn holds(&self, memory: &Self::Memory, i: usize, uv: (f64, f64), rock: (f64, f64)) -> bool;
+
+    /// `f_c` at the motion `(u, v)` \[N\], and whether it is poor contact (the rock's
+    /// linear spring and damper would pull the bit: `k u + d v < 0`).
+    fn force(&self, memory: &Self::Memory, uv: (f64, f64), rock: (f64, f64)) -> (f64, bool);
+
+    /// The law's memory after a step ended at `(u, v)` (nothing, for a law without memory).
+    #[inline]
+    fn remember(&self, _memory: &mut Self::Memory, _uv: (f64, f64), _rock: (f64, f64)) {}
+}
 
 /// The bit-rock contact law (`rock.bit_contact`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -61,7 +106,7 @@ pub enum BitContact {
     Unilateral,
 }
 
-/// The forces of [`BitContact::forces`] at one instant.
+/// The forces of a contact law at one instant.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ContactForces {
     /// F_bit: extra axial force on the bit end of the string model \[N\] (positive into the
@@ -73,73 +118,129 @@ pub struct ContactForces {
     pub tensile: bool,
 }
 
+impl ContactForces {
+    /// The forces of `law` at `(u, v)` with `(k_m, d_m)` the string model's built-in boundary:
+    /// `F_bit = k_m u + d_m v − f_c`.
+    #[inline]
+    pub fn of<L: ContactLaw>(
+        law: &L,
+        memory: &L::Memory,
+        (u, v): (f64, f64),
+        model: (f64, f64),
+        rock: (f64, f64),
+    ) -> Self {
+        let f_model = model.0 * u + model.1 * v;
+        let (f_c, tensile) = law.force(memory, (u, v), rock);
+        ContactForces {
+            bit_input_n: f_model - f_c,
+            rock_force_n: f_c,
+            tensile,
+        }
+    }
+}
+
+impl ContactLaw for BitContact {
+    type Memory = ();
+
+    #[inline]
+    fn is_linear(&self) -> bool {
+        *self == BitContact::Linear
+    }
+
+    #[inline]
+    fn branch(&self, _: &(), i: usize, (k, d): (f64, f64)) -> Option<[f64; 3]> {
+        match (self, i) {
+            (_, 0) => Some([k, d, 0.0]),
+            (BitContact::Unilateral, 1) => Some([0.0, 0.0, 0.0]),
+            _ => None,
+        }
+    }
+
+    #[inline]
+    fn holds(&self, _: &(), i: usize, (u, v): (f64, f64), (k, d): (f64, f64)) -> bool {
+        i > 0 || *self == BitContact::Linear || k * u + d * v >= 0.0
+    }
+
+    #[inline]
+    fn force(&self, _: &(), (u, v): (f64, f64), (k, d): (f64, f64)) -> (f64, bool) {
+        let f_lin = k * u + d * v;
+        let f_c = match self {
+            BitContact::Linear => f_lin,
+            BitContact::Unilateral => f_lin.max(0.0),
+        };
+        (f_c, f_lin < 0.0)
+    }
+}
+
 impl BitContact {
     /// The forces at bit displacement `u` \[m\] and velocity `v` \[m/s\] (positive into the rock),
     /// with `(k_m, d_m)` the string model's built-in boundary and `(k, d)` the rock's
     /// \[N/m, N s/m\].
     #[inline]
     pub fn forces(self, u: f64, v: f64, model: (f64, f64), rock: (f64, f64)) -> ContactForces {
-        let f_model = model.0 * u + model.1 * v;
-        let f_lin = rock.0 * u + rock.1 * v;
-        let f_c = match self {
-            BitContact::Linear => f_lin,
-            BitContact::Unilateral => f_lin.max(0.0),
-        };
-        ContactForces {
-            bit_input_n: f_model - f_c,
-            rock_force_n: f_c,
-            tensile: f_lin < 0.0,
-        }
+        ContactForces::of(&self, &(), (u, v), model, rock)
     }
 }
 
-/// The unilateral law needs every axial mode of `model`: the kept modes of a stiff boundary
-/// cannot represent a free bit end (a 50-of-95-mode basis puts a spurious wave of half the
-/// incident amplitude at the gauge, `tests/rock_contact.rs`).
-pub fn check_modes(law: BitContact, model: &DrillStringModel) -> Result<(), ModelError> {
-    let all = model.modes.family(Family::Axial).shapes.ncols();
-    let kept = model.reduced.kept_counts()[0];
+/// A law other than the linear one needs every axial mode of `model`: the kept modes of a
+/// stiff boundary cannot represent a free bit end (a 50-of-95-mode basis puts a spurious wave
+/// of half the incident amplitude at the gauge, `tests/rock_contact.rs`).
+/// `(kept, all)` are the string model's kept and available axial modes ([`axial_modes`]).
+pub fn check_modes<L: ContactLaw>(law: &L, (kept, all): (usize, usize)) -> Result<(), ModelError> {
     check_param(
         "drill_string.modes.axial",
         kept as f64,
-        law == BitContact::Linear || kept == all,
+        law.is_linear() || kept == all,
         &format!(
-            "must be {all} (every axial mode) with rock.bit_contact = \"unilateral\": the kept \
-             modes of the stiff rock boundary cannot represent a free bit end"
+            "must be {all} (every axial mode) with a bit-rock law that lets the bit lift off \
+             (rock.bit_contact = \"unilateral\"): the kept modes of the stiff rock boundary \
+             cannot represent a free bit end"
         ),
     )
 }
 
-/// The bit end's changing part: its motion at the end of the last step and the force held
-/// over the next (unilateral). `Clone` and serialisable: part of a run's state.
+/// The axial modes `model`'s reduced string keeps, and all it has.
+pub fn axial_modes(model: &DrillStringModel) -> (usize, usize) {
+    let all = model.modes.family(Family::Axial).shapes.ncols();
+    (model.reduced.kept_counts()[0], all)
+}
+
+/// The bit end's changing part: its motion at the end of the last step, the force held over
+/// the next (an implicit law) and the law's memory `M`. `Clone` and serialisable: part of a
+/// run's state.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub struct BitMotion {
+#[serde(bound(
+    serialize = "M: Serialize",
+    deserialize = "M: DeserializeOwned + Default"
+))]
+pub struct BitState<M = ()> {
     /// u_b: bit displacement \[m\] (positive into the rock).
     pub u: f64,
     /// v_b: bit velocity \[m/s\].
     pub v: f64,
-    /// F_bit held over the next step under the unilateral law \[N\].
+    /// F_bit held over the next step under an implicit law \[N\].
     pub force: f64,
+    /// What the law remembers.
+    #[serde(default)]
+    pub memory: M,
 }
 
-/// The bit end of a running string under a [`BitContact`] law: the string model's boundary,
-/// (unilateral) the unit response of the string model in force, and the bit's motion
-/// ([`BitMotion`], which a run keeps in its state between calls).
+/// The bit end of a running string under a [`ContactLaw`]: the law, the string model's
+/// boundary and (an implicit law) the unit response of the string model in force. It holds
+/// no state: the bit's ([`BitState`]) is passed in, as a run keeps it in its state.
 #[derive(Debug, Clone)]
-pub struct BitEnd<St> {
-    law: BitContact,
+pub struct BitEnd<St, L: ContactLaw = BitContact> {
+    law: L,
     i_u: usize,
     i_v: usize,
     model_kd: (f64, f64),
-    /// z_1 and its (g_u, g_v) (unilateral only).
+    /// z_1 and its (g_u, g_v) (an implicit law only).
     unit: Option<(St, f64, f64)>,
-    /// The bit's motion and held force.
-    pub motion: BitMotion,
 }
 
-impl<St: Clone> BitEnd<St> {
-    /// The bit end of `string` at rest (`u_b = v_b = 0`).
-    pub fn new<S: StringModel<State = St>>(law: BitContact, string: &S) -> Self {
+impl<St: Clone, L: ContactLaw> BitEnd<St, L> {
+    /// The bit end of `string` under `law`.
+    pub fn new<S: StringModel<State = St>>(law: L, string: &S) -> Self {
         let out = |n: &str| {
             string
                 .output_index(n)
@@ -151,18 +252,17 @@ impl<St: Clone> BitEnd<St> {
             i_v: out("string.bit.velocity"),
             model_kd: (0.0, 0.0),
             unit: None,
-            motion: BitMotion::default(),
         };
         b.set_model(string);
         b
     }
 
     /// After the string model was replaced (re-projected for a new boundary): its boundary and
-    /// (unilateral) its unit response; allocates (once per model).
+    /// (an implicit law) its unit response; allocates (once per model).
     pub fn set_model<S: StringModel<State = St>>(&mut self, string: &S) {
         let b = string.boundary();
         self.model_kd = (b.k_axial_n_per_m, b.d_axial_n_s_per_m);
-        if self.law == BitContact::Unilateral {
+        if !self.law.is_linear() {
             let mut z1 = string.zero_state();
             let unit = StringInputs {
                 bit_axial_force_n: 1.0,
@@ -175,19 +275,20 @@ impl<St: Clone> BitEnd<St> {
         }
     }
 
-    /// F_bit: the extra bit-end force to hold over the next step \[N\], for the rock's `(k, d)`.
+    /// F_bit: the extra bit-end force to hold over the next step \[N\], for the rock's
+    /// `(k, d)`, from the bit's state.
     #[inline]
-    pub fn input(&self, rock: (f64, f64)) -> f64 {
-        match self.law {
+    pub fn input(&self, bit: &BitState<L::Memory>, rock: (f64, f64)) -> f64 {
+        if !self.law.is_linear() {
+            return bit.force;
+        }
+        if self.on_model_rock(rock) {
             // on the model's own rock the law's force is the model's: nothing to add (the
             // same 0 as the subtraction below gives, without its arithmetic at every step)
-            BitContact::Linear if self.on_model_rock(rock) => 0.0,
-            BitContact::Linear => {
-                let m = &self.motion;
-                self.law.forces(m.u, m.v, self.model_kd, rock).bit_input_n
-            }
-            BitContact::Unilateral => self.motion.force,
+            return 0.0;
         }
+        self.forces_at(&bit.memory, (bit.u, bit.v), rock)
+            .bit_input_n
     }
 
     /// Whether the rock's `(k, d)` are the string model's own boundary, so that the linear law
@@ -199,16 +300,17 @@ impl<St: Clone> BitEnd<St> {
 
     /// After `string` stepped `state` with `inputs` (whose `bit_axial_force_n` was
     /// [`BitEnd::input`]), with `(u, v)` the bit's displacement and velocity it reached (the
-    /// outputs `string.bit.displacement` and `string.bit.velocity`): unilateral, corrects the
-    /// step so that the law holds at its end (updating `state` and
-    /// `inputs.bit_axial_force_n`). Returns the forces at the end of the step and whether
-    /// `state` was corrected. Allocation-free.
+    /// outputs `string.bit.displacement` and `string.bit.velocity`): an implicit law corrects
+    /// the step so that the law holds at its end (updating `state` and
+    /// `inputs.bit_axial_force_n`). Updates `bit` and returns the forces at the end of the
+    /// step and whether `state` was corrected. Allocation-free.
     #[inline]
     pub fn after_step<S: StringModel<State = St>>(
-        &mut self,
+        &self,
         string: &S,
         state: &mut St,
         inputs: &mut StringInputs,
+        bit: &mut BitState<L::Memory>,
         rock: (f64, f64),
         (u, v): (f64, f64),
     ) -> (ContactForces, bool) {
@@ -216,55 +318,79 @@ impl<St: Clone> BitEnd<St> {
         let (u, v) = match &self.unit {
             Some((z1, g_u, g_v)) => {
                 let f_g = inputs.bit_axial_force_n;
-                let (km, dm) = self.model_kd;
-                // δ such that F_g + δ = a (u + δ g_u) + b (v + δ g_v), for the spring and
-                // damper (a, b) the force must cancel
-                let solve = |a: f64, b: f64| (a * u + b * v - f_g) / (1.0 - a * g_u - b * g_v);
-                let f_lin = |d: f64| rock.0 * (u + d * g_u) + rock.1 * (v + d * g_v);
-                let d_contact = solve(km - rock.0, dm - rock.1);
-                let delta = if f_lin(d_contact) >= 0.0 {
-                    d_contact
-                } else {
-                    solve(km, dm)
-                };
+                let delta = self.implicit_delta(&bit.memory, f_g, (u, v), (*g_u, *g_v), rock);
                 if delta != 0.0 {
                     string.add_scaled(state, z1, delta);
                     inputs.bit_axial_force_n = f_g + delta;
                     corrected = true;
                 }
-                self.motion.force = inputs.bit_axial_force_n;
+                bit.force = inputs.bit_axial_force_n;
                 (u + delta * g_u, v + delta * g_v)
             }
             None => (u, v),
         };
-        (self.observe((u, v), rock), corrected)
+        (self.observe(bit, (u, v), rock), corrected)
+    }
+
+    /// The correction δ of the held force `F_g` such that the law holds at the end of the
+    /// step: the first branch `(α, β, γ)` that holds at `(u + δ g_u, v + δ g_v)`, with
+    /// `F_g + δ = a (u + δ g_u) + b (v + δ g_v) − γ` for `(a, b) = (k_m − α, d_m − β)`.
+    #[inline]
+    fn implicit_delta(
+        &self,
+        memory: &L::Memory,
+        f_g: f64,
+        (u, v): (f64, f64),
+        (g_u, g_v): (f64, f64),
+        rock: (f64, f64),
+    ) -> f64 {
+        let (km, dm) = self.model_kd;
+        let mut delta = 0.0;
+        let mut i = 0;
+        while let Some([alpha, beta, gamma]) = self.law.branch(memory, i, rock) {
+            let (a, b) = (km - alpha, dm - beta);
+            delta = (a * u + b * v - f_g - gamma) / (1.0 - a * g_u - b * g_v);
+            let end = (u + delta * g_u, v + delta * g_v);
+            if self.law.holds(memory, i, end, rock) {
+                break;
+            }
+            i += 1;
+        }
+        delta
     }
 
     /// Takes `(u, v)` as the bit's motion at the end of a step that needed no correction (any
-    /// step of the linear law; [`BitEnd::after_step`] calls it) and returns the forces there.
+    /// step of the linear law; [`BitEnd::after_step`] calls it): updates `bit` (the law's
+    /// memory too) and returns the forces there.
     #[inline]
-    pub fn observe(&mut self, (u, v): (f64, f64), rock: (f64, f64)) -> ContactForces {
-        self.motion.u = u;
-        self.motion.v = v;
-        self.forces_at((u, v), rock)
+    pub fn observe(
+        &self,
+        bit: &mut BitState<L::Memory>,
+        (u, v): (f64, f64),
+        rock: (f64, f64),
+    ) -> ContactForces {
+        bit.u = u;
+        bit.v = v;
+        let f = self.forces_at(&bit.memory, (u, v), rock);
+        self.law.remember(&mut bit.memory, (u, v), rock);
+        f
     }
 
     /// The contact law.
-    pub fn law(&self) -> BitContact {
-        self.law
+    pub fn law(&self) -> &L {
+        &self.law
     }
 
-    /// The forces at bit displacement and velocity `(u, v)` under the law, with the string
-    /// model in force (e.g. for a state not reached by a step).
+    /// The forces at bit displacement and velocity `(u, v)` under the law with its memory
+    /// `memory`, with the string model in force (e.g. for a state not reached by a step).
     #[inline]
-    pub fn forces_at(&self, (u, v): (f64, f64), rock: (f64, f64)) -> ContactForces {
-        self.law.forces(u, v, self.model_kd, rock)
-    }
-
-    /// v_b: the bit's velocity at the end of the last step \[m/s\] (positive into the rock).
-    #[inline]
-    pub fn velocity(&self) -> f64 {
-        self.motion.v
+    pub fn forces_at(
+        &self,
+        memory: &L::Memory,
+        (u, v): (f64, f64),
+        rock: (f64, f64),
+    ) -> ContactForces {
+        ContactForces::of(&self.law, memory, (u, v), self.model_kd, rock)
     }
 }
 

@@ -65,7 +65,7 @@
 pub mod contact;
 pub mod profile;
 
-pub use contact::{BitContact, BitEnd, BitMotion, ContactForces};
+pub use contact::{BitContact, BitEnd, BitState, ContactForces, ContactLaw};
 pub use profile::{RockLayer, RockProfile, RockProperties};
 
 use serde::{Deserialize, Serialize};

@@ -84,7 +84,7 @@ use crate::hydraulics::circuits::{FeedCircuit, RotationCircuit};
 use crate::hydraulics::runner::CircuitsParams;
 use crate::percussion::{Percussion, PercussionParams};
 use crate::record::{Recorder, StopFlag};
-use crate::rock::{RockInputs, RockModel, RockModelParams, RockProfile};
+use crate::rock::{BitContact, ContactLaw, RockInputs, RockModel, RockModelParams, RockProfile};
 use crate::stress_wave::{BlowAnalyser, BlowWindows};
 
 pub use observer::{
@@ -92,6 +92,9 @@ pub use observer::{
     IntervalView, Observer, Recording, BLOWS_GROUP, DRILL_GROUP, STRAIN_GROUP,
 };
 pub use state::{ControllerClock, DrillState, Projection, ProjectionKey, RunTotals};
+
+/// The state of a run of a [`Drill`] on string model `S` under contact law `L`.
+pub type StateOf<S, L> = DrillState<<S as StringModel>::State, <L as ContactLaw>::Memory>;
 pub use stepper::{PlantReading, Stepper};
 
 /// Run settings of the coupled simulation.
@@ -295,8 +298,10 @@ pub struct StepReport {
 }
 
 /// The coupled drill: every model built once, immutable; `S` is the string model
-/// ([`ReducedString`] by default, or the dense baseline).
-pub struct Drill<S: StringModel = ReducedString> {
+/// ([`ReducedString`] by default, or the dense baseline), `L` the bit-rock contact law
+/// ([`BitContact`], the scenario's `rock.bit_contact`, by default; any [`ContactLaw`] with
+/// [`Drill::with_contact_law`]).
+pub struct Drill<S: StringModel = ReducedString, L: ContactLaw = BitContact> {
     string: Arc<S>,
     string_params: DrillStringParams,
     hydraulics: CircuitsParams,
@@ -305,6 +310,11 @@ pub struct Drill<S: StringModel = ReducedString> {
     profile: RockProfile,
     coupling: Coupling,
     sensors: SensorParams,
+    /// The bit-rock contact law.
+    contact: L,
+    /// The axial modes the string model keeps, and all it has (a law that lets the bit lift
+    /// off needs them all: `rock::contact::check_modes`).
+    axial_modes: (usize, usize),
     /// Whether quiet spans of the string are evaluated from tables ([`Drill::with_held_steps`]).
     held_steps: bool,
 }
@@ -335,7 +345,7 @@ impl Drill {
     }
 }
 
-impl<S: StringModel> Drill<S> {
+impl<S: StringModel> Drill<S, BitContact> {
     /// [`Drill::new`] on the string model `string` (built from `string_model`, e.g. its dense
     /// baseline).
     pub fn on_string(
@@ -349,9 +359,12 @@ impl<S: StringModel> Drill<S> {
     ) -> Result<Self, ModelError> {
         params.validate(string_model.params.time_step_s)?;
         profile.validate()?;
-        crate::rock::contact::check_modes(rock.bit_contact, string_model)?;
+        let axial_modes = crate::rock::contact::axial_modes(string_model);
+        crate::rock::contact::check_modes(&rock.bit_contact, axial_modes)?;
         percussion.rod_area_m2 = string_model.params.rod.area_m2;
         let drill = Self {
+            contact: rock.bit_contact,
+            axial_modes,
             string: Arc::new(string),
             string_params: string_model.params.clone(),
             percussion: Percussion::new(percussion)?,
@@ -375,6 +388,33 @@ impl<S: StringModel> Drill<S> {
             ),
         )?;
         Ok(drill)
+    }
+}
+
+impl<S: StringModel, L: ContactLaw> Drill<S, L> {
+    /// The drill with the bit-rock contact law `law` in place of the scenario's (a law of the
+    /// user's, with or without memory: its memory is part of the run's state). A law other
+    /// than the linear one needs every axial mode of the string model.
+    pub fn with_contact_law<L2: ContactLaw>(self, law: L2) -> Result<Drill<S, L2>, ModelError> {
+        crate::rock::contact::check_modes(&law, self.axial_modes)?;
+        Ok(Drill {
+            string: self.string,
+            string_params: self.string_params,
+            hydraulics: self.hydraulics,
+            percussion: self.percussion,
+            rock: self.rock,
+            profile: self.profile,
+            coupling: self.coupling,
+            sensors: self.sensors,
+            contact: law,
+            axial_modes: self.axial_modes,
+            held_steps: self.held_steps,
+        })
+    }
+
+    /// The bit-rock contact law.
+    pub fn contact_law(&self) -> &L {
+        &self.contact
     }
 
     /// The drill with the sensors `sensors` (sample period, delay, noise): what
@@ -498,7 +538,7 @@ impl<S: StringModel> Drill<S> {
     }
 
     /// The state at t = 0: circuits at rest, the string at rest and unloaded, no blow yet.
-    pub fn initial_state(&self) -> Result<DrillState<S::State>, SimError> {
+    pub fn initial_state(&self) -> Result<StateOf<S, L>, SimError> {
         let feed = FeedCircuit::new(self.hydraulics.feed.clone())?;
         let rot = RotationCircuit::new(self.hydraulics.rotation.clone())?;
         let waves = BlowWindows::for_gauge(&self.string_params, 0).map(BlowAnalyser::new);
@@ -542,8 +582,8 @@ impl<S: StringModel> Drill<S> {
     /// the same.
     pub fn advance(
         &self,
-        stepper: &mut Stepper<S>,
-        state: &mut DrillState<S::State>,
+        stepper: &mut Stepper<S, L>,
+        state: &mut StateOf<S, L>,
         cmds: &CommandValues,
         until_s: f64,
         obs: &mut impl Observer,
@@ -575,7 +615,7 @@ impl<S: StringModel> Drill<S> {
     /// recording into `rec` at `plan`'s periods.
     pub fn run(
         &self,
-        state: &mut DrillState<S::State>,
+        state: &mut StateOf<S, L>,
         plan: &DrillingParams,
         rec: &mut Recorder,
         stop: Option<&StopFlag>,
@@ -589,7 +629,7 @@ impl<S: StringModel> Drill<S> {
     /// and the sensors' must be `>= drilling.exchange_period_s`.
     pub fn run_with_controller(
         &self,
-        state: &mut DrillState<S::State>,
+        state: &mut StateOf<S, L>,
         plan: &DrillingParams,
         rec: &mut Recorder,
         stop: Option<&StopFlag>,
@@ -605,7 +645,7 @@ impl<S: StringModel> Drill<S> {
     /// interval is finished.
     fn run_loop(
         &self,
-        state: &mut DrillState<S::State>,
+        state: &mut StateOf<S, L>,
         plan: &DrillingParams,
         mut ctrl: Option<&mut dyn Controller>,
         rec: &mut Recorder,
@@ -647,7 +687,7 @@ impl<S: StringModel> Drill<S> {
     fn sample_controller(
         &self,
         ctrl: &mut dyn Controller,
-        state: &mut DrillState<S::State>,
+        state: &mut StateOf<S, L>,
         tol: f64,
     ) -> Result<(), SimError> {
         let t = state.t;
@@ -665,7 +705,7 @@ impl<S: StringModel> Drill<S> {
     }
 
     /// The summary of the run that led from the initial state to `state`.
-    pub fn summary(&self, state: &DrillState<S::State>) -> Result<DrillSummary, SimError> {
+    pub fn summary(&self, state: &StateOf<S, L>) -> Result<DrillSummary, SimError> {
         let feed = FeedCircuit::new(self.hydraulics.feed.clone())?;
         let fo = feed.outputs(&state.feed, &state.circuit_inputs.0);
         let tot = &state.totals;

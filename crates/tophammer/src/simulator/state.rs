@@ -12,7 +12,7 @@ use crate::drill_string::{BoundaryParams, StringInputs, StringState};
 use crate::error::SimError;
 use crate::hydraulics::circuits::{FeedInputs, FeedState, RotationInputs, RotationState};
 use crate::percussion::PercussionState;
-use crate::rock::BitMotion;
+use crate::rock::{BitContact, BitState, ContactLaw};
 use crate::stress_wave::BlowAnalyser;
 
 /// The key of a re-projected string model: its axial `k`, `d` on a logarithmic grid of step
@@ -104,10 +104,14 @@ impl RunTotals {
 }
 
 /// The complete state of a coupled run: `Clone` (a run can be forked from a warmed-up state)
-/// and serialisable. `St` is the string model's state ([`crate::drill_string::StringModel`]).
+/// and serialisable. `St` is the string model's state ([`crate::drill_string::StringModel`]),
+/// `M` what the bit-rock contact law remembers ([`ContactLaw::Memory`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(bound(serialize = "St: Serialize", deserialize = "St: DeserializeOwned"))]
-pub struct DrillState<St = StringState> {
+#[serde(bound(
+    serialize = "St: Serialize, M: Serialize",
+    deserialize = "St: DeserializeOwned, M: DeserializeOwned + Default"
+))]
+pub struct DrillState<St = StringState, M = <BitContact as ContactLaw>::Memory> {
     /// Time \[s\].
     pub t: f64,
     /// Exchange intervals taken since t = 0 (the time of the next interval's end is
@@ -129,8 +133,8 @@ pub struct DrillState<St = StringState> {
     pub projection: Option<ProjectionKey>,
     /// The re-projections made so far, in the order they were made.
     pub projections: Vec<Projection>,
-    /// The bit end's motion and held force.
-    pub bit: BitMotion,
+    /// The bit end's motion, held force and the contact law's memory.
+    pub bit: BitState<M>,
     /// The percussion force of the last string step \[N\].
     pub percussion_force_n: f64,
     /// The drill-end displacement at the end of the last step of the blow in progress \[m\]
@@ -153,7 +157,7 @@ pub struct DrillState<St = StringState> {
 }
 
 /// Identifies [`DrillState::to_bytes`]' format.
-const FORMAT: &str = "tophammer-drill-state-1";
+const FORMAT: &str = "tophammer-drill-state-2";
 
 #[derive(Serialize, Deserialize)]
 struct Envelope<T> {
@@ -161,7 +165,9 @@ struct Envelope<T> {
     state: T,
 }
 
-impl<St: Serialize + DeserializeOwned> DrillState<St> {
+impl<St: Serialize + DeserializeOwned, M: Serialize + DeserializeOwned + Default>
+    DrillState<St, M>
+{
     /// The state as bytes (JSON, every float round-tripping exactly).
     pub fn to_bytes(&self) -> Result<Vec<u8>, SimError> {
         serde_json::to_vec(&Envelope {

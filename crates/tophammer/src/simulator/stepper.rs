@@ -21,8 +21,8 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use super::observer::{gauge_channel, IntervalView, Observer};
-use super::state::{DrillState, Projection, ProjectionKey};
-use super::Drill;
+use super::state::{Projection, ProjectionKey};
+use super::{Drill, StateOf};
 use crate::control::{CommandValues, Measurements};
 use crate::drill_string::{SpanVisitor, StringInputs, StringModel};
 use crate::error::SimError;
@@ -31,7 +31,7 @@ use crate::hydraulics::circuits::{
 };
 use crate::percussion::PercussionHold;
 use crate::record::StopFlag;
-use crate::rock::{BitContact, BitEnd, RockInputs, RockProperties};
+use crate::rock::{BitContact, BitEnd, BitState, ContactLaw, RockInputs, RockProperties};
 use crate::stress_wave::{BlowAnalyser, BlowEnergies};
 
 /// The longest quiet span evaluated from one table of held steps, in string steps: 128 steps
@@ -93,14 +93,14 @@ struct Rows {
 }
 
 /// The stepper of a [`Drill`] on string model `S` (see the module docs).
-pub struct Stepper<S: StringModel> {
+pub struct Stepper<S: StringModel, L: ContactLaw = BitContact> {
     feed: FeedCircuit,
     rotation: RotationCircuit,
     /// The model in force, and the state's projection it stands for.
     string: Arc<S>,
     projection: Option<ProjectionKey>,
     cache: HashMap<ProjectionKey, Arc<S>>,
-    bit: BitEnd<S::State>,
+    bit: BitEnd<S::State, L>,
     /// Quiet-span tables of the model in force, and whether they evaluate every row.
     held: Option<S::Held>,
     held_every_step: bool,
@@ -113,9 +113,9 @@ pub struct Stepper<S: StringModel> {
     n_sub: u64,
 }
 
-impl<S: StringModel> Stepper<S> {
+impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
     /// A stepper for `drill` (its circuits' integrators, the base string model).
-    pub fn new(drill: &Drill<S>) -> Result<Self, SimError> {
+    pub fn new(drill: &Drill<S, L>) -> Result<Self, SimError> {
         let base = drill.base_string();
         let out = |n: &str| base.output_index(n).expect("standard output of the string");
         let n_gauges = drill.gauge_count();
@@ -140,7 +140,7 @@ impl<S: StringModel> Stepper<S> {
         Ok(Self {
             feed: FeedCircuit::new(drill.hydraulics.feed.clone())?,
             rotation: RotationCircuit::new(drill.hydraulics.rotation.clone())?,
-            bit: BitEnd::new(drill.rock.params.bit_contact, base.as_ref()),
+            bit: BitEnd::new(drill.contact.clone(), base.as_ref()),
             string: base.clone(),
             projection: None,
             cache: HashMap::new(),
@@ -163,8 +163,8 @@ impl<S: StringModel> Stepper<S> {
     /// tables those `obs` needs (rebuilt only when either changed).
     pub(crate) fn sync(
         &mut self,
-        drill: &Drill<S>,
-        state: &DrillState<S::State>,
+        drill: &Drill<S, L>,
+        state: &StateOf<S, L>,
         obs: &impl Observer,
     ) -> Result<(), SimError> {
         if state.projection != self.projection {
@@ -179,7 +179,6 @@ impl<S: StringModel> Stepper<S> {
             self.held = self.held_tables(drill, every);
             self.held_every_step = every;
         }
-        self.bit.motion = state.bit;
         Ok(())
     }
 
@@ -187,8 +186,8 @@ impl<S: StringModel> Stepper<S> {
     /// boundary the state recorded for it.
     fn projected(
         &mut self,
-        drill: &Drill<S>,
-        state: &DrillState<S::State>,
+        drill: &Drill<S, L>,
+        state: &StateOf<S, L>,
         key: ProjectionKey,
     ) -> Result<Arc<S>, SimError> {
         if let Some(m) = self.cache.get(&key) {
@@ -216,9 +215,9 @@ impl<S: StringModel> Stepper<S> {
     }
 
     /// The quiet-span tables of the model in force, if quiet spans are on for `drill`.
-    fn held_tables(&self, drill: &Drill<S>, every_step: bool) -> Option<S::Held> {
+    fn held_tables(&self, drill: &Drill<S, L>, every_step: bool) -> Option<S::Held> {
         let n_held = self.n_sub.min(HELD_STEPS_MAX) as usize;
-        if !(drill.held_steps && self.bit.law() == BitContact::Linear) {
+        if !(drill.held_steps && self.bit.law().is_linear()) {
             return None;
         }
         let mut rows = vec![self.rows.ub, self.rows.vb];
@@ -231,8 +230,8 @@ impl<S: StringModel> Stepper<S> {
     /// `drilling.boundary_update_rel`), and the sensors' sample of the true measurements.
     pub fn begin_interval(
         &mut self,
-        drill: &Drill<S>,
-        state: &mut DrillState<S::State>,
+        drill: &Drill<S, L>,
+        state: &mut StateOf<S, L>,
     ) -> Result<PlantReading, SimError> {
         let t = state.t;
         let (fin, rin) = &state.circuit_inputs;
@@ -261,8 +260,8 @@ impl<S: StringModel> Stepper<S> {
     /// logarithmic grid); the state carries over.
     fn follow_boundary(
         &mut self,
-        drill: &Drill<S>,
-        state: &mut DrillState<S::State>,
+        drill: &Drill<S, L>,
+        state: &mut StateOf<S, L>,
         rock: &RockProperties,
     ) -> Result<(), SimError> {
         let rel_max = drill.coupling.boundary_update_rel;
@@ -301,7 +300,7 @@ impl<S: StringModel> Stepper<S> {
     /// The true measurements at the interval start.
     fn measure(
         &self,
-        state: &DrillState<S::State>,
+        state: &StateOf<S, L>,
         fo: &FeedOutputs,
         ro: &RotationOutputs,
         depth_m: f64,
@@ -351,8 +350,8 @@ impl<S: StringModel> Stepper<S> {
     /// the state is then part-way through the interval, at its last whole string step.
     pub fn finish_interval(
         &mut self,
-        drill: &Drill<S>,
-        state: &mut DrillState<S::State>,
+        drill: &Drill<S, L>,
+        state: &mut StateOf<S, L>,
         plant: &PlantReading,
         cmds: &CommandValues,
         obs: &mut impl Observer,
@@ -418,7 +417,6 @@ impl<S: StringModel> Stepper<S> {
             hold: drill.percussion.hold(q_perc, p_perc, dt),
         };
         let whole = self.advance_string(drill, state, &loads, obs, stop)?;
-        state.bit = self.bit.motion;
         check_bit(state.bit.u, t_next)?;
         if whole {
             state.interval += 1;
@@ -434,8 +432,8 @@ impl<S: StringModel> Stepper<S> {
     /// `stop` was raised before the interval's last step.
     fn advance_string(
         &mut self,
-        drill: &Drill<S>,
-        state: &mut DrillState<S::State>,
+        drill: &Drill<S, L>,
+        state: &mut StateOf<S, L>,
         loads: &IntervalLoads,
         obs: &mut impl Observer,
         stop: Option<&StopFlag>,
@@ -452,7 +450,10 @@ impl<S: StringModel> Stepper<S> {
                 .outputs_of(st, inp, &self.rows.gauges, &mut self.fast[..n]);
             let u = self.string.output(st, inp, self.rows.ub);
             let v = self.string.output(st, inp, self.rows.vb);
-            self.fast[n] = self.bit.forces_at((u, v), rock).rock_force_n;
+            self.fast[n] = self
+                .bit
+                .forces_at(&state.bit.memory, (u, v), rock)
+                .rock_force_n;
             self.fast[n + 1] = state.percussion_force_n;
             record_string_row(obs, ts, &self.fast, &mut state.totals.peak_gauge_stress_pa)?;
         }
@@ -481,8 +482,8 @@ impl<S: StringModel> Stepper<S> {
     /// force the held feed force. Returns its length.
     fn quiet_span(
         &mut self,
-        drill: &Drill<S>,
-        state: &mut DrillState<S::State>,
+        drill: &Drill<S, L>,
+        state: &mut StateOf<S, L>,
         loads: &IntervalLoads,
         left: u64,
         obs: &mut impl Observer,
@@ -537,10 +538,11 @@ impl<S: StringModel> Stepper<S> {
             return Ok(None);
         }
         state.percussion = pc;
-        let bit0 = (!model_rock).then(|| self.bit.input(rock));
+        let bit0 = (!model_rock).then(|| self.bit.input(&state.bit, rock));
         let n = self.rows.gauges.len();
         let mut visit = QuietVisitor {
-            bit: &mut self.bit,
+            bit: &self.bit,
+            bit_state: &mut state.bit,
             rock,
             dt,
             totals: &mut state.totals,
@@ -569,8 +571,8 @@ impl<S: StringModel> Stepper<S> {
     /// accounting and the row `obs` wants.
     fn stepped_step(
         &mut self,
-        drill: &Drill<S>,
-        state: &mut DrillState<S::State>,
+        drill: &Drill<S, L>,
+        state: &mut StateOf<S, L>,
         loads: &IntervalLoads,
         obs: &mut impl Observer,
     ) -> Result<(), SimError> {
@@ -597,7 +599,7 @@ impl<S: StringModel> Stepper<S> {
         }
         let inputs = &mut state.string_inputs;
         inputs.drill_axial_force_n = f_perc + f_rock;
-        inputs.bit_axial_force_n = self.bit.input(rock);
+        inputs.bit_axial_force_n = self.bit.input(&state.bit, rock);
         let ts = (step + 1) as f64 * dt;
         let due = obs.string_row_due(ts);
         let mut n_obs = 2;
@@ -631,6 +633,7 @@ impl<S: StringModel> Stepper<S> {
             self.string.as_ref(),
             &mut state.string,
             inputs,
+            &mut state.bit,
             rock,
             (out[0], out[1]),
         );
@@ -658,9 +661,7 @@ impl<S: StringModel> Stepper<S> {
             state.totals.end_blow();
         }
         let fb = cf.rock_force_n;
-        state
-            .totals
-            .rock_step(fb * self.bit.velocity(), cf.tensile, dt);
+        state.totals.rock_step(fb * state.bit.v, cf.tensile, dt);
         if due {
             self.fast[..n].copy_from_slice(&out[i_rec..i_rec + n]);
             self.fast[n] = fb;
@@ -673,8 +674,9 @@ impl<S: StringModel> Stepper<S> {
 
 /// The coupled loop's side of a quiet span: the contact law, the energy accounting and the
 /// rows the observer wants, step by step.
-struct QuietVisitor<'a, St, O> {
-    bit: &'a mut BitEnd<St>,
+struct QuietVisitor<'a, St, L: ContactLaw, O> {
+    bit: &'a BitEnd<St, L>,
+    bit_state: &'a mut BitState<L::Memory>,
     rock: (f64, f64),
     dt: f64,
     totals: &'a mut super::state::RunTotals,
@@ -685,16 +687,16 @@ struct QuietVisitor<'a, St, O> {
     fb: f64,
 }
 
-impl<St: Clone, O: Observer> SpanVisitor for QuietVisitor<'_, St, O> {
+impl<St: Clone, L: ContactLaw, O: Observer> SpanVisitor for QuietVisitor<'_, St, L, O> {
     type Error = SimError;
 
     #[inline]
     fn step(&mut self, _k: usize, step: u64, uv: (f64, f64)) -> Result<(f64, bool), SimError> {
         self.ts = step as f64 * self.dt;
-        let cf = self.bit.observe(uv, self.rock);
+        let cf = self.bit.observe(self.bit_state, uv, self.rock);
         self.fb = cf.rock_force_n;
         self.totals
-            .rock_step(self.fb * self.bit.velocity(), cf.tensile, self.dt);
+            .rock_step(self.fb * self.bit_state.v, cf.tensile, self.dt);
         Ok((cf.bit_input_n, self.obs.string_row_due(self.ts)))
     }
 
