@@ -51,7 +51,7 @@ pub enum PulseSpec {
 
 impl Default for PulseSpec {
     fn default() -> Self {
-        // 200 MPa incident stress on the 17 cm^2 rod (model-notes: 150-300 MPa), 200 us long
+        // 200 MPa incident stress on the 17 cm^2 rod (docs/sources.md: 150-300 MPa), 200 us long
         // with 20 us ramps: about 300 J, a large drifter's blow.
         PulseSpec::Trapezoid {
             amplitude_n: 200e6 * 17e-4,

@@ -179,7 +179,7 @@ fn trapezoid_integrals_and_energy_per_blow_match_closed_forms() {
         1e-14,
     );
     let z = SegmentParams::paper_rod().impedance();
-    assert_close("rod impedance [N s/m]", z, 69.0e3, 0.0, 2e-3); // model-notes: 69.0 kN s/m
+    assert_close("rod impedance [N s/m]", z, 69.0e3, 0.0, 2e-3); // docs/sources.md: 69.0 kN s/m
     let (q, p) = (80.0 * LPM, 180.0 * BAR);
     let a = perc.amplitude_n(q, p);
     assert_close(
@@ -232,7 +232,7 @@ fn default_blow_is_a_realistic_top_hammer_blow() {
     let (q, p) = (80.0 * LPM, 180.0 * BAR);
     let e = perc.incident_energy_j(q, p, z);
     let power = e * perc.frequency_hz(q);
-    // model-notes: ~300 J per blow at ~60 Hz, 18-19 kW impact power for a large drill
+    // docs/sources.md: ~300 J per blow at ~60 Hz, 18-19 kW impact power for a large drill
     assert!(
         (250.0..=350.0).contains(&e),
         "energy per blow {e} J, expected 250-350 J"

@@ -155,7 +155,7 @@ fn default_operating_point_gives_realistic_penetration_and_rotation() {
     let inp = operating_point();
     let v = m.steady_penetration_rate(&inp, &rock) / M_PER_MIN;
     let w = m.steady_rotation_speed(&inp, &rock) / RPM;
-    // brief and model-notes: 1-2 m/min (MWD median 2.1 m/min), about 200 rpm (100-400)
+    // brief and docs/sources.md: 1-2 m/min (MWD median 2.1 m/min), about 200 rpm (100-400)
     assert!(
         (1.0..=2.0).contains(&v),
         "penetration {v} m/min, expected 1-2"

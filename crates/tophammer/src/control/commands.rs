@@ -41,6 +41,26 @@ impl ChannelDef {
             format!("must be >= {}", self.min)
         }
     }
+
+    /// `channels` as a Markdown table (name, unit, range, meaning): the tables of
+    /// `docs/model/control.md`, "Channels", which a test keeps equal to the declarations.
+    pub fn markdown_table(channels: &[ChannelDef]) -> String {
+        let mut s = String::from("| name | unit | range | meaning |\n|---|---|---|---|\n");
+        for c in channels {
+            let range = match (c.min.is_finite(), c.max.is_finite()) {
+                (true, true) => format!("[{}, {}]", c.min, c.max),
+                (true, false) => format!(">= {}", c.min),
+                _ => "-".to_string(),
+            };
+            // the doc comments' escaped brackets (rustdoc) read as plain brackets here
+            let doc = c.doc.trim().replace("\\[", "[").replace("\\]", "]");
+            s.push_str(&format!(
+                "| `{}` | {} | {range} | {doc} |\n",
+                c.name, c.unit
+            ));
+        }
+        s
+    }
 }
 
 macro_rules! command_channels {

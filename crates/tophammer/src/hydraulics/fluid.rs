@@ -75,7 +75,7 @@ impl Default for FluidParams {
             polytropic_index: 1.0,
             // standard atmosphere
             atmospheric_pressure_pa: 101_325.0,
-            // of the order of kPa absolute (model-notes.md): mineral oil's own vapour and
+            // of the order of kPa absolute (docs/sources.md): mineral oil's own vapour and
             // its light fractions at 40-60 °C
             vapour_pressure_pa: 2.0e3,
         }

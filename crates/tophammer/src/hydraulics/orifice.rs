@@ -13,7 +13,7 @@
 //!
 //! Deviation from the paper: eqs. (5) and (7) print the turbulent branch as `|Δp|·√|Δp|·C·u`,
 //! which has the wrong exponent (Pa^1.5), no sign and does not meet the laminar branch at `p_TR`.
-//! We use the turbulent law `C u sgn(Δp) √|Δp|` (model-notes.md). The laminar branch is kept and
+//! We use the turbulent law `C u sgn(Δp) √|Δp|` (docs/sources.md). The laminar branch is kept and
 //! given the sign of Δp, so the flow is odd in Δp; value and slope are continuous at `|Δp| = p_TR`
 //! (both branches give `C u √p_TR` and `C u / (2 √p_TR)` there).
 //!

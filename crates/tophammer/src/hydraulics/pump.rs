@@ -11,7 +11,7 @@
 //! `Q_LS` is the flow taken by the circuit, `Q_H` the relief-valve flow (a
 //! [`PressureValve`] to tank). Deviation from the paper: eq. (2) applies the lead-lag to a
 //! pressure error in Pa and yields a dimensionless angle, so a gain `K_P` \[1/Pa\] is missing;
-//! we add it and limit ε to \[0, 1\] (model-notes.md). With a finite gain the control is
+//! we add it and limit ε to \[0, 1\] (docs/sources.md). With a finite gain the control is
 //! proportional: at steady state `p_S = p_RS − ε/K_P` (a droop of at most `1/K_P`).
 //!
 //! # Numerical form

@@ -88,7 +88,7 @@ pub struct PercussionParams {
 /// (piston and shank a little off equal impedance) and a 35 us fall. Rows `[s, -]`.
 pub fn default_pulse_profile() -> Vec<[f64; 2]> {
     // shape of measured incident pulses of hydraulic top hammers: 100-300 us long
-    // (model-notes), rise 20-30 us; times in us
+    // (docs/sources.md), rise 20-30 us; times in us
     [
         [0.0, 0.0],
         [5.0, 0.08],
@@ -112,7 +112,7 @@ pub fn default_pulse_profile() -> Vec<[f64; 2]> {
 /// The default impact-frequency correlation (Fig. 5 not reproduced): rows `[m^3/s, Hz]`,
 /// 60 Hz at 80 L/min (22 cm^3 of oil per blow), 75 Hz at 120 L/min, off at no flow.
 pub fn default_frequency_table() -> Vec<[f64; 2]> {
-    // drifters strike at 33-83 Hz; ~60 Hz for a mid-size drifter at 80 L/min (model-notes)
+    // drifters strike at 33-83 Hz; ~60 Hz for a mid-size drifter at 80 L/min (docs/sources.md)
     [
         [0.0, 0.0],
         [30.0, 35.0],
@@ -128,8 +128,8 @@ pub fn default_frequency_table() -> Vec<[f64; 2]> {
 /// The default stress-amplitude correlation (Fig. 6 not reproduced): rows `[m^3/s, Pa]`,
 /// 210 MPa at 80 L/min (255 J per blow with the default pulse on the Table I rod).
 pub fn default_stress_table() -> Vec<[f64; 2]> {
-    // incident stress 150-300 MPa (model-notes); 255 J per blow at 60 Hz = 15 kW, a little
-    // below the "300 J at 60 Hz, 18-19 kW" large drill of the model-notes (a mid-size drifter)
+    // incident stress 150-300 MPa (docs/sources.md); 255 J per blow at 60 Hz = 15 kW, a little
+    // below the "300 J at 60 Hz, 18-19 kW" large drill of docs/sources.md (a mid-size drifter)
     [
         [0.0, 0.0],
         [30.0, 100.0],

@@ -2,7 +2,7 @@
 //! from percussion power, feed pressure and motor torque, and the rock along the hole
 //! ([`profile`]).
 //!
-//! The printed equations and Table II are garbled (model-notes); every term below is an
+//! The printed equations and Table II are garbled (docs/sources.md); every term below is an
 //! explicit interpretation, each recorded with the printed form and the reason in
 //! `docs/model/rock.md`.
 //!
