@@ -432,7 +432,7 @@ fn a_sweep_runs_every_combination_and_gives_the_same_table_for_any_number_of_job
                     "--set",
                     "drilling.strain_period_s=1e-4",
                     "--vary",
-                    "rock_profile.layers[0].d_axial_n_s_per_m=4e6,5e6",
+                    "drill_string.boundary.d_axial_n_s_per_m=4e6,5e6",
                     "--vary",
                     "drilling.commands.rotation_valve=0.6,0.8",
                     "--jobs",
@@ -453,7 +453,7 @@ fn a_sweep_runs_every_combination_and_gives_the_same_table_for_any_number_of_job
     let lines: Vec<&str> = ta.lines().collect();
     assert_eq!(lines.len(), 1 + 4, "{ta}");
     assert!(lines[0].starts_with(
-        "run,rock_profile.layers[0].d_axial_n_s_per_m,drilling.commands.rotation_valve,"
+        "run,drill_string.boundary.d_axial_n_s_per_m,drilling.commands.rotation_valve,"
     ));
     assert!(lines[3].starts_with("run_0003,5e6,0.6,"), "{}", lines[3]);
     for i in 1..=4 {
@@ -473,7 +473,7 @@ fn a_sweep_runs_every_combination_and_gives_the_same_table_for_any_number_of_job
                 "--set",
                 "drilling.strain_period_s=1e-4",
                 "--set",
-                "rock_profile.layers[0].d_axial_n_s_per_m=5e6",
+                "drill_string.boundary.d_axial_n_s_per_m=5e6",
                 "--set",
                 "drilling.commands.rotation_valve=0.6",
                 "--out",

@@ -540,6 +540,20 @@ impl Scenario {
                 loc.place(k)
             ),
         }));
+        errors.extend(
+            boundary_declared_twice(&doc)
+                .into_iter()
+                .map(|(layer_key, string_key)| ConfigError::Parse {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "{}: `{layer_key}` and `{string_key}` ({}) both give the bit-rock \
+                         boundary: give it once (a layer that leaves it out takes \
+                         drill_string.boundary's value)",
+                        loc.place(&layer_key),
+                        loc.place(&string_key)
+                    ),
+                }),
+        );
         if !errors.is_empty() {
             return Err(many(errors));
         }
@@ -780,8 +794,36 @@ impl Scenario {
     }
 }
 
+/// The keys of the bit-rock boundary that `doc` gives both in a rock layer and in
+/// `[drill_string.boundary]` (a layer's value would silently override the string's):
+/// `(rock_profile.layers[i].KEY, drill_string.boundary.KEY)` pairs.
+fn boundary_declared_twice(doc: &toml::Table) -> Vec<(String, String)> {
+    let table = |t: &toml::Table, k: &str| t.get(k).and_then(toml::Value::as_table).cloned();
+    let Some(string) = table(doc, "drill_string").and_then(|d| table(&d, "boundary")) else {
+        return Vec::new();
+    };
+    let layers = table(doc, "rock_profile")
+        .and_then(|r| r.get("layers").and_then(toml::Value::as_array).cloned())
+        .unwrap_or_default();
+    let mut out = Vec::new();
+    for (i, layer) in layers.iter().enumerate() {
+        let Some(layer) = layer.as_table() else {
+            continue;
+        };
+        for k in string.keys().filter(|k| layer.contains_key(k.as_str())) {
+            out.push((
+                format!("rock_profile.layers[{i}].{k}"),
+                format!("drill_string.boundary.{k}"),
+            ));
+        }
+    }
+    out
+}
+
 /// Keys whose default is `None` (absent from the serialized defaults) but which are valid.
-const OPTIONAL_KEYS: [&str; 5] = [
+const OPTIONAL_KEYS: [&str; 7] = [
+    "k_axial_n_per_m",
+    "d_axial_n_s_per_m",
     "area_moment_m4",
     "k_lateral_n_per_m",
     "d_lateral_n_s_per_m",
@@ -864,7 +906,7 @@ mod tests {
             toml::from_str("[[rock_profile.layers]]\nfrom_m = 0.0\nto_m = 1.0\nk_axial_n_per_m = 3e8\nd_axial_n_s_per_m = 4.6e6\n").unwrap();
         apply_override(&mut doc, "rock_profile.layers[0].d_axial_n_s_per_m=5e6").unwrap();
         let sc: Scenario = toml::Value::Table(doc.clone()).try_into().unwrap();
-        assert_eq!(sc.rock_profile.layers[0].d_axial_n_s_per_m, 5e6);
+        assert_eq!(sc.rock_profile.layers[0].d_axial_n_s_per_m, Some(5e6));
         let e = apply_override(&mut doc, "rock_profile.layers[3].to_m=2").unwrap_err();
         assert!(e.to_string().contains("indices 0..1"), "{e}");
     }

@@ -102,12 +102,7 @@ fn default_with_optional_keys() -> Scenario {
         seg.area_moment_m4 = Some(seg.polar_moment_m4 / 2.0);
     }
     let b = sc.drill_string.boundary;
-    for layer in &mut sc.rock_profile.layers {
-        layer.k_lateral_n_per_m = Some(b.k_lateral_n_per_m);
-        layer.d_lateral_n_s_per_m = Some(b.d_lateral_n_s_per_m);
-        layer.k_roll_n_m_per_rad = Some(b.k_roll_n_m_per_rad);
-        layer.d_roll_n_m_s_per_rad = Some(b.d_roll_n_m_s_per_rad);
-    }
+    sc.rock_profile = sc.rock_profile.resolved(&b);
     sc
 }
 

@@ -44,8 +44,8 @@ fn uniform(k: f64, d: f64, factor: f64) -> RockProfile {
         layers: vec![RockLayer {
             from_m: 0.0,
             to_m: 100.0,
-            k_axial_n_per_m: k,
-            d_axial_n_s_per_m: d,
+            k_axial_n_per_m: Some(k),
+            d_axial_n_s_per_m: Some(d),
             penetration_factor: factor,
             ..Default::default()
         }],
@@ -181,16 +181,16 @@ fn a_layer_boundary_shows_in_penetration_rate_and_strain_at_its_depth() {
             RockLayer {
                 from_m: 0.0,
                 to_m: depth_b,
-                k_axial_n_per_m: 100e6,
-                d_axial_n_s_per_m: 1.5e6,
+                k_axial_n_per_m: Some(100e6),
+                d_axial_n_s_per_m: Some(1.5e6),
                 penetration_factor: 1.3,
                 ..Default::default()
             },
             RockLayer {
                 from_m: depth_b,
                 to_m: 10.0,
-                k_axial_n_per_m: 600e6,
-                d_axial_n_s_per_m: 8e6,
+                k_axial_n_per_m: Some(600e6),
+                d_axial_n_s_per_m: Some(8e6),
                 penetration_factor: 0.7,
                 ..Default::default()
             },

@@ -19,8 +19,8 @@ fn three_layers(transition_m: f64) -> RockProfile {
             RockLayer {
                 from_m: 2.0,
                 to_m: 3.0,
-                k_axial_n_per_m: 450e6,
-                d_axial_n_s_per_m: 6e6,
+                k_axial_n_per_m: Some(450e6),
+                d_axial_n_s_per_m: Some(6e6),
                 k_lateral_n_per_m: Some(100e6),
                 penetration_factor: 0.6,
                 torque_factor: 1.3,
@@ -29,8 +29,8 @@ fn three_layers(transition_m: f64) -> RockProfile {
             RockLayer {
                 from_m: 3.0,
                 to_m: 10.0,
-                k_axial_n_per_m: 200e6,
-                d_axial_n_s_per_m: 3e6,
+                k_axial_n_per_m: Some(200e6),
+                d_axial_n_s_per_m: Some(3e6),
                 penetration_factor: 1.4,
                 torque_factor: 0.8,
                 ..Default::default()

@@ -17,6 +17,15 @@
 //! so that `q` is continuous with a continuous slope, monotone across the transition, and
 //! equal to the layer's value outside it. Depths above the first layer take its values; depths
 //! below the last, the last's.
+//!
+//! # One boundary, declared once
+//!
+//! A layer that leaves out a spring or damper of the boundary takes the value of the drill
+//! string's boundary (`drill_string.boundary`, the string model's own; [`RockProfile::resolved`],
+//! which the drill applies when it is built). So the paper scenario declares its boundary once,
+//! in `[drill_string.boundary]`, and `--set drill_string.boundary.d_axial_n_s_per_m=5e6`
+//! changes the run; a scenario that gives the same value in both places is refused
+//! (`Scenario::load`), naming both keys.
 
 use std::path::Path;
 
@@ -36,17 +45,19 @@ pub struct RockLayer {
     pub from_m: f64,
     /// Depth where the layer ends \[m\].
     pub to_m: f64,
-    /// k_x: axial bit-rock spring \[N/m\], Fig. 4.
-    pub k_axial_n_per_m: f64,
-    /// d_x: axial bit-rock damper \[N s/m\], Fig. 4; also `b1` of eq. (29).
-    pub d_axial_n_s_per_m: f64,
-    /// k_y: lateral spring \[N/m\]; `None` = Table I value.
+    /// k_x: axial bit-rock spring \[N/m\], Fig. 4; `None` = the drill string's boundary's
+    /// (see the module docs).
+    pub k_axial_n_per_m: Option<f64>,
+    /// d_x: axial bit-rock damper \[N s/m\], Fig. 4; also `b1` of eq. (29); `None` = the
+    /// drill string's boundary's.
+    pub d_axial_n_s_per_m: Option<f64>,
+    /// k_y: lateral spring \[N/m\]; `None` = the drill string's boundary's.
     pub k_lateral_n_per_m: Option<f64>,
-    /// d_y: lateral damper \[N s/m\]; `None` = Table I value.
+    /// d_y: lateral damper \[N s/m\]; `None` = the drill string's boundary's.
     pub d_lateral_n_s_per_m: Option<f64>,
-    /// k_R: roll spring \[N m/rad\]; `None` = Table I value.
+    /// k_R: roll spring \[N m/rad\]; `None` = the drill string's boundary's.
     pub k_roll_n_m_per_rad: Option<f64>,
-    /// d_R: roll damper \[N m s/rad\]; `None` = Table I value.
+    /// d_R: roll damper \[N m s/rad\]; `None` = the drill string's boundary's.
     pub d_roll_n_m_s_per_rad: Option<f64>,
     /// η: penetration factor \[-\] scaling the percussion term of eq. (29); 1 = reference rock,
     /// lower = harder.
@@ -57,15 +68,13 @@ pub struct RockLayer {
 
 impl Default for RockLayer {
     fn default() -> Self {
-        let b = BoundaryParams::default();
         Self {
             from_m: 0.0,
             // a long default layer: the whole of a production hole
             to_m: 100.0,
-            // Table I
-            k_axial_n_per_m: b.k_axial_n_per_m,
-            // Table I (= Table II's b1)
-            d_axial_n_s_per_m: b.d_axial_n_s_per_m,
+            // the drill string's boundary (Table I by default; its d = Table II's b1)
+            k_axial_n_per_m: None,
+            d_axial_n_s_per_m: None,
             k_lateral_n_per_m: None,
             d_lateral_n_s_per_m: None,
             k_roll_n_m_per_rad: None,
@@ -138,17 +147,25 @@ fn lerp(a: f64, b: f64, s: f64) -> f64 {
 }
 
 impl RockLayer {
+    /// The layer's boundary, each value not given taken from `base`.
+    pub fn boundary_on(&self, base: &BoundaryParams) -> BoundaryParams {
+        BoundaryParams {
+            k_axial_n_per_m: self.k_axial_n_per_m.unwrap_or(base.k_axial_n_per_m),
+            d_axial_n_s_per_m: self.d_axial_n_s_per_m.unwrap_or(base.d_axial_n_s_per_m),
+            k_lateral_n_per_m: self.k_lateral_n_per_m.unwrap_or(base.k_lateral_n_per_m),
+            d_lateral_n_s_per_m: self.d_lateral_n_s_per_m.unwrap_or(base.d_lateral_n_s_per_m),
+            k_roll_n_m_per_rad: self.k_roll_n_m_per_rad.unwrap_or(base.k_roll_n_m_per_rad),
+            d_roll_n_m_s_per_rad: self
+                .d_roll_n_m_s_per_rad
+                .unwrap_or(base.d_roll_n_m_s_per_rad),
+        }
+    }
+
+    /// The rock of the layer; a value not given (a profile not [`RockProfile::resolved`]) is
+    /// the default drill string boundary's (Table I).
     fn props(&self) -> RockProperties {
-        let t1 = BoundaryParams::default(); // Table I, for the families not given
         RockProperties {
-            boundary: BoundaryParams {
-                k_axial_n_per_m: self.k_axial_n_per_m,
-                d_axial_n_s_per_m: self.d_axial_n_s_per_m,
-                k_lateral_n_per_m: self.k_lateral_n_per_m.unwrap_or(t1.k_lateral_n_per_m),
-                d_lateral_n_s_per_m: self.d_lateral_n_s_per_m.unwrap_or(t1.d_lateral_n_s_per_m),
-                k_roll_n_m_per_rad: self.k_roll_n_m_per_rad.unwrap_or(t1.k_roll_n_m_per_rad),
-                d_roll_n_m_s_per_rad: self.d_roll_n_m_s_per_rad.unwrap_or(t1.d_roll_n_m_s_per_rad),
-            },
+            boundary: self.boundary_on(&BoundaryParams::default()),
             penetration_factor: self.penetration_factor,
             torque_factor: self.torque_factor,
         }
@@ -165,9 +182,16 @@ impl RockLayer {
                 self.to_m > self.from_m,
                 &format!("must be greater than from_m = {}", self.from_m),
             ),
-            crate::drill_string::params::check_k_axial(&k("k_axial_n_per_m"), self.k_axial_n_per_m),
-            check_positive(&k("d_axial_n_s_per_m"), self.d_axial_n_s_per_m),
         ]));
+        if let Some(v) = self.k_axial_n_per_m {
+            p.check(crate::drill_string::params::check_k_axial(
+                &k("k_axial_n_per_m"),
+                v,
+            ));
+        }
+        if let Some(v) = self.d_axial_n_s_per_m {
+            p.check(check_positive(&k("d_axial_n_s_per_m"), v));
+        }
         for (name, v) in [
             ("k_lateral_n_per_m", self.k_lateral_n_per_m),
             ("d_lateral_n_s_per_m", self.d_lateral_n_s_per_m),
@@ -210,6 +234,22 @@ impl RockProfile {
             layers: vec![layer],
             ..Default::default()
         }
+    }
+
+    /// The profile with every boundary value a layer leaves out taken from `base`, the drill
+    /// string's boundary (`drill_string.boundary`).
+    pub fn resolved(&self, base: &BoundaryParams) -> Self {
+        let mut p = self.clone();
+        for l in &mut p.layers {
+            let b = l.boundary_on(base);
+            l.k_axial_n_per_m = Some(b.k_axial_n_per_m);
+            l.d_axial_n_s_per_m = Some(b.d_axial_n_s_per_m);
+            l.k_lateral_n_per_m = Some(b.k_lateral_n_per_m);
+            l.d_lateral_n_s_per_m = Some(b.d_lateral_n_s_per_m);
+            l.k_roll_n_m_per_rad = Some(b.k_roll_n_m_per_rad);
+            l.d_roll_n_m_s_per_rad = Some(b.d_roll_n_m_s_per_rad);
+        }
+        p
     }
 
     /// Checks the layers (at least one, each valid, contiguous in increasing depth, each at

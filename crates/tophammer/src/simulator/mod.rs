@@ -358,6 +358,8 @@ impl<S: StringModel> Drill<S, BitContact> {
         params: &DrillingParams,
     ) -> Result<Self, ModelError> {
         params.validate(string_model.params.time_step_s)?;
+        // a layer's boundary values not given are the string's own (declared once)
+        let profile = profile.resolved(&string_model.params.boundary);
         profile.validate()?;
         let axial_modes = crate::rock::contact::axial_modes(string_model);
         crate::rock::contact::check_modes(&rock.bit_contact, axial_modes)?;
