@@ -69,6 +69,7 @@ pub mod plot;
 pub mod record;
 pub mod rock;
 pub mod scenario;
+pub mod scenario_use;
 pub mod signal;
 pub mod simulator;
 pub mod stress_wave;

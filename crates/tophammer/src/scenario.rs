@@ -832,7 +832,7 @@ const OPTIONAL_KEYS: [&str; 7] = [
 ];
 
 /// A table that is one value (a `Signal`, a percussion `Table`, a pulse shape), not a section.
-fn is_value_table(t: &toml::Table) -> bool {
+pub(crate) fn is_value_table(t: &toml::Table) -> bool {
     t.contains_key("shape")
         || (!t.is_empty()
             && t.keys().all(|k| {
