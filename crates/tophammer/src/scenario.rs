@@ -782,6 +782,27 @@ impl Scenario {
         Ok((sum, state))
     }
 
+    /// The fully resolved scenario as TOML: every key (defaults included), after the `--set`
+    /// overrides, with CSV inputs inlined, so that it reads back as this scenario from
+    /// anywhere (`tests/scenario_resolved.rs`) and a results folder carrying it can be
+    /// reproduced from it alone.
+    pub fn resolved_toml(&self) -> String {
+        let mut doc = toml::Table::try_from(self).expect("a scenario serialises to TOML");
+        // a boundary value a layer gives is not also written for the string: the scenario
+        // could not give both (it would be refused), so the string's is its default
+        for (_, key) in boundary_declared_twice(&doc) {
+            let leaf = key.rsplit('.').next().unwrap_or(&key).to_string();
+            if let Some(b) = doc
+                .get_mut("drill_string")
+                .and_then(|d| d.get_mut("boundary"))
+                .and_then(toml::Value::as_table_mut)
+            {
+                b.remove(&leaf);
+            }
+        }
+        toml::to_string_pretty(&doc).expect("a TOML table serialises")
+    }
+
     /// The scenario's name, or the file stem.
     pub fn display_name(&self, path: &Path) -> String {
         if self.scenario.name.is_empty() {
