@@ -2,6 +2,7 @@
 //! results folders (CSV, NPZ, MAT, plots, `summary.json`, `status.json`).
 
 mod estimate;
+mod fmu;
 mod interrupt;
 mod sweep;
 
@@ -55,6 +56,8 @@ struct OutArgs {
 enum Command {
     /// Estimate the bit-rock boundary (k, d) blow by blow from a gauge's strain.
     Estimate(estimate::EstimateArgs),
+    /// Write an FMI 3.0 co-simulation FMU of the coupled drill of a scenario (docs/fmu.md).
+    Fmu(fmu::FmuArgs),
     /// List the natural frequencies of the drill string with the DOF family of each mode.
     Modes {
         #[command(flatten)]
@@ -144,6 +147,7 @@ fn run() -> Result<()> {
             show,
         } => modes(&scenario, csv.as_deref(), show),
         Command::Estimate(a) => estimate::estimate(&a),
+        Command::Fmu(a) => fmu::fmu(&a),
         Command::Impact { scenario, out } => impact(&scenario, &out),
         Command::Circuits { scenario, out } => circuits(&scenario, &out),
         Command::Run {
