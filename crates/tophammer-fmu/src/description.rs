@@ -1,7 +1,9 @@
 //! `modelDescription.xml` (FMI 3.0) of the FMU of a scenario: co-simulation with FMU state
 //! get/set and serialisation, the unit definitions, the log categories, the default
 //! experiment (the scenario's duration, its recording period of the `drill` group as the
-//! communication step, rounded to whole exchange intervals), the variables and the model
+//! communication step, rounded to whole exchange intervals), `fixedInternalStepSize` = the
+//! exchange interval H (the period at which the drill samples its inputs; masters such as
+//! fmpy take it as their default communication step), the variables and the model
 //! structure (every output and initial unknown; outputs do not depend on the inputs of the
 //! same communication point).
 
@@ -43,8 +45,7 @@ pub fn model_description(sc: &Scenario, name: &str, token: &str, vars: &[Variabl
     );
     let _ = writeln!(
         x,
-        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" fixedInternalStepSize="{:?}" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false"/>"#,
-        sc.drill_string.time_step_s
+        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" fixedInternalStepSize="{h:?}" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false"/>"#
     );
     write_units(&mut x);
     x.push_str("  <LogCategories>\n");

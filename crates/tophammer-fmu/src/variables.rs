@@ -252,7 +252,11 @@ pub fn variables(sc: &Scenario) -> Result<Vec<Variable>, String> {
             variability: Variability::Continuous,
             ty: Type::Float64,
             unit: ch.unit,
-            description: format!("{} (held over each communication step)", ch.doc),
+            // the channel's doc without its rustdoc escapes
+            description: format!(
+                "{} (held over each communication step)",
+                ch.doc.trim().replace('\\', "")
+            ),
             start: Some(cmds[i]),
             source: Source::Command(i),
         });
