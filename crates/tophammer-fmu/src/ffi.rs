@@ -2,10 +2,10 @@
 //! around [`Instance`].
 //!
 //! The unsafe surface is this module only, and three kinds of operation:
-//! - turning the master's pointer and length arguments into slices ([`slice`],
-//!   [`slice_mut`]), null checked;
+//! - turning the master's pointer and length arguments into slices (`slice`, `slice_mut`),
+//!   null checked;
 //! - the instance handle: `Box<Handle>` given to the master as `fmi3Instance` and taken back
-//!   in [`with`] and `fmi3FreeInstance` (the master passes only handles it got and does not
+//!   in `with` and `fmi3FreeInstance` (the master passes only handles it got and does not
 //!   use one after freeing it, FMI 3.0 section 2.3);
 //! - calling the master's logger with NUL-terminated strings.
 //!
@@ -54,10 +54,10 @@ unsafe fn slice<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], S
     }
 }
 
-/// [`slice`], mutable.
+/// `slice`, mutable.
 ///
 /// # Safety
-/// As [`slice`], and nothing else may access the values during the call.
+/// As `slice`, and nothing else may access the values during the call.
 unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
     if n == 0 {
         Ok(&mut [])
