@@ -79,6 +79,18 @@ fn outputs_equal_the_recorded_run_at_every_communication_point() {
             let want = rec.column("drill", chan).expect(chan)[k];
             assert_close(&format!("{out} at t = {t} s"), m.get(out), want, 0.0);
         }
+        if k > 0 {
+            // the mean over the last step: the depths' difference over it, to rounding of one
+            // subtraction and division (1e-12 m/s, 1e-9 of a rate of 1 mm/s)
+            let d = rec.column("drill", "depth").unwrap();
+            let rate = (d[k] - d[k - 1]) / (t - times[k - 1]);
+            assert_close(
+                "penetration rate [m/s]",
+                m.get("penetration_rate_m_per_s"),
+                rate,
+                1e-12,
+            );
+        }
         let blows = rec.column("drill", "percussion.blows").unwrap()[k];
         assert_close("blows [-]", m.get_u64("blows") as f64, blows, 0.0);
         let j = strain_t
