@@ -288,3 +288,61 @@ fn errors_are_returned_with_a_message_not_crashes() {
         bad.messages()
     );
 }
+
+/// A master that closes the loop with the library's own anti-jamming controller (the feed
+/// backed off when the rotation pressure rises), reading the FMU's outputs at its 1 ms
+/// samples and setting the feed supply it commands, drills as `tophammer run` does with that
+/// controller built in: ideal sensors read the true values at the sample instants, which are
+/// the FMU's outputs there, and both hold the command until the next sample. Equal bit for
+/// bit; and the back-off happened (the command fell below its top).
+#[test]
+fn closed_loop_master_with_the_anti_jamming_controller_equals_the_built_in_run() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/anti_jamming.toml");
+    // the hard band at 15 mm entered from 13 mm
+    let set = [
+        "drilling.initial_depth_m=0.013",
+        "drilling.duration_s=0.12",
+        "drilling.drill_period_s=1e-3",
+    ]
+    .map(String::from);
+    let sc = tophammer::scenario::Scenario::load(&path, &set).expect("anti-jamming scenario");
+    let mut rec = Recorder::in_memory();
+    sc.run(&mut rec, None, None, |_| {})
+        .expect("the built-in run");
+    let period = sc.controller.sample_period_s;
+    let mut ctrl = sc.controller().expect("controller").expect("anti-jamming");
+    let m = Master::started(&sc, "closed-loop");
+    let times = rec.time("drill").unwrap().to_vec();
+    let mut lowest = f64::INFINITY;
+    for (k, &t) in times.iter().enumerate() {
+        if k > 0 {
+            assert_eq!(m.step(times[k - 1], period), OK, "{:?}", m.messages());
+        }
+        for (out, chan) in [
+            ("rotation_pressure_a_pa", "rotation.p_a"),
+            ("feed_pressure_a_pa", "feed.p_a"),
+            ("depth_m", "depth"),
+        ] {
+            let want = rec.column("drill", chan).unwrap()[k];
+            assert_close(&format!("{out} at t = {t} s"), m.get(out), want, 0.0);
+        }
+        let y = tophammer::control::Measurements {
+            t,
+            feed_pressure_a_pa: m.get("feed_pressure_a_pa"),
+            rotation_pressure_a_pa: m.get("rotation_pressure_a_pa"),
+            ..Default::default()
+        };
+        let u = ctrl
+            .update(t, &y)
+            .feed_supply_pressure_pa
+            .expect("a feed supply");
+        lowest = lowest.min(u);
+        assert_eq!(m.set("feed_supply_pressure_pa", u), OK);
+    }
+    let top = sc.controller.anti_jamming.feed_pid.output_max;
+    assert!(
+        lowest < top - 10e5,
+        "the feed backed off: lowest command {lowest:e} Pa, top {top:e} Pa"
+    );
+}
