@@ -123,6 +123,8 @@ pub struct Instance {
     outputs: Vec<usize>,
     output_kinds: Vec<Output>,
     output_values: Vec<f64>,
+    /// The depth output's index (the penetration rate is its change over a step).
+    depth: usize,
     values: Vec<f64>,
     starts: Vec<f64>,
     mode: Mode,
@@ -159,7 +161,11 @@ impl Instance {
                 _ => unreachable!("an output variable stands for an output"),
             })
             .collect();
+        let depth = (0..vars.len())
+            .find(|&i| vars[i].source == Source::Output(Output::Fixed(crate::outputs::DEPTH)))
+            .ok_or("the FMU has no depth output")?;
         Ok(Self {
+            depth,
             name: name.to_string(),
             token: token.to_string(),
             log,
@@ -451,8 +457,7 @@ impl Instance {
         self.expect_mode(&[Mode::Step], "fmi3DoStep")?;
         self.ensure_sim()?;
         let cmds = self.commands();
-        let depth_var = self.outputs[0];
-        let previous_depth = self.values[depth_var];
+        let previous_depth = self.values[self.depth];
         let start_time = self.start_time;
         let s = self.sim.as_mut().expect("built above");
         let dt = s.drill.string_params().time_step_s;

@@ -66,6 +66,9 @@ pub struct FixedOutput {
     pub value: fn(&Plant) -> f64,
 }
 
+/// The index of the depth in [`FIXED_OUTPUTS`].
+pub const DEPTH: usize = 0;
+
 /// The outputs every FMU has, in value-reference order (the gauges' follow).
 pub const FIXED_OUTPUTS: &[FixedOutput] = &[
     FixedOutput {
