@@ -536,14 +536,15 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
         true,
     )?;
     println!(
-        "{name}: {:.3} s drilled to {:.4} m, {:.2} m/min, {:.0} rpm, {} blows of {:.0} J, {:.1} % of the wave energy not delivered to the rock{}",
+        "{name}: {:.3} s drilled to {:.4} m, {:.2} m/min, {:.0} rpm, {} blows of {:.0} J, {:.1} % of the work on the string into the rock, {:.1} % dissipated in the string{}",
         summary.simulated_s,
         summary.final_depth_m,
         summary.penetration_rate_m_per_min,
         summary.mean_rotation_speed_rpm,
         summary.blows,
         summary.energy_per_blow_j,
-        100.0 * summary.reflected_energy_fraction,
+        100.0 * summary.rock_work_fraction,
+        100.0 * summary.rayleigh_dissipation_fraction,
         if summary.interrupted { " (interrupted: results marked partial)" } else { "" }
     );
     println!("results in {}", out.display());

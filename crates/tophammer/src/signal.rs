@@ -405,6 +405,15 @@ impl Signal {
             out.extend(s.iter().map(|e| e[0]));
         }
     }
+
+    /// Appends the times of a `Steps` or `Series` signal's points to `out`: between them the
+    /// signal is constant or linear, so its extremes over any span are at these times or the
+    /// span's ends (a `CsvFile` is a `Series` once resolved).
+    pub fn breakpoint_times(&self, out: &mut Vec<f64>) {
+        if let Signal::Steps(s) | Signal::Series(s) = self {
+            out.extend(s.iter().map(|e| e[0]));
+        }
+    }
 }
 
 #[cfg(test)]

@@ -142,6 +142,8 @@ pub struct BlowAnalyser {
     base: f64,
     acc: BlowEnergies,
     last: Option<BlowEnergies>,
+    /// the first blow analysed: the only one that meets a rod at rest
+    first: Option<BlowEnergies>,
     completed: u64,
     total: BlowEnergies,
     /// σ and the noise stream, if the gauge is noisy
@@ -157,6 +159,7 @@ impl BlowAnalyser {
             base: 0.0,
             acc: BlowEnergies::default(),
             last: None,
+            first: None,
             completed: 0,
             total: BlowEnergies::default(),
             noise: None,
@@ -243,6 +246,7 @@ impl BlowAnalyser {
         self.total.reflected_j += self.acc.reflected_j;
         self.total.reflected_tension_j += self.acc.reflected_tension_j;
         self.last = Some(self.acc);
+        self.first.get_or_insert(self.acc);
         self.last
     }
 
@@ -254,6 +258,13 @@ impl BlowAnalyser {
     /// The last blow analysed to its end.
     pub fn last(&self) -> Option<&BlowEnergies> {
         self.last.as_ref()
+    }
+
+    /// The first blow analysed (`None` before it): struck into the rod at rest, so its
+    /// windows hold its own incident and reflected waves only, without the ringing of earlier
+    /// blows.
+    pub fn first(&self) -> Option<&BlowEnergies> {
+        self.first.as_ref()
     }
 
     /// Blows analysed to their end.

@@ -131,9 +131,9 @@ fn stress_wave_control_lowers_the_reflected_energy_at_a_similar_penetration_rate
         ControllerKind::StressWave
     );
     let figures = |runs: &[(DrillSummary, Recorder)]| Figures {
-        tension: mean(runs, |s| s.reflected_tension_fraction),
-        wave: mean(runs, |s| s.reflected_wave_fraction),
-        undelivered: mean(runs, |s| s.reflected_energy_fraction),
+        tension: mean(runs, |s| s.window_tension_ratio),
+        wave: mean(runs, |s| s.window_energy_ratio),
+        undelivered: mean(runs, |s| 1.0 - s.rock_work_fraction),
         rate: mean(runs, |s| s.penetration_rate_m_per_min),
         off_rock: mean(runs, |s| s.poor_contact_time_s),
     };

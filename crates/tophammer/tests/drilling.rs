@@ -159,10 +159,10 @@ fn harder_rock_drills_slower_and_reflects_more_energy() {
         soft.penetration_rate_m_per_min
     );
     assert!(
-        hard.reflected_energy_fraction > soft.reflected_energy_fraction + 0.05,
-        "energy not delivered: hard {:.3}, soft {:.3}",
-        hard.reflected_energy_fraction,
-        soft.reflected_energy_fraction
+        hard.rock_work_fraction < soft.rock_work_fraction - 0.05,
+        "fraction of the work delivered to the rock: hard {:.3}, soft {:.3}",
+        hard.rock_work_fraction,
+        soft.rock_work_fraction
     );
 }
 
@@ -556,9 +556,9 @@ fn held_steps_in_quiet_spans_agree_with_stepping_the_string() {
                 b.peak_gauge_stress_pa,
             ),
             (
-                "reflected wave",
-                a.reflected_wave_fraction,
-                b.reflected_wave_fraction,
+                "window energy ratio",
+                a.window_energy_ratio,
+                b.window_energy_ratio,
             ),
         ] {
             assert!(rel(x, y), "{name}: {x} with held steps, {y} stepped");

@@ -454,7 +454,7 @@ fn first_blow_wave_energies_close_with_the_pulse_and_the_rock_work() {
         sc.drill_string.rod.impedance(),
     );
     let e_i = s.incident_wave_energy_per_blow_j;
-    let e_r = s.reflected_wave_fraction * e_i;
+    let e_r = s.window_energy_ratio * e_i;
     eprintln!(
         "pulse {e_pulse:.2} J, E_i {e_i:.2} J, E_r {e_r:.2} J, rock work {:.2} J",
         s.rock_energy_j

@@ -73,6 +73,12 @@ pub trait StringModel: Clone + Send + Sync + Sized + 'static {
     }
     /// `state += delta * other` (superposition of a linear response). Allocation-free.
     fn add_scaled(&self, state: &mut Self::State, other: &Self::State, delta: f64);
+    /// The string's kinetic and strain energy (with the built-in boundary spring) \[J\], or
+    /// `None` if the model does not compute it (the run's energy balance is then not checked).
+    /// May allocate: for balances at coarse intervals, not the inner step.
+    fn stored_energy_j(&self, _state: &Self::State, _inputs: &StringInputs) -> Option<f64> {
+        None
+    }
     /// The bit-rock boundary built into the model.
     fn boundary(&self) -> &BoundaryParams;
     /// The same model with another boundary (the kept mode shapes projected anew).
@@ -165,6 +171,10 @@ impl StringModel for ReducedString {
     #[inline]
     fn add_scaled(&self, state: &mut StringState, other: &StringState, delta: f64) {
         ReducedString::add_scaled(self, state, other, delta)
+    }
+    fn stored_energy_j(&self, state: &StringState, inputs: &StringInputs) -> Option<f64> {
+        let e = ReducedString::energy(self, state, inputs);
+        Some(e.kinetic_j + e.potential_j)
     }
     fn boundary(&self) -> &BoundaryParams {
         ReducedString::boundary(self)

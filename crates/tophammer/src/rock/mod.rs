@@ -399,8 +399,19 @@ impl RockModel {
     /// dF_rock/dv \[N s/m\] where the rock resists (the damping the feed sees, for choosing an
     /// exchange step or an implicit coupling).
     pub fn feed_resisting_force_slope(&self, inp: &RockInputs, rock: &RockProperties) -> f64 {
+        self.slope_at(self.inverse_torque_clamped(inp.motor_torque_n_m), rock)
+    }
+
+    /// The largest dF_rock/dv \[N s/m\] over every motor torque: at the lower clamp of
+    /// `1/T̂` (`g_ft ≥ 0`, so the smallest denominator), the worst case of an explicit hold.
+    pub fn feed_resisting_force_slope_max(&self, rock: &RockProperties) -> f64 {
+        self.slope_at(self.params.inv_torque_min_per_n_m, rock)
+    }
+
+    /// `A_f b1 / (g_f1 + g_ft / T̂)` at `1/T̂ = inv_torque`.
+    fn slope_at(&self, inv_torque: f64, rock: &RockProperties) -> f64 {
         let p = &self.params;
-        let per_pa = p.g_f1_m2 + p.g_ft_n_m3 * self.inverse_torque_clamped(inp.motor_torque_n_m);
+        let per_pa = p.g_f1_m2 + p.g_ft_n_m3 * inv_torque;
         p.feed_force_area_m2 * self.b1_n_s_per_m(rock) / per_pa
     }
 

@@ -84,14 +84,16 @@ use crate::hydraulics::circuits::{FeedCircuit, RotationCircuit};
 use crate::hydraulics::runner::CircuitsParams;
 use crate::percussion::{Percussion, PercussionParams};
 use crate::record::{Recorder, StopFlag};
-use crate::rock::{RockInputs, RockModel, RockModelParams, RockProfile};
+use crate::rock::{RockModel, RockModelParams, RockProfile};
 use crate::stress_wave::{BlowAnalyser, BlowWindows};
 
 pub use observer::{
     blow_channel, drill_channel, gauge_channel, strain_channel, strain_channels, BlowRow, DrillRow,
     IntervalView, Observer, Recording, BLOWS_GROUP, DRILL_GROUP, STRAIN_GROUP,
 };
-pub use state::{ControllerClock, DrillState, Projection, ProjectionKey, RunTotals};
+pub use state::{
+    ControllerClock, DrillState, EnergyBalance, Projection, ProjectionKey, RunTotals, SteadyTotals,
+};
 pub use stepper::{PlantReading, Stepper};
 
 /// Run settings of the coupled simulation.
@@ -111,6 +113,8 @@ pub struct DrillingParams {
     pub strain_period_s: f64,
     /// Recording period of the slow group (hydraulics, depth, rock) \[s\].
     pub drill_period_s: f64,
+    /// Start of the steady-state window of the summary's `steady_*` figures \[s\].
+    pub steady_state_from_s: f64,
     /// The operator's commands.
     pub commands: DrillCommands,
 }
@@ -127,6 +131,9 @@ impl Default for DrillingParams {
             boundary_update_rel: 0.05,
             strain_period_s: 1e-6,
             drill_period_s: 1e-3,
+            // twice the rotation's time constant 2 pi a1 / b2 = 0.155 s (eq. 30, Table II):
+            // the spin-up is over; the feed settles within tens of milliseconds
+            steady_state_from_s: 0.3,
             commands: DrillCommands::default(),
         }
     }
@@ -188,6 +195,12 @@ impl DrillingParams {
             &format!("must be >= drill_string.time_step_s = {string_dt} s"),
         ));
         p.check(check_positive("drill_period_s", self.drill_period_s));
+        p.check(check_param(
+            "steady_state_from_s",
+            self.steady_state_from_s,
+            self.steady_state_from_s >= 0.0,
+            "must be >= 0 s",
+        ));
         p.check(self.commands.validate());
         p.finish()
     }
@@ -200,35 +213,74 @@ pub struct DrillSummary {
     pub simulated_s: f64,
     /// Depth at the end \[m\].
     pub final_depth_m: f64,
-    /// Mean penetration rate over the run \[m/min\].
+    /// Mean penetration rate over the whole run, collaring included \[m/min\].
     pub penetration_rate_m_per_min: f64,
-    /// Mean rotation speed \[rpm\].
+    /// Mean rotation speed over the whole run, spin-up included \[rpm\].
     pub mean_rotation_speed_rpm: f64,
-    /// Standard deviation of the rotation speed \[rpm\].
+    /// Standard deviation of the rotation speed over the whole run \[rpm\].
     pub rotation_speed_std_rpm: f64,
+    /// Start of the steady-state window, `drilling.steady_state_from_s` (the window is
+    /// `[steady_from_s, simulated_s]`; the `steady_*` figures are 0 if the run ended before
+    /// it) \[s\].
+    pub steady_from_s: f64,
+    /// Mean penetration rate in the steady-state window \[m/min\].
+    pub steady_penetration_rate_m_per_min: f64,
+    /// Mean rotation speed in the steady-state window \[rpm\].
+    pub steady_mean_rotation_speed_rpm: f64,
+    /// Standard deviation of the rotation speed in the steady-state window \[rpm\].
+    pub steady_rotation_speed_std_rpm: f64,
     /// Blows struck.
     pub blows: u64,
     /// Mean work of the percussion force per completed blow (one whose force has ended; a blow
     /// still under way at the end of the run does not count) \[J\].
     pub energy_per_blow_j: f64,
-    /// Work of the percussion force \[J\].
+    /// W_perc: work of the percussion force on the drill end \[J\].
     pub percussion_energy_j: f64,
-    /// Dynamic work done on the bit-rock boundary \[J\].
+    /// W_feed: work of the feed force on the drill end (the string's static compression and
+    /// its ringing under the feed) \[J\].
+    pub feed_work_j: f64,
+    /// W_rock: work of the string on the bit-rock boundary (its spring's energy and its
+    /// damper's dissipation) \[J\].
     pub rock_energy_j: f64,
-    /// `1 - rock / percussion`: the fraction of the incident wave energy not delivered to the
-    /// rock (reflected, then damped in the string or still in it) \[-\].
-    pub reflected_energy_fraction: f64,
+    /// D_Rayleigh: energy dissipated by the string's Rayleigh damping,
+    /// `W_perc + W_feed − W_rock − E_string − L_static` (checked during the run: it never
+    /// decreases) \[J\].
+    pub rayleigh_dissipation_j: f64,
+    /// E_string: kinetic and strain energy in the string at the end (the rock's spring
+    /// excluded) \[J\].
+    pub string_energy_j: f64,
+    /// L_static: energy the truncated modes' static correction takes at each change of the
+    /// string's inputs, `Δu^T R Δu / 2` (numerical, of order `dt`: 4e-4 of the percussion
+    /// work at 1 us on the paper scenario, 0 with every axial mode kept) \[J\].
+    pub static_correction_loss_j: f64,
+    /// `W_rock / (W_perc + W_feed)`: the fraction of the work done on the string that went
+    /// into the rock \[-\].
+    pub rock_work_fraction: f64,
+    /// `D_Rayleigh / (W_perc + W_feed)`: the fraction dissipated in the string \[-\].
+    pub rayleigh_dissipation_fraction: f64,
+    /// `E_string / (W_perc + W_feed)`: the fraction still in the string at the end \[-\].
+    pub string_energy_fraction: f64,
     /// Blows whose incident and reflected waves gauge 0 saw to the end
     /// (`stress_wave.rs`; 0 without a gauge on the rod).
     pub wave_blows_analysed: u64,
     /// Mean energy of the incident wave at gauge 0 per analysed blow, `E A c ∫ ε'² dt` \[J\].
     pub incident_wave_energy_per_blow_j: f64,
-    /// `Σ E_r / Σ E_i` over the analysed blows: the wave energy reflected from the bit end, as
-    /// gauge 0 measures it \[-\].
-    pub reflected_wave_fraction: f64,
-    /// `Σ E_r,t / Σ E_i`: the part of it reflected as tension (the bit off the rock) \[-\].
-    pub reflected_tension_fraction: f64,
-    /// Most compressive gauge stress \[Pa\].
+    /// `E_r / E_i` of the first blow analysed: struck into the rod at rest, its windows hold
+    /// its own incident and reflected waves only, so this is the energy the bit end reflects
+    /// \[-\].
+    pub first_blow_reflected_fraction: f64,
+    /// `E_r,t / E_i` of the first blow analysed: the part reflected as tension \[-\].
+    pub first_blow_tension_fraction: f64,
+    /// `Σ E_r / Σ E_i` over the analysed blows: the strain energy in the reflected windows
+    /// against the incident ones. After the first blow the windows also hold the ringing of
+    /// earlier blows, so this is a ringing indicator (1.9 on the paper scenario), not a
+    /// reflected fraction \[-\].
+    pub window_energy_ratio: f64,
+    /// `Σ E_r,t / Σ E_i`: the tensile strain energy in the reflected windows against the
+    /// incident ones (ringing included, like [`DrillSummary::window_energy_ratio`]; tension
+    /// means a bit off the rock only under `rock.bit_contact = "unilateral"`) \[-\].
+    pub window_tension_ratio: f64,
+    /// Most compressive stress at gauge 0 over every string step \[Pa\].
     pub peak_gauge_stress_pa: f64,
     /// Highest feed side-A pressure \[Pa\].
     pub peak_feed_pressure_pa: f64,
@@ -258,6 +310,8 @@ pub struct Coupling {
     pub initial_depth_m: f64,
     /// Relative boundary change that triggers a re-projection of the string model \[-\].
     pub boundary_update_rel: f64,
+    /// Start of the summary's steady-state window \[s\].
+    pub steady_state_from_s: f64,
 }
 
 impl DrillingParams {
@@ -267,6 +321,7 @@ impl DrillingParams {
             exchange_period_s: self.exchange_period_s,
             initial_depth_m: self.initial_depth_m,
             boundary_update_rel: self.boundary_update_rel,
+            steady_state_from_s: self.steady_state_from_s,
         }
     }
 }
@@ -363,7 +418,7 @@ impl<S: StringModel> Drill<S> {
             held_steps: true,
         };
         drill.check_wave_windows()?;
-        let h_max = drill.exchange_stability_limit(&params.commands);
+        let h_max = drill.exchange_stability_limit();
         check_param(
             "drilling.exchange_period_s",
             params.exchange_period_s,
@@ -469,24 +524,19 @@ impl<S: StringModel> Drill<S> {
     }
 
     /// The largest exchange interval for which the explicit hold of the rock's resisting force
-    /// on the feed is stable with the percussion of `commands` at t = 0: `H < 2 m / c` with
-    /// `c = dF_rock/dv` (its largest value over the layers and the d multiplier's breakpoints)
-    /// and `m` the feed's moving mass, less 10 %.
-    pub fn exchange_stability_limit(&self, commands: &DrillCommands) -> f64 {
-        let inp = RockInputs {
-            q_perc_m3_per_s: commands.percussion_flow_m3_per_s.value_at(0.0),
-            p_perc_pa: commands.percussion_pressure_pa.value_at(0.0),
-            feed_dp_pa: 0.0,
-            motor_torque_n_m: 0.0,
-        };
+    /// on the feed is stable: `H < 2 m / c` with `c = dF_rock/dv` at its worst case (the
+    /// largest over the layers, over every breakpoint of the d multiplier's steps, series or
+    /// CSV record, and over the motor torque's clamp of eq. 29) and `m` the feed's moving
+    /// mass, less 10 %.
+    pub fn exchange_stability_limit(&self) -> f64 {
         let mut times = vec![0.0];
-        self.profile.d_multiplier.step_times(&mut times);
+        self.profile.d_multiplier.breakpoint_times(&mut times);
         let mut slope = 0.0f64;
         for layer in &self.profile.layers {
             for &t in &times {
                 let mid = 0.5 * (layer.from_m + layer.to_m.min(layer.from_m + 1.0));
                 let props = self.profile.at(mid, t);
-                slope = slope.max(self.rock.feed_resisting_force_slope(&inp, &props));
+                slope = slope.max(self.rock.feed_resisting_force_slope_max(&props));
             }
         }
         let m = self.hydraulics.feed.cylinder.moving_mass_kg;
@@ -531,6 +581,7 @@ impl<S: StringModel> Drill<S> {
             sensors: SensorState::new(&self.sensors),
             controller: ControllerClock::default(),
             totals: RunTotals::default(),
+            hole_depth_m: self.coupling.initial_depth_m,
         })
     }
 
@@ -550,7 +601,7 @@ impl<S: StringModel> Drill<S> {
         stop: Option<&StopFlag>,
     ) -> Result<StepReport, SimError> {
         let cmds = cmds.checked(state.t)?;
-        stepper.sync(self, state, obs)?;
+        stepper.sync(self, state)?;
         let half = 0.5 * self.string.dt();
         let mut reason = StopReason::Reached;
         while state.t < until_s - half {
@@ -616,7 +667,8 @@ impl<S: StringModel> Drill<S> {
         let periods = (plan.strain_period_s, plan.drill_period_s, dt);
         let mut obs = Recording::new(rec, self.gauge_count(), self.analyses_blows(), periods)?;
         let mut stepper = Stepper::new(self)?;
-        stepper.sync(self, state, &obs)?;
+        stepper.sync(self, state)?;
+        stepper.end_at(plan.duration_s);
         let tol = 0.5 * dt;
         let mut interrupted = false;
         while state.t < plan.duration_s - tol {
@@ -636,6 +688,9 @@ impl<S: StringModel> Drill<S> {
                 break;
             }
             progress(state.t);
+        }
+        if !interrupted {
+            stepper.check_energy_balance(state)?;
         }
         let mut sum = self.summary(state)?;
         sum.interrupted = interrupted;
@@ -673,7 +728,7 @@ impl<S: StringModel> Drill<S> {
         let elapsed = state.t - 0.0;
         let mut sum = DrillSummary {
             simulated_s: state.t,
-            final_depth_m: depth0 + fo.position - state.x0,
+            final_depth_m: state.hole_depth_m.max(depth0 + fo.position - state.x0),
             blows: state.percussion.blows,
             percussion_energy_j: tot.percussion_work_j,
             rock_energy_j: tot.rock_work_j,
@@ -691,15 +746,15 @@ impl<S: StringModel> Drill<S> {
         } else {
             0.0
         };
-        let rpm = 60.0 / (2.0 * std::f64::consts::PI);
         if tot.rotation_samples > 0 {
-            let n = tot.rotation_samples as f64;
-            let m = tot.rotation_speed_sum / n;
-            sum.mean_rotation_speed_rpm = m * rpm;
-            sum.rotation_speed_std_rpm =
-                ((tot.rotation_speed_sq_sum / n - m * m).max(0.0)).sqrt() * rpm;
+            let (m, sd) = mean_std(
+                tot.rotation_samples,
+                tot.rotation_speed_sum,
+                tot.rotation_speed_sq_sum,
+            );
+            sum.mean_rotation_speed_rpm = m * RPM;
+            sum.rotation_speed_std_rpm = sd * RPM;
         }
-        let w_perc = tot.percussion_work_j;
         // over the blows whose force has ended: a blow just begun does not count
         sum.energy_per_blow_j = if tot.completed_blows > 0 {
             tot.completed_blow_work_j / tot.completed_blows as f64
@@ -711,15 +766,64 @@ impl<S: StringModel> Drill<S> {
             sum.wave_blows_analysed = w.completed();
             if w.completed() > 0 && total.incident_j > 0.0 {
                 sum.incident_wave_energy_per_blow_j = total.incident_j / w.completed() as f64;
-                sum.reflected_wave_fraction = total.reflected_j / total.incident_j;
-                sum.reflected_tension_fraction = total.reflected_tension_j / total.incident_j;
+                sum.window_energy_ratio = total.reflected_j / total.incident_j;
+                sum.window_tension_ratio = total.reflected_tension_j / total.incident_j;
+            }
+            if let Some(first) = w.first() {
+                sum.first_blow_reflected_fraction = first.reflected_fraction();
+                sum.first_blow_tension_fraction = first.tension_fraction();
             }
         }
-        sum.reflected_energy_fraction = if w_perc > 0.0 {
-            1.0 - tot.rock_work_j / w_perc
-        } else {
-            0.0
-        };
+        sum.energy_balance(tot);
+        sum.steady_state(tot, state, self.coupling.steady_state_from_s);
         Ok(sum)
     }
+}
+
+impl DrillSummary {
+    /// The energy balance's terms and fractions, from the run's last check.
+    fn energy_balance(&mut self, tot: &RunTotals) {
+        self.feed_work_j = tot.feed_work_j;
+        self.rayleigh_dissipation_j = tot.balance.rayleigh_dissipation_j;
+        self.string_energy_j = tot.balance.string_energy_j;
+        self.static_correction_loss_j = tot.static_correction_loss_j;
+        let work_in = tot.percussion_work_j + tot.feed_work_j;
+        if work_in > 0.0 {
+            self.rock_work_fraction = tot.rock_work_j / work_in;
+            self.rayleigh_dissipation_fraction = self.rayleigh_dissipation_j / work_in;
+            self.string_energy_fraction = self.string_energy_j / work_in;
+        }
+    }
+
+    /// The steady-state window's figures (from `from_s` to the end).
+    fn steady_state<St>(&mut self, tot: &RunTotals, state: &DrillState<St>, from_s: f64) {
+        self.steady_from_s = from_s;
+        let st = &tot.steady;
+        let Some((t0, depth0)) = st.start else {
+            return;
+        };
+        if state.t > t0 {
+            self.steady_penetration_rate_m_per_min =
+                (state.hole_depth_m - depth0) / (state.t - t0) * 60.0;
+        }
+        if st.rotation_samples > 0 {
+            let (m, sd) = mean_std(
+                st.rotation_samples,
+                st.rotation_speed_sum,
+                st.rotation_speed_sq_sum,
+            );
+            self.steady_mean_rotation_speed_rpm = m * RPM;
+            self.steady_rotation_speed_std_rpm = sd * RPM;
+        }
+    }
+}
+
+/// rad/s to rpm.
+const RPM: f64 = 60.0 / (2.0 * std::f64::consts::PI);
+
+/// Mean and standard deviation of `n` samples from their sum and sum of squares.
+fn mean_std(n: u64, sum: f64, sq_sum: f64) -> (f64, f64) {
+    let n = n as f64;
+    let m = sum / n;
+    (m, (sq_sum / n - m * m).max(0.0).sqrt())
 }

@@ -208,11 +208,6 @@ pub trait Observer {
     fn interval(&mut self, view: &IntervalView<'_>) -> Result<(), SimError>;
     /// Whether the string row of the state at time `t` \[s\] is wanted.
     fn string_row_due(&self, t: f64) -> bool;
-    /// Whether string rows are wanted at every string step (quiet spans then evaluate them
-    /// in the same pass as the bit's motion).
-    fn string_rows_every_step(&self) -> bool {
-        false
-    }
     /// The string row at `t` \[s\]: [`strain_channels`]' values.
     fn string_row(&mut self, t: f64, row: &[f64]) -> Result<(), SimError>;
     /// A blow analysed at gauge 0, its reflected window closing at `t` \[s\].
@@ -243,7 +238,6 @@ pub struct Recording<'r> {
     strain: GroupId,
     drill: GroupId,
     blows: Option<GroupId>,
-    every_step: bool,
 }
 
 impl<'r> Recording<'r> {
@@ -278,7 +272,6 @@ impl<'r> Recording<'r> {
             strain,
             drill,
             blows,
-            every_step: strain_period_s <= dt * (1.0 + 1e-9),
         })
     }
 }
@@ -294,9 +287,6 @@ impl Observer for Recording<'_> {
     #[inline]
     fn string_row_due(&self, t: f64) -> bool {
         self.rec.due(self.strain, t)
-    }
-    fn string_rows_every_step(&self) -> bool {
-        self.every_step
     }
     #[inline]
     fn string_row(&mut self, t: f64, row: &[f64]) -> Result<(), SimError> {

@@ -61,7 +61,7 @@ pub struct RunTotals {
     pub rotation_speed_sum: f64,
     /// The sum of their squares \[rad^2/s^2\].
     pub rotation_speed_sq_sum: f64,
-    /// Most compressive recorded gauge stress \[Pa\].
+    /// Most compressive gauge-0 stress over every string step \[Pa\].
     pub peak_gauge_stress_pa: f64,
     /// Highest feed side-A pressure \[Pa\].
     pub peak_feed_pressure_pa: f64,
@@ -73,6 +73,46 @@ pub struct RunTotals {
     pub boundary_updates: u64,
     /// String steps evaluated in quiet spans.
     pub held_steps: u64,
+    /// Work of the feed force on the drill end, `Σ F_rock Δx_d` over the intervals \[J\].
+    pub feed_work_j: f64,
+    /// The drill-end displacement at the end of the last interval \[m\].
+    pub drill_end_m: f64,
+    /// Energy the truncated modes' static correction takes at each change of the string's
+    /// inputs, `Δu^T R Δu / 2` (`R` their static flexibility at the drill and bit ends): a
+    /// numerical loss of order `dt` \[J\].
+    pub static_correction_loss_j: f64,
+    /// The energy balance at its last check ([`super::Drill`]'s module docs, "Energy
+    /// balance").
+    pub balance: EnergyBalance,
+    /// Statistics of the steady-state window (`t >= drilling.steady_state_from_s`).
+    pub steady: SteadyTotals,
+}
+
+/// The string's side of the run's energy balance at one instant (`t_s`):
+/// `W_perc + W_feed = W_rock + D_Rayleigh + E_string + L_static` (`L_static`:
+/// [`RunTotals::static_correction_loss_j`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct EnergyBalance {
+    /// Time of the check \[s\].
+    pub t_s: f64,
+    /// E_string: kinetic and strain energy of the string without the rock's spring, with the
+    /// static energy of the truncated modes \[J\].
+    pub string_energy_j: f64,
+    /// D_Rayleigh = W_perc + W_feed − W_rock − E_string − L_static \[J\].
+    pub rayleigh_dissipation_j: f64,
+}
+
+/// Accumulators of the steady-state window of the summary.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct SteadyTotals {
+    /// Time and hole depth at the window's start (`None` before it) \[s, m\].
+    pub start: Option<(f64, f64)>,
+    /// Rotation-speed samples in the window.
+    pub rotation_samples: u64,
+    /// Their sum \[rad/s\].
+    pub rotation_speed_sum: f64,
+    /// The sum of their squares \[rad^2/s^2\].
+    pub rotation_speed_sq_sum: f64,
 }
 
 impl RunTotals {
@@ -150,6 +190,9 @@ pub struct DrillState<St = StringState> {
     pub controller: ControllerClock,
     /// The summary's accumulators.
     pub totals: RunTotals,
+    /// The hole depth: the deepest point the bit has reached \[m\] (it never decreases; the
+    /// bit is off the hole bottom while the feed is above it).
+    pub hole_depth_m: f64,
 }
 
 /// Identifies [`DrillState::to_bytes`]' format.

@@ -21,7 +21,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use super::observer::{gauge_channel, IntervalView, Observer};
-use super::state::{DrillState, Projection, ProjectionKey};
+use super::state::{DrillState, EnergyBalance, Projection, ProjectionKey, RunTotals};
 use super::Drill;
 use crate::control::{CommandValues, Measurements};
 use crate::drill_string::{SpanVisitor, StringInputs, StringModel};
@@ -50,6 +50,15 @@ const STOP_CHECK_STEPS: u64 = 1 << 16;
 /// rock under the bit to speak of (a boundary stiffness of zero, a runaway).
 const MAX_BIT_DISPLACEMENT: f64 = 0.05;
 
+/// Exchange intervals between two checks of the energy balance (the string's energy costs
+/// a pass over its modes with allocation): 1 ms at the default `H`.
+const BALANCE_INTERVALS: u64 = 10;
+/// Tolerance of the energy balance's check, relative to the work done: the rock work is the
+/// trapezoid of `f_c v_b` at the string's steps (its error is of the order of
+/// `(ω dt)^2 / 12` of the work at the bit's frequencies, measured below 1e-6 of the work on
+/// the paper scenario, docs/model.md "Energy balance"); a fault creates far more.
+const BALANCE_TOLERANCE: f64 = 1e-4;
+
 /// Bound on the gauge strain: four times the yield strain of drill-rod steel (about 1 GPa).
 const MAX_STRAIN: f64 = 0.02;
 /// Bound on the feed speed \[m/s\]: 120 m/min, far beyond any feed.
@@ -64,8 +73,10 @@ pub struct PlantReading {
     pub feed: FeedOutputs,
     /// Rotation circuit outputs.
     pub rotation: RotationOutputs,
-    /// Hole depth \[m\].
+    /// Hole depth: the deepest point reached \[m\].
     pub depth_m: f64,
+    /// Whether the bit is on the hole bottom (the feed not retracted above it).
+    pub on_bottom: bool,
     /// The rock under the bit.
     pub rock: RockProperties,
     /// The true values the sensors were offered.
@@ -101,9 +112,9 @@ pub struct Stepper<S: StringModel> {
     projection: Option<ProjectionKey>,
     cache: HashMap<ProjectionKey, Arc<S>>,
     bit: BitEnd<S::State>,
-    /// Quiet-span tables of the model in force, and whether they evaluate every row.
+    /// Quiet-span tables of the model in force (every row at every step: the peaks and the
+    /// strain bound see every step).
     held: Option<S::Held>,
-    held_every_step: bool,
     rows: Rows,
     /// Row buffers of a step: the rows evaluated and their values.
     obs_rows: Vec<usize>,
@@ -111,6 +122,14 @@ pub struct Stepper<S: StringModel> {
     /// A strain-group row.
     fast: Vec<f64>,
     n_sub: u64,
+    /// The string step at which a run ends (`u64::MAX`: none): its last interval is cut
+    /// there ([`Stepper::end_at`]).
+    end_step: u64,
+    /// The string at rest, for the truncated modes' static energy of the energy balance.
+    zero: S::State,
+    /// `R`: the static flexibility of the truncated modes of the model in force, drill-end
+    /// and bit-end displacements per unit drill-end and bit-end force \[m/N\].
+    static_flex: [[f64; 2]; 2],
 }
 
 impl<S: StringModel> Stepper<S> {
@@ -131,10 +150,9 @@ impl<S: StringModel> Stepper<S> {
             xd: out("string.drill_end.displacement"),
             gauges,
         };
-        // rows evaluated with each step: ub, vb, [xd], [recorded channels], [gauge 0]
+        // rows evaluated with each step: ub, vb, [xd], the gauges
         let mut obs_rows = vec![rows.ub, rows.vb, rows.xd];
         obs_rows.extend_from_slice(&rows.gauges);
-        obs_rows.push(rows.gauges.first().copied().unwrap_or(rows.ub));
         let n_obs = obs_rows.len();
         let n_sub = (drill.coupling.exchange_period_s / base.dt()).round() as u64;
         Ok(Self {
@@ -145,12 +163,18 @@ impl<S: StringModel> Stepper<S> {
             projection: None,
             cache: HashMap::new(),
             held: None,
-            held_every_step: false,
             obs_rows,
             obs: vec![0.0; n_obs],
             fast: vec![0.0; rows.gauges.len() + 2],
             rows,
             n_sub,
+            end_step: u64::MAX,
+            zero: base.zero_state(),
+            static_flex: [[0.0; 2]; 2],
+        })
+        .map(|mut s| {
+            s.static_flex = s.static_flexibility();
+            s
         })
     }
 
@@ -159,13 +183,19 @@ impl<S: StringModel> Stepper<S> {
         &self.string
     }
 
+    /// Ends the intervals at `t_end_s` \[s\] (rounded to a string step): an interval that
+    /// would pass it is cut there, so a run stops at its duration when the exchange period
+    /// does not divide it.
+    pub fn end_at(&mut self, t_end_s: f64) {
+        self.end_step = (t_end_s / self.string.dt()).round() as u64;
+    }
+
     /// Makes the stepper's model the one `state` says is in force, and its quiet-span
-    /// tables those `obs` needs (rebuilt only when either changed).
+    /// tables (rebuilt only when it changed).
     pub(crate) fn sync(
         &mut self,
         drill: &Drill<S>,
         state: &DrillState<S::State>,
-        obs: &impl Observer,
     ) -> Result<(), SimError> {
         if state.projection != self.projection {
             let model = match state.projection {
@@ -174,10 +204,8 @@ impl<S: StringModel> Stepper<S> {
             };
             self.set_model(model, state.projection);
         }
-        let every = obs.string_rows_every_step();
-        if self.held.is_none() || every != self.held_every_step {
-            self.held = self.held_tables(drill, every);
-            self.held_every_step = every;
+        if self.held.is_none() {
+            self.held = self.held_tables(drill);
         }
         self.bit.motion = state.bit;
         Ok(())
@@ -213,17 +241,31 @@ impl<S: StringModel> Stepper<S> {
         self.projection = key;
         self.bit.set_model(self.string.as_ref());
         self.held = None;
+        self.static_flex = self.static_flexibility();
+    }
+
+    /// `R` of the model in force (its outputs' feedthrough of unit inputs at rest).
+    fn static_flexibility(&self) -> [[f64; 2]; 2] {
+        let unit = |d: f64, b: f64| StringInputs {
+            drill_axial_force_n: d,
+            bit_axial_force_n: b,
+            ..Default::default()
+        };
+        let x = |inp: &StringInputs, row| self.string.output(&self.zero, inp, row);
+        let (d, b) = (unit(1.0, 0.0), unit(0.0, 1.0));
+        let (xd, ub) = (self.rows.xd, self.rows.ub);
+        [[x(&d, xd), x(&b, xd)], [x(&d, ub), x(&b, ub)]]
     }
 
     /// The quiet-span tables of the model in force, if quiet spans are on for `drill`.
-    fn held_tables(&self, drill: &Drill<S>, every_step: bool) -> Option<S::Held> {
+    fn held_tables(&self, drill: &Drill<S>) -> Option<S::Held> {
         let n_held = self.n_sub.min(HELD_STEPS_MAX) as usize;
         if !(drill.held_steps && self.bit.law() == BitContact::Linear) {
             return None;
         }
         let mut rows = vec![self.rows.ub, self.rows.vb];
         rows.extend_from_slice(&self.rows.gauges);
-        self.string.held_steps(&rows, n_held, every_step)
+        self.string.held_steps(&rows, n_held, true)
     }
 
     /// The first stages of an interval: the plant's outputs, the runaway bounds, the rock
@@ -238,7 +280,8 @@ impl<S: StringModel> Stepper<S> {
         let (fin, rin) = &state.circuit_inputs;
         let feed = self.feed.outputs(&state.feed, fin);
         let rotation = self.rotation.outputs(&state.rotation, rin);
-        let depth_m = drill.coupling.initial_depth_m + (feed.position - state.x0);
+        let bit_depth_m = drill.coupling.initial_depth_m + (feed.position - state.x0);
+        let (depth_m, on_bottom) = hole_bottom(&mut state.hole_depth_m, bit_depth_m);
         check_bounds(feed.velocity, rotation.speed, t)?;
         let rock = drill.profile.at(depth_m, t);
         self.follow_boundary(drill, state, &rock)?;
@@ -251,6 +294,7 @@ impl<S: StringModel> Stepper<S> {
             feed,
             rotation,
             depth_m,
+            on_bottom,
             rock,
             measurements,
         })
@@ -292,7 +336,7 @@ impl<S: StringModel> Stepper<S> {
         let next = self.projected(drill, state, key)?;
         state.string = next.transfer_state(&self.string, &state.string);
         self.set_model(next, Some(key));
-        self.held = self.held_tables(drill, self.held_every_step);
+        self.held = self.held_tables(drill);
         state.projection = Some(key);
         state.totals.boundary_updates += 1;
         Ok(())
@@ -368,12 +412,19 @@ impl<S: StringModel> Stepper<S> {
             feed_dp_pa: fo.section.p_a - fo.section.p_b,
             motor_torque_n_m: ro.torque,
         };
-        let f_rock = drill
-            .rock
-            .feed_resisting_force_n(fo.velocity.max(0.0), &rin, &plant.rock);
-        let t_rock = drill
-            .rock
-            .rotation_load_torque_n_m(ro.speed, &rin, &plant.rock);
+        // off the hole bottom the rock neither resists the feed nor loads the rotation
+        let (f_rock, t_rock) = if plant.on_bottom {
+            (
+                drill
+                    .rock
+                    .feed_resisting_force_n(fo.velocity.max(0.0), &rin, &plant.rock),
+                drill
+                    .rock
+                    .rotation_load_torque_n_m(ro.speed, &rin, &plant.rock),
+            )
+        } else {
+            (0.0, 0.0)
+        };
         let fin = FeedInputs {
             valve_command: cmds.feed_valve,
             requested_supply_pressure_pa: cmds.feed_supply_pressure_pa,
@@ -402,10 +453,18 @@ impl<S: StringModel> Stepper<S> {
         tot.rotation_samples += 1;
         tot.rotation_speed_sum += ro.speed;
         tot.rotation_speed_sq_sum += ro.speed * ro.speed;
+        steady_sample(
+            tot,
+            drill.coupling.steady_state_from_s,
+            state.t,
+            plant,
+            ro.speed,
+        );
         state.circuit_inputs = (fin, rin_h);
-        // the circuits
+        // the circuits, to the next interval end (or the run's end)
         let dt = self.string.dt();
-        let t_next = (state.interval + 1) as f64 * self.n_sub as f64 * dt;
+        let n_steps = self.interval_steps(state);
+        let t_next = (S::steps_taken(&state.string) + n_steps) as f64 * dt;
         self.feed.advance(&mut state.feed, t_next, &fin)?;
         self.rotation.advance(&mut state.rotation, t_next, &rin_h)?;
         // the string and the percussion
@@ -417,26 +476,86 @@ impl<S: StringModel> Stepper<S> {
             ),
             hold: drill.percussion.hold(q_perc, p_perc, dt),
         };
-        let whole = self.advance_string(drill, state, &loads, obs, stop)?;
+        let whole = self.advance_string(drill, state, &loads, n_steps, obs, stop)?;
         state.bit = self.bit.motion;
         check_bit(state.bit.u, t_next)?;
+        self.add_feed_work(state, f_rock);
         if whole {
             state.interval += 1;
             state.t = t_next;
+            if state.interval % BALANCE_INTERVALS == 0
+                || S::steps_taken(&state.string) >= self.end_step
+            {
+                self.check_energy_balance(state)?;
+            }
         }
         Ok(whole)
     }
 
-    /// The string's `H / dt` steps of an interval with the feed force `f_rock` at the drill
-    /// end and the percussion `hold`: each step evaluates the bit motion and boundary force
-    /// (energy accounting), the drill-end displacement while the percussion force acts, and
-    /// the rows `obs` wants; quiet spans come from the held-step tables. Returns `false` if
-    /// `stop` was raised before the interval's last step.
+    /// The string steps of the next interval: to the next multiple of `H` (the interval
+    /// grid), or to the run's end if that comes first.
+    fn interval_steps(&self, state: &DrillState<S::State>) -> u64 {
+        let now = S::steps_taken(&state.string);
+        let grid = (now / self.n_sub + 1) * self.n_sub;
+        grid.min(self.end_step.max(now + 1)) - now
+    }
+
+    /// The feed force's work on the drill end over the interval, `F_rock Δx_d` (held over it,
+    /// so exact for the string's steps).
+    fn add_feed_work(&self, state: &mut DrillState<S::State>, f_rock: f64) {
+        let x = self
+            .string
+            .output(&state.string, &state.string_inputs, self.rows.xd);
+        let tot = &mut state.totals;
+        tot.feed_work_j += f_rock * (x - tot.drill_end_m);
+        tot.drill_end_m = x;
+    }
+
+    /// Updates the energy balance (`state.totals.balance`) and checks it: the Rayleigh
+    /// dissipation, what the work done on the string leaves after the rock's work and the
+    /// string's energy, must not decrease (energy created from nothing: a numerical fault).
+    /// Allocates (the string's energy): every [`BALANCE_INTERVALS`] intervals.
+    pub fn check_energy_balance(&self, state: &mut DrillState<S::State>) -> Result<(), SimError> {
+        let inp = &state.string_inputs;
+        let Some(stored) = self.string.stored_energy_j(&state.string, inp) else {
+            return Ok(());
+        };
+        // the rock's spring is the rock's (its energy is in the rock work); the truncated
+        // modes hold the static energy of the inputs, (F_d x_d,s + F_b u_b,s) / 2
+        let k_m = self.string.boundary().k_axial_n_per_m;
+        let u_b = state.bit.u;
+        let static_x = |row: usize| self.string.output(&self.zero, inp, row);
+        let truncated = 0.5
+            * (inp.drill_axial_force_n * static_x(self.rows.xd)
+                + inp.bit_axial_force_n * static_x(self.rows.ub));
+        let string_energy_j = stored - 0.5 * k_m * u_b * u_b + truncated;
+        let tot = &mut state.totals;
+        let work_in = tot.percussion_work_j + tot.feed_work_j;
+        let next = EnergyBalance {
+            t_s: state.t,
+            string_energy_j,
+            rayleigh_dissipation_j: work_in
+                - tot.rock_work_j
+                - string_energy_j
+                - tot.static_correction_loss_j,
+        };
+        let prev = tot.balance;
+        tot.balance = next;
+        check_balance(&prev, &next, work_in.abs() + tot.rock_work_j.abs())
+    }
+
+    /// The string's `n_steps` steps of an interval (`H / dt`, fewer at the run's end) with the
+    /// feed force `f_rock` at the drill end and the percussion `hold`: each step evaluates the
+    /// bit motion and boundary force (energy accounting), the drill-end displacement while the
+    /// percussion force acts, and the gauges (the peaks and the strain bound see every step;
+    /// `obs` gets the rows it wants); quiet spans come from the held-step tables. Returns
+    /// `false` if `stop` was raised before the interval's last step.
     fn advance_string(
         &mut self,
         drill: &Drill<S>,
         state: &mut DrillState<S::State>,
         loads: &IntervalLoads,
+        n_steps: u64,
         obs: &mut impl Observer,
         stop: Option<&StopFlag>,
     ) -> Result<bool, SimError> {
@@ -454,18 +573,19 @@ impl<S: StringModel> Stepper<S> {
             let v = self.string.output(st, inp, self.rows.vb);
             self.fast[n] = self.bit.forces_at((u, v), rock).rock_force_n;
             self.fast[n + 1] = state.percussion_force_n;
-            record_string_row(obs, ts, &self.fast, &mut state.totals.peak_gauge_stress_pa)?;
+            check_string_row(ts, &self.fast, n, &mut state.totals.peak_gauge_stress_pa)?;
+            obs.string_row(ts, &self.fast)?;
         }
         let mut j = 0;
         let mut next_look = STOP_CHECK_STEPS;
-        while j < self.n_sub {
+        while j < n_steps {
             if j >= next_look {
                 next_look = j + STOP_CHECK_STEPS;
                 if stop.is_some_and(StopFlag::is_stop_requested) {
                     return Ok(false);
                 }
             }
-            if let Some(m) = self.quiet_span(drill, state, loads, self.n_sub - j, obs)? {
+            if let Some(m) = self.quiet_span(drill, state, loads, n_steps - j, obs)? {
                 j += m as u64;
                 continue;
             }
@@ -538,6 +658,13 @@ impl<S: StringModel> Stepper<S> {
         }
         state.percussion = pc;
         let bit0 = (!model_rock).then(|| self.bit.input(rock));
+        let first = StringInputs {
+            bit_axial_force_n: bit0.unwrap_or(0.0),
+            ..inputs
+        };
+        state.totals.static_correction_loss_j +=
+            static_loss(&self.static_flex, &state.string_inputs, &first);
+        let r_bit = self.static_flex[1][1];
         let n = self.rows.gauges.len();
         let mut visit = QuietVisitor {
             bit: &mut self.bit,
@@ -549,6 +676,10 @@ impl<S: StringModel> Stepper<S> {
             obs,
             ts: 0.0,
             fb: 0.0,
+            due: false,
+            r_bit,
+            bit_last: first.bit_axial_force_n,
+            bit_next: first.bit_axial_force_n,
         };
         let last = self
             .string
@@ -595,6 +726,7 @@ impl<S: StringModel> Stepper<S> {
                 w.start_blow(step);
             }
         }
+        let old = state.string_inputs;
         let inputs = &mut state.string_inputs;
         inputs.drill_axial_force_n = f_perc + f_rock;
         inputs.bit_axial_force_n = self.bit.input(rock);
@@ -605,23 +737,14 @@ impl<S: StringModel> Stepper<S> {
             self.obs_rows[n_obs] = rows.xd;
             n_obs += 1;
         }
+        // the gauges at every step (peaks, strain bound); gauge 0's strain first, for the
+        // wave analysis
         let i_rec = n_obs;
         let n = rows.gauges.len();
-        if due {
-            self.obs_rows[n_obs..n_obs + n].copy_from_slice(&rows.gauges);
-            n_obs += n;
-        }
-        // gauge 0's strain for the wave analysis: the recorded row, or one more
+        self.obs_rows[n_obs..n_obs + n].copy_from_slice(&rows.gauges);
+        n_obs += n;
         let i_wave = match state.waves.as_ref() {
-            Some(w) if w.wants(step) => {
-                if due {
-                    Some(i_rec)
-                } else {
-                    self.obs_rows[n_obs] = rows.gauges[0];
-                    n_obs += 1;
-                    Some(n_obs - 1)
-                }
-            }
+            Some(w) if w.wants(step) => Some(i_rec),
             _ => None,
         };
         let (obs_rows, out) = (&self.obs_rows[..n_obs], &mut self.obs[..n_obs]);
@@ -634,6 +757,7 @@ impl<S: StringModel> Stepper<S> {
             rock,
             (out[0], out[1]),
         );
+        state.totals.static_correction_loss_j += static_loss(&self.static_flex, &old, inputs);
         if corrected {
             // the contact law moved the state: the other outputs anew
             self.string
@@ -661,11 +785,12 @@ impl<S: StringModel> Stepper<S> {
         state
             .totals
             .rock_step(fb * self.bit.velocity(), cf.tensile, dt);
+        self.fast[..n].copy_from_slice(&out[i_rec..i_rec + n]);
+        self.fast[n] = fb;
+        self.fast[n + 1] = f_perc;
+        check_string_row(ts, &self.fast, n, &mut state.totals.peak_gauge_stress_pa)?;
         if due {
-            self.fast[..n].copy_from_slice(&out[i_rec..i_rec + n]);
-            self.fast[n] = fb;
-            self.fast[n + 1] = f_perc;
-            record_string_row(obs, ts, &self.fast, &mut state.totals.peak_gauge_stress_pa)?;
+            obs.string_row(ts, &self.fast)?;
         }
         Ok(())
     }
@@ -683,6 +808,12 @@ struct QuietVisitor<'a, St, O> {
     obs: &'a mut O,
     ts: f64,
     fb: f64,
+    due: bool,
+    /// `R_bb`, the bit force over the last step and the one returned for the next: the
+    /// static correction's loss as the bit force changes within the span.
+    r_bit: f64,
+    bit_last: f64,
+    bit_next: f64,
 }
 
 impl<St: Clone, O: Observer> SpanVisitor for QuietVisitor<'_, St, O> {
@@ -695,7 +826,15 @@ impl<St: Clone, O: Observer> SpanVisitor for QuietVisitor<'_, St, O> {
         self.fb = cf.rock_force_n;
         self.totals
             .rock_step(self.fb * self.bit.velocity(), cf.tensile, self.dt);
-        Ok((cf.bit_input_n, self.obs.string_row_due(self.ts)))
+        self.due = self.obs.string_row_due(self.ts);
+        // the bit force over this step is the one returned at the last (the first step's at
+        // the span's start)
+        let db = self.bit_next - self.bit_last;
+        self.totals.static_correction_loss_j += 0.5 * self.r_bit * db * db;
+        self.bit_last = self.bit_next;
+        self.bit_next = cf.bit_input_n;
+        // every step's gauges: the peaks and the strain bound
+        Ok((cf.bit_input_n, true))
     }
 
     fn row_buffer(&mut self) -> &mut [f64] {
@@ -706,13 +845,68 @@ impl<St: Clone, O: Observer> SpanVisitor for QuietVisitor<'_, St, O> {
         let n = self.n;
         self.fast[n] = self.fb;
         self.fast[n + 1] = 0.0;
-        record_string_row(
-            self.obs,
-            self.ts,
-            self.fast,
-            &mut self.totals.peak_gauge_stress_pa,
-        )
+        check_string_row(self.ts, self.fast, n, &mut self.totals.peak_gauge_stress_pa)?;
+        if self.due {
+            self.obs.string_row(self.ts, self.fast)?;
+        }
+        Ok(())
     }
+}
+
+/// `Δu^T R Δu / 2` \[J\]: the static correction's loss when the inputs change from `old` to
+/// `new`, with `r` the static flexibility `R` (the work `u_new Δx` exceeds the change of the
+/// truncated modes' static energy by it).
+#[inline]
+fn static_loss(r: &[[f64; 2]; 2], old: &StringInputs, new: &StringInputs) -> f64 {
+    let dd = new.drill_axial_force_n - old.drill_axial_force_n;
+    let db = new.bit_axial_force_n - old.bit_axial_force_n;
+    0.5 * (dd * (r[0][0] * dd + r[0][1] * db) + db * (r[1][0] * dd + r[1][1] * db))
+}
+
+/// Adds the rotation speed `w` \[rad/s\] of an interval starting at `t` \[s\] to the
+/// steady-state window's statistics (from `t_from` \[s\] on), opening the window at its first
+/// interval with the hole depth there.
+fn steady_sample(tot: &mut RunTotals, t_from: f64, t: f64, plant: &PlantReading, w: f64) {
+    if t < t_from {
+        return;
+    }
+    let st = &mut tot.steady;
+    st.start.get_or_insert((t, plant.depth_m));
+    st.rotation_samples += 1;
+    st.rotation_speed_sum += w;
+    st.rotation_speed_sq_sum += w * w;
+}
+
+/// The energy balance from `prev` to `next`: the Rayleigh dissipation may not decrease by more
+/// than [`BALANCE_TOLERANCE`] of `scale` \[J\] (the work done so far).
+fn check_balance(prev: &EnergyBalance, next: &EnergyBalance, scale: f64) -> Result<(), SimError> {
+    let drop = prev.rayleigh_dissipation_j - next.rayleigh_dissipation_j;
+    if drop.is_finite() && drop <= BALANCE_TOLERANCE * scale + 1e-9 {
+        return Ok(());
+    }
+    Err(SimError::Runaway {
+        subsystem: "drill_string".into(),
+        quantity: "energy balance (Rayleigh dissipation W_perc + W_feed - W_rock - E_string)"
+            .into(),
+        value: next.rayleigh_dissipation_j,
+        limit: format!(
+            "its value at t = {} s, {} J, less {BALANCE_TOLERANCE:e} of the work done \
+             (dissipation cannot decrease: {drop:.6e} J of energy appeared from nowhere; \
+             the string holds {:.6e} J)",
+            prev.t_s, prev.rayleigh_dissipation_j, next.string_energy_j
+        ),
+        t: next.t_s,
+        hint: "the string, contact or boundary numerics created energy: check the boundary \
+               values and their multipliers, drilling.boundary_update_rel and the time step"
+            .into(),
+    })
+}
+
+/// The hole depth after the bit reached `bit_depth_m` \[m\]: the deepest point so far (a hole
+/// does not get shallower), kept in `deepest`; and whether the bit is on the bottom.
+fn hole_bottom(deepest: &mut f64, bit_depth_m: f64) -> (f64, bool) {
+    *deepest = deepest.max(bit_depth_m);
+    (*deepest, bit_depth_m >= *deepest)
 }
 
 /// The last blow analysed (zeros before the first).
@@ -765,12 +959,13 @@ fn check_bit(u: f64, t: f64) -> Result<(), SimError> {
     })
 }
 
-/// Checks a strain-group row (finite, gauge strain within [`MAX_STRAIN`]), keeps the most
-/// compressive gauge stress (`row[1]`) in `peak` and hands it to `obs` at `t`.
-fn record_string_row(
-    obs: &mut impl Observer,
+/// Checks a strain-group row with `gauge_rows` gauge channels at `t` (finite, gauge 0's strain within
+/// [`MAX_STRAIN`]) and keeps the most compressive gauge-0 stress (`row[1]`) in `peak`.
+#[inline]
+fn check_string_row(
     t: f64,
     row: &[f64],
+    gauge_rows: usize,
     peak: &mut f64,
 ) -> Result<(), SimError> {
     if !row.iter().all(|v| v.is_finite()) {
@@ -780,6 +975,9 @@ fn record_string_row(
             value: f64::NAN,
             t,
         });
+    }
+    if gauge_rows == 0 {
+        return Ok(());
     }
     if row[0].abs() > MAX_STRAIN {
         return Err(SimError::Runaway {
@@ -791,8 +989,8 @@ fn record_string_row(
             hint: "check the percussion tables and the boundary values".into(),
         });
     }
-    *peak = peak.min(row.get(1).copied().unwrap_or(0.0));
-    obs.string_row(t, row)
+    *peak = peak.min(row[1]);
+    Ok(())
 }
 
 #[cfg(test)]
