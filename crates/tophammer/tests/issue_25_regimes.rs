@@ -1,0 +1,120 @@
+//! Regimes of the coupled run that were not physical (issue 25): the exchange period's
+//! stability over the whole of a d-multiplier signal and the motor-torque clamp, and the hole
+//! depth when the feed retracts.
+
+#[path = "control_support.rs"]
+mod support;
+
+use support::{run, scenario};
+
+/// The stability limit `0.9 * 2 m / c` of the explicit hold for the paper's feed (600 kg) on
+/// the Table I rock with the d multiplier at `mult` and `1/T̂` at `inv_t` \[1/(N m)\]:
+/// `c = A_f d mult / (g_f1 + g_ft inv_t)` (docs/model/rock.md, eq. 29 as a load).
+fn limit(mult: f64, g_ft: f64, inv_t: f64) -> f64 {
+    let a_f = std::f64::consts::PI * 0.07 * 0.07 / 4.0;
+    let c = a_f * 4.63e6 * mult / (277e-5 + g_ft * inv_t);
+    0.9 * 2.0 * 600.0 / c
+}
+
+#[test]
+fn the_exchange_stability_limit_is_the_worst_case_over_a_series_multiplier() {
+    // d doubles at 0.5 s in a series: the limit halves (0.9 * 2 m / c at d = 2 d_x), whatever
+    // the value at t = 0; H = 1.6e-4 s (inside the limit at t = 0, 1.68e-4 s) is refused.
+    let series = "rock_profile.d_multiplier={ series = [[0.0, 1.0], [0.5, 2.0], [1.0, 1.0]] }";
+    let sc = scenario("paper.toml", &[series, "drilling.exchange_period_s=5e-5"]);
+    let got = sc.drill().unwrap().exchange_stability_limit();
+    let want = limit(2.0, 0.0, 0.0);
+    assert!(
+        (got - want).abs() <= 1e-12 * want,
+        "stability limit {got:.6e} s, expected {want:.6e} s (1e-12: rounding)"
+    );
+    let sc = scenario("paper.toml", &[series, "drilling.exchange_period_s=1.6e-4"]);
+    let e = sc.drill().map(|_| ()).unwrap_err().to_string();
+    assert!(e.contains("exchange_period_s"), "{e}");
+}
+
+#[test]
+fn the_exchange_stability_limit_takes_the_torque_clamp_that_gives_the_stiffest_rock() {
+    // With g_ft = 0.1 N m^3 the slope is largest at the lower clamp 1/T̂ = 0.005 (eq. 29): the
+    // limit is 3.06e-4 s less 10 %; 3e-4 s (accepted at the upper clamp, limit 3.13e-4) is
+    // refused.
+    let g_ft = "rock.g_ft_n_m3=0.1";
+    let sc = scenario(
+        "paper.toml",
+        &[
+            g_ft,
+            "rock_profile.d_multiplier=1.0",
+            "drilling.exchange_period_s=1e-4",
+        ],
+    );
+    let got = sc.drill().unwrap().exchange_stability_limit();
+    let want = limit(1.0, 0.1, 0.005);
+    assert!(
+        (got - want).abs() <= 1e-12 * want,
+        "stability limit {got:.6e} s, expected {want:.6e} s at the lower clamp"
+    );
+    let sc = scenario(
+        "paper.toml",
+        &[
+            g_ft,
+            "rock_profile.d_multiplier=1.0",
+            "drilling.exchange_period_s=3e-4",
+        ],
+    );
+    assert!(sc.drill().is_err(), "H = 3e-4 s must be refused");
+}
+
+#[test]
+fn the_hole_depth_is_the_deepest_point_and_a_retracted_bit_meets_no_rock() {
+    // The feed advances for 30 ms, then the valve reverses for 70 ms: the recorded depth never
+    // decreases (a hole does not get shallower), the summary's final depth is the deepest
+    // point, and while the feed is above the bottom the rock neither resists the feed nor
+    // loads the rotation (exactly 0).
+    let sc = scenario(
+        "paper.toml",
+        &[
+            "drilling.duration_s=0.1",
+            "drilling.strain_period_s=1e-3",
+            "drilling.drill_period_s=1e-4",
+            "drilling.commands.feed_valve={ steps = [[0.0, 1.0], [0.03, -1.0]] }",
+        ],
+    );
+    let (s, rec) = run(&sc);
+    let depth = rec.column("drill", "depth").unwrap();
+    let x = rec.column("drill", "feed.x").unwrap();
+    let v = rec.column("drill", "feed.v").unwrap();
+    let f = rec.column("drill", "feed.rock_force").unwrap();
+    let tq = rec.column("drill", "rotation.rock_torque").unwrap();
+    for k in 1..depth.len() {
+        assert!(
+            depth[k] >= depth[k - 1],
+            "depth decreased from {} to {} m at row {k}",
+            depth[k - 1],
+            depth[k]
+        );
+    }
+    let deepest = depth.iter().fold(0.0f64, |m, &d| m.max(d));
+    let x_max = x.iter().fold(f64::MIN, |m, &v| m.max(v));
+    let x_end = *x.last().unwrap();
+    assert!(
+        s.final_depth_m >= deepest && x_end < x_max - 1e-4,
+        "final depth {} m, deepest recorded {deepest} m; the feed must have retracted by 0.1 \
+         mm (end {x_end} m, furthest {x_max} m)",
+        s.final_depth_m
+    );
+    let x0 = x[0];
+    let mut off = 0;
+    for k in 0..depth.len() {
+        if depth[k] - (x[k] - x0) > 1e-9 && v[k] < 0.0 {
+            off += 1;
+            assert!(
+                f[k] == 0.0 && tq[k] == 0.0,
+                "row {k}: off the bottom by {:.3e} m, rock force {} N, rock torque {} N m",
+                depth[k] - (x[k] - x0),
+                f[k],
+                tq[k]
+            );
+        }
+    }
+    assert!(off > 10, "only {off} rows off the bottom");
+}
