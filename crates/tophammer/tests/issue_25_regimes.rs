@@ -118,3 +118,37 @@ fn the_hole_depth_is_the_deepest_point_and_a_retracted_bit_meets_no_rock() {
     }
     assert!(off > 10, "only {off} rows off the bottom");
 }
+
+#[test]
+fn blows_follow_the_percussion_pressure_and_the_summary_flags_work_beyond_p_q() {
+    // The fixed-stroke piston's default, sigma ∝ sqrt(p / p_nom): at 0 bar the blows carry no
+    // force and do no work (with the former exponent 0 they did 12.9 kW). The summary's
+    // percussion_power_ratio W_perc / Σ p Q H is below 1 at the paper's 80 L/min (216 J at
+    // 60 Hz against 24 kW) and above 1 at 100 L/min, where the force at the ringing drill end
+    // does more work than p Q delivers (1.6 in the audit).
+    let base = ["drilling.duration_s=0.12", "drilling.strain_period_s=1e-3"];
+    let with = |extra: &str| {
+        let mut o = base.to_vec();
+        o.push(extra);
+        run(&scenario("paper.toml", &o)).0
+    };
+    let off = with("drilling.commands.percussion_pressure_pa=0.0");
+    assert!(
+        off.blows > 0 && off.percussion_energy_j.abs() < 1e-9,
+        "{} blows at 0 bar did {} J",
+        off.blows,
+        off.percussion_energy_j
+    );
+    let paper = with("drilling.commands.percussion_pressure_pa=180e5");
+    assert!(
+        paper.percussion_power_ratio > 0.3 && paper.percussion_power_ratio < 1.0,
+        "percussion power ratio {:.3} at 80 L/min, expected in (0.3, 1)",
+        paper.percussion_power_ratio
+    );
+    let fast = with("drilling.commands.percussion_flow_m3_per_s=1.6667e-3");
+    assert!(
+        fast.percussion_power_ratio > 1.0,
+        "percussion power ratio {:.3} at 100 L/min, expected above 1 (the audit: 1.6)",
+        fast.percussion_power_ratio
+    );
+}

@@ -315,20 +315,26 @@ fn each_blow_keeps_the_amplitude_set_at_its_start() {
 }
 
 #[test]
-fn pressure_scales_the_amplitude_only_when_asked() {
+fn pressure_scales_the_amplitude_as_a_fixed_stroke_piston_by_default() {
+    // Default n = 1/2 (issue 25): sigma ∝ sqrt(p / p_nom); n = 0 keeps the flow-only reading.
     let q = 80.0 * LPM;
-    let flow_only = Percussion::new(PercussionParams::default()).unwrap();
+    let flow_only = Percussion::new(PercussionParams {
+        amplitude_pressure_exponent: 0.0,
+        ..Default::default()
+    })
+    .unwrap();
     let a = flow_only.amplitude_n(q, 180.0 * BAR);
     assert_eq!(
         flow_only.amplitude_n(q, 90.0 * BAR),
         a,
-        "default: pressure does not enter"
+        "n = 0: pressure does not enter"
     );
-    let sqrt_p = Percussion::new(PercussionParams {
-        amplitude_pressure_exponent: 0.5,
-        ..Default::default()
-    })
-    .unwrap();
+    let sqrt_p = Percussion::new(PercussionParams::default()).unwrap();
+    assert_eq!(
+        sqrt_p.amplitude_n(q, 180.0 * BAR),
+        a,
+        "default at p_nom: the table's amplitude"
+    );
     // (45/180)^(1/2) = 1/2
     assert_close(
         "amplitude at p_nom/4, n = 1/2 [N]",

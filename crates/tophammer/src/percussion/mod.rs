@@ -15,11 +15,13 @@
 //! ```
 //!
 //! `t_j` is the start of blow `j`; the blow keeps the amplitude `A_F,j` set at its start.
-//! `n = 0` by default: the correlations were measured on a rig where the pressure follows the
-//! flow along the hammer's operating line, so the flow already carries the pressure's effect
-//! and scaling again would count it twice; `p_perc` then enters only the percussion power
-//! `Q_perc p_perc` of the rock model. With flow and pressure driven independently, `n = 1/2`
-//! is the fixed-stroke piston (`½ m v² ∝ p`, `σ = ρ c v / 2 ∝ v ∝ √p`).
+//! `n = 1/2` by default: the fixed-stroke piston (`½ m v² ∝ p`, `σ = ρ c v / 2 ∝ v ∝ √p`), so
+//! the blows follow the percussion pressure as eq. (29)'s power `Q_perc p_perc` does (at
+//! `p_nom`, the paper scenario's 180 bar, the tables hold as they are). `n = 0` (the default
+//! until 2026-12-18) makes the blows independent of the pressure (12.9 kW of percussion at
+//! 0 bar). Even so a force prescribed at the drill end can do more work than `p Q` delivers
+//! (the ringing string, docs/model/percussion.md): the summary's `percussion_power_ratio`
+//! shows it; the physical cure is a piston model (the hammer issue, 21).
 //!
 //! Incident energy of one blow, for a force applied at the free end of a bar of impedance
 //! `Z = E A / c` (all the work goes into the travelling wave, `v = F/Z`):
@@ -79,8 +81,8 @@ pub struct PercussionParams {
     pub rod_area_m2: f64,
     /// p_nom: percussion pressure at which the stress table holds \[Pa\].
     pub nominal_pressure_pa: f64,
-    /// n: exponent of the amplitude's pressure scaling `(p_perc/p_nom)^n` \[-\]; 0 = the
-    /// amplitude follows the flow only (paper).
+    /// n: exponent of the amplitude's pressure scaling `(p_perc/p_nom)^n` \[-\]; 1/2 = the
+    /// fixed-stroke piston (default), 0 = the amplitude follows the flow only.
     pub amplitude_pressure_exponent: f64,
 }
 
@@ -152,8 +154,9 @@ impl Default for PercussionParams {
             rod_area_m2: 17e-4,
             // mid-size drifter working pressure, 180 bar (MWD median percussion pressure 190 bar)
             nominal_pressure_pa: 180.0 * BAR,
-            // the correlations of Figs. 5-6 are in flow only (paper)
-            amplitude_pressure_exponent: 0.0,
+            // the fixed-stroke piston: impact energy ∝ p, so σ ∝ v ∝ √p (issue 25: with 0 the
+            // blows did not depend on the pressure, 12.9 kW of percussion at 0 bar)
+            amplitude_pressure_exponent: 0.5,
         }
     }
 }

@@ -236,6 +236,11 @@ pub struct DrillSummary {
     pub energy_per_blow_j: f64,
     /// W_perc: work of the percussion force on the drill end \[J\].
     pub percussion_energy_j: f64,
+    /// `W_perc / Σ p_perc Q_perc H`: the percussion's mechanical work against the hydraulic
+    /// energy it was given. Above 1 the prescribed force did more work than its hydraulics
+    /// can deliver (a force at a ringing drill end, docs/model/percussion.md): the figures of
+    /// such a run are not physical; a piston model is the cure (the hammer issue) \[-\].
+    pub percussion_power_ratio: f64,
     /// W_feed: work of the feed force on the drill end (the string's static compression and
     /// its ringing under the feed) \[J\].
     pub feed_work_j: f64,
@@ -784,6 +789,9 @@ impl DrillSummary {
     /// The energy balance's terms and fractions, from the run's last check.
     fn energy_balance(&mut self, tot: &RunTotals) {
         self.feed_work_j = tot.feed_work_j;
+        if tot.percussion_hydraulic_j > 0.0 {
+            self.percussion_power_ratio = tot.percussion_work_j / tot.percussion_hydraulic_j;
+        }
         self.rayleigh_dissipation_j = tot.balance.rayleigh_dissipation_j;
         self.string_energy_j = tot.balance.string_energy_j;
         self.static_correction_loss_j = tot.static_correction_loss_j;

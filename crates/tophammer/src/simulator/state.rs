@@ -75,6 +75,8 @@ pub struct RunTotals {
     pub held_steps: u64,
     /// Work of the feed force on the drill end, `Σ F_rock Δx_d` over the intervals \[J\].
     pub feed_work_j: f64,
+    /// Hydraulic energy of the percussion, `Σ p_perc Q_perc H` over the intervals \[J\].
+    pub percussion_hydraulic_j: f64,
     /// The drill-end displacement at the end of the last interval \[m\].
     pub drill_end_m: f64,
     /// Energy the truncated modes' static correction takes at each change of the string's

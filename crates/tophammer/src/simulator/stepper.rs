@@ -465,6 +465,7 @@ impl<S: StringModel> Stepper<S> {
         let dt = self.string.dt();
         let n_steps = self.interval_steps(state);
         let t_next = (S::steps_taken(&state.string) + n_steps) as f64 * dt;
+        state.totals.percussion_hydraulic_j += p_perc * q_perc * (t_next - state.t);
         self.feed.advance(&mut state.feed, t_next, &fin)?;
         self.rotation.advance(&mut state.rotation, t_next, &rin_h)?;
         // the string and the percussion
