@@ -152,3 +152,40 @@ fn blows_follow_the_percussion_pressure_and_the_summary_flags_work_beyond_p_q() 
         fast.percussion_power_ratio
     );
 }
+
+#[test]
+fn stick_slip_rotation_stalls_where_eq_30_says_the_motor_torque_is_below_the_rock_torque() {
+    // Eq. 30 with the layer's torque factor κ: the rock's speed-independent torque is
+    // a2 κ |R| = 277.6 κ N m; the rotation motor stalls at its relief, 1024 N m. κ = 4 gives
+    // 1110 N m > 1024: the bit must jam and stay at zero speed; κ = 3.5 gives 972 N m < 1024:
+    // it breaks free. The regularised law (the default) lets κ = 4 creep (26 rpm in the
+    // audit). Speeds at 0.3 s; "stalled" is below 1e-3 rpm (the hold is exact for a torque
+    // held over an interval, rounding aside).
+    let speed = |kappa: f64, law: &str| {
+        let sc = scenario(
+            "paper.toml",
+            &[
+                "drilling.duration_s=0.3",
+                "drilling.strain_period_s=1e-3",
+                "drilling.drill_period_s=1e-2",
+                &format!("rock_profile.layers[0].torque_factor={kappa}"),
+                &format!("rock.rotation_friction=\"{law}\""),
+            ],
+        );
+        let (_, rec) = run(&sc);
+        let w = rec.column("drill", "rotation.speed").unwrap();
+        w.last().copied().unwrap() * 60.0 / (2.0 * std::f64::consts::PI)
+    };
+    let jammed = speed(4.0, "stick_slip");
+    assert!(
+        jammed.abs() < 1e-3,
+        "κ = 4, stick-slip: {jammed:.3e} rpm, expected 0 +- 1e-3 (1110 N m against 1024)"
+    );
+    let free = speed(3.5, "stick_slip");
+    assert!(
+        free > 5.0,
+        "κ = 3.5, stick-slip: {free:.3} rpm, expected turning"
+    );
+    let creep = speed(4.0, "regularised");
+    assert!(creep > 1.0, "κ = 4, regularised: {creep:.3} rpm (creeps)");
+}

@@ -120,6 +120,23 @@ pub struct RockModelParams {
     pub thrust_friction_coefficient: f64,
     /// The bit-rock contact law of the drill string's bit end (not in the paper).
     pub bit_contact: BitContact,
+    /// The law of the rock's speed-independent torque at standstill (not in the paper).
+    pub rotation_friction: RotationFriction,
+}
+
+/// How the rock's speed-independent (Coulomb) torque `T_c = −a2 κ R` acts on the rotation at
+/// standstill (`rock.rotation_friction`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RotationFriction {
+    /// `T_c tanh(ω/ω_s)`: smooth, but a motor torque below `T_c` still creeps the bit at the
+    /// speed where `T_c tanh(ω/ω_s)` balances it (default: the paper scenario's results).
+    #[default]
+    Regularised,
+    /// Stiction: at standstill the rock holds the bit with up to `T_c` (the bit stays at
+    /// zero speed until the motor's torque exceeds it: the bit can jam), sliding
+    /// `T_c sgn(ω)` (see [`RockModel::rotation_load_stick_slip_n_m`]).
+    StickSlip,
 }
 
 impl Default for RockModelParams {
@@ -170,6 +187,8 @@ impl Default for RockModelParams {
             thrust_friction_coefficient: 0.0,
             // the paper's linear boundary (docs/model/rock.md, "Bit-rock contact")
             bit_contact: BitContact::Linear,
+            // keeps the paper scenario's results; "stick_slip" lets the bit jam
+            rotation_friction: RotationFriction::Regularised,
         }
     }
 }
@@ -429,5 +448,61 @@ impl RockModel {
         let coulomb = -p.a2_m * rock.torque_factor * self.rock_tangential_force_n(inp);
         let s = (omega / p.rotation_stick_speed_rad_per_s).tanh();
         (c2 * omega + coulomb * s) / (p.a2_m * p.a4_per_m)
+    }
+
+    /// The rock's load torque on the motor \[N m\] under `rock.rotation_friction`, held over
+    /// an exchange interval: [`RockModel::rotation_load_torque_n_m`] or
+    /// [`RockModel::rotation_load_stick_slip_n_m`] (`motor_torque_n_m` and `hold_gain` are
+    /// read by the latter only).
+    pub fn rotation_load_n_m(
+        &self,
+        omega: f64,
+        (motor_torque_n_m, hold_gain): (f64, f64),
+        inp: &RockInputs,
+        rock: &RockProperties,
+    ) -> f64 {
+        match self.params.rotation_friction {
+            RotationFriction::Regularised => self.rotation_load_torque_n_m(omega, inp, rock),
+            RotationFriction::StickSlip => {
+                self.rotation_load_stick_slip_n_m(omega, motor_torque_n_m, hold_gain, inp, rock)
+            }
+        }
+    }
+
+    /// T_load under stiction (Karnopp's law for a load held over an interval `H`): with `J`
+    /// the rotating inertia at the motor and `T_s = max(0, T_c) / (a2 a4)` the static torque,
+    ///
+    /// ```text
+    /// T_hold = T_M + (J/H) ω                  the torque that stops the motor within H
+    /// stick  (|T_hold| <= T_s and (J/H)|ω| <= T_s):  T_load = T_hold
+    /// slip   (otherwise):   T_load = ((b2/2π) ω + T_c sgn(ω)) / (a2 a4)   (sgn of T_hold at ω = 0)
+    /// ```
+    ///
+    /// `hold_gain` is `J/H` \[N m s/rad\]. A motor torque below `T_s` keeps the bit at rest
+    /// (the stall eq. 30 predicts, `a2 a4 T_M < a2 κ |R|`); above it the bit breaks free and
+    /// slides as eq. 30 says.
+    pub fn rotation_load_stick_slip_n_m(
+        &self,
+        omega: f64,
+        motor_torque_n_m: f64,
+        hold_gain: f64,
+        inp: &RockInputs,
+        rock: &RockProperties,
+    ) -> f64 {
+        let p = &self.params;
+        let scale = p.a2_m * p.a4_per_m;
+        let coulomb = -p.a2_m * rock.torque_factor * self.rock_tangential_force_n(inp);
+        let t_s = coulomb.max(0.0) / scale.abs();
+        let hold = motor_torque_n_m + hold_gain * omega;
+        if hold.abs() <= t_s && (hold_gain * omega).abs() <= t_s {
+            return hold;
+        }
+        let dir = if omega != 0.0 {
+            omega.signum()
+        } else {
+            hold.signum()
+        };
+        let c2 = p.b2_n_m_s / (2.0 * std::f64::consts::PI);
+        (c2 * omega + coulomb * dir) / scale
     }
 }

@@ -418,9 +418,12 @@ impl<S: StringModel> Stepper<S> {
                 drill
                     .rock
                     .feed_resisting_force_n(fo.velocity.max(0.0), &rin, &plant.rock),
-                drill
-                    .rock
-                    .rotation_load_torque_n_m(ro.speed, &rin, &plant.rock),
+                drill.rock.rotation_load_n_m(
+                    ro.speed,
+                    (ro.torque, self.rotation_hold_gain(drill)),
+                    &rin,
+                    &plant.rock,
+                ),
             )
         } else {
             (0.0, 0.0)
@@ -491,6 +494,12 @@ impl<S: StringModel> Stepper<S> {
             }
         }
         Ok(whole)
+    }
+
+    /// `J/H` \[N m s/rad\]: the torque per unit speed that stops the rotating inertia within an
+    /// exchange interval (the stick-slip law's hold).
+    fn rotation_hold_gain(&self, drill: &Drill<S>) -> f64 {
+        drill.hydraulics.rotation.motor.inertia_kg_m2 / drill.coupling.exchange_period_s
     }
 
     /// The string steps of the next interval: to the next multiple of `H` (the interval
