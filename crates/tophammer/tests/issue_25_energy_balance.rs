@@ -171,3 +171,44 @@ fn peak_gauge_stress_is_the_same_whatever_the_recording_period() {
         "peak gauge stress {fine} Pa at 2 us against {coarse} Pa at 1 ms"
     );
 }
+
+#[test]
+fn steady_state_figures_leave_out_the_spin_up_and_cover_their_window() {
+    // The rotation spins up over about 0.3 s (time constant 0.155 s): the whole-run standard
+    // deviation of the speed is that spin-up (39 rpm over 1 s in the audit); in the window
+    // from drilling.steady_state_from_s = 0.3 s to the end it is a small fraction of it. The
+    // window's penetration rate is the depth gained in it over its length: checked against
+    // the drill group's depth record (1 ms rows at the window's ends, 1e-9 relative).
+    let sc = scenario(
+        "paper.toml",
+        &[
+            "drilling.duration_s=0.4",
+            "drilling.strain_period_s=1e-3",
+            "drilling.steady_state_from_s=0.3",
+        ],
+    );
+    let (s, rec) = run(&sc);
+    assert_eq!(s.steady_from_s, 0.3);
+    assert!(
+        s.steady_rotation_speed_std_rpm < 0.1 * s.rotation_speed_std_rpm,
+        "speed std {:.4} rpm in [0.3, 0.4] s against {:.3} rpm over the run",
+        s.steady_rotation_speed_std_rpm,
+        s.rotation_speed_std_rpm
+    );
+    let t = rec.time("drill").unwrap();
+    let depth = rec.column("drill", "depth").unwrap();
+    let k0 = t.iter().position(|&x| x >= 0.3 - 1e-9).unwrap();
+    // the last row is at 0.399 s; the end's depth is the summary's final depth
+    let rate = (s.final_depth_m - depth[k0]) / (s.simulated_s - t[k0]) * 60.0;
+    assert!(
+        (s.steady_penetration_rate_m_per_min - rate).abs() <= 1e-9 * rate,
+        "steady penetration rate {} m/min against {rate} m/min from the depth record",
+        s.steady_penetration_rate_m_per_min
+    );
+    assert!(
+        s.steady_mean_rotation_speed_rpm > s.mean_rotation_speed_rpm,
+        "steady mean speed {:.2} rpm, whole run {:.2} rpm (spin-up included)",
+        s.steady_mean_rotation_speed_rpm,
+        s.mean_rotation_speed_rpm
+    );
+}

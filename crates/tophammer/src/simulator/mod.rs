@@ -780,7 +780,7 @@ impl<S: StringModel> Drill<S> {
             }
         }
         sum.energy_balance(tot);
-        sum.steady_state(tot, state, self.coupling.steady_state_from_s);
+        sum.steady_state(tot, state.t, self.coupling.steady_state_from_s);
         Ok(sum)
     }
 }
@@ -803,16 +803,17 @@ impl DrillSummary {
         }
     }
 
-    /// The steady-state window's figures (from `from_s` to the end).
-    fn steady_state<St>(&mut self, tot: &RunTotals, state: &DrillState<St>, from_s: f64) {
+    /// The steady-state window's figures (from `from_s` to the end at `t` \[s\], the final
+    /// depth already in `self`).
+    fn steady_state(&mut self, tot: &RunTotals, t: f64, from_s: f64) {
         self.steady_from_s = from_s;
         let st = &tot.steady;
         let Some((t0, depth0)) = st.start else {
             return;
         };
-        if state.t > t0 {
+        if t > t0 {
             self.steady_penetration_rate_m_per_min =
-                (state.hole_depth_m - depth0) / (state.t - t0) * 60.0;
+                (self.final_depth_m - depth0) / (t - t0) * 60.0;
         }
         if st.rotation_samples > 0 {
             let (m, sd) = mean_std(
