@@ -1,8 +1,9 @@
 //! A controller written against the public API alone: feed to a target depth, then stop.
 //!
-//! `DepthStop` is a proportional position controller: the feed valve command is the remaining
-//! distance over a 0.5 mm band, `u = (target - depth) / 0.5 mm`, limited to [-0.2, 1] (fully
-//! open far from the target, closing as it nears it, slightly reversing if it overshoots). The test
+//! `DepthStop` is a proportional position controller on the hole depth: the feed valve command
+//! is the remaining distance over a 0.5 mm band, `u = (target - depth) / 0.5 mm`, limited to
+//! [0, 1] (fully open far from the target, closing as it nears it, closed past it: the hole
+//! keeps the deepest point the bit reached, so backing off would not make it shallower). The test
 //! `tests/control_example.rs` runs this controller through the library; `cargo test` also
 //! builds this file as an example, and `cargo run --example custom_controller` runs it.
 
@@ -20,7 +21,7 @@ pub struct DepthStop {
 
 impl Controller for DepthStop {
     fn update(&mut self, _t: f64, m: &Measurements) -> Commands {
-        let u = ((self.target_m - m.depth_m) / 0.5e-3).clamp(-0.2, 1.0);
+        let u = ((self.target_m - m.depth_m) / 0.5e-3).clamp(0.0, 1.0);
         Commands {
             feed_valve: Some(u),
             ..Default::default()

@@ -35,11 +35,31 @@
 //! feed mass and rock ([`Drill::exchange_stability_limit`], `2 m / c` less 10 %). During a run,
 //! a feed speed, rotation speed, gauge strain or bit displacement from the rock surface beyond
 //! every physical bound stops the run with
-//! [`SimError::Runaway`]; what was recorded is kept and the results are marked failed.
+//! [`SimError::Runaway`]; what was recorded is kept and the results are marked failed. The
+//! gauge bound and the peak gauge stress are taken at every string step, recorded or not.
+//!
+//! # Energy balance
+//!
+//! ```text
+//! W_perc + W_feed = W_rock + D_Rayleigh + E_string + L_static
+//! ```
+//!
+//! `W_perc = Σ F_perc Δx_d` and `W_feed = Σ F_rock Δx_d` (exact for the held forces),
+//! `W_rock` the trapezoid of `f_c v_b`, `E_string` the string's kinetic and strain energy
+//! without the rock's spring, `L_static = Σ Δu^T R Δu / 2` the static correction's numerical
+//! loss at input changes; `D_Rayleigh` is the rest. Every 10 exchange intervals (and at the
+//! end of [`Drill::run`]) the stepper updates it; a decrease beyond 1e-4 of the work done
+//! (energy that no force delivered) stops the run with [`SimError::Runaway`] ("energy
+//! balance"). The summary reports every term.
+//!
+//! A run stops at `drilling.duration_s`: when `H` does not divide it the last interval is cut
+//! ([`Stepper::end_at`]). [`Drill::advance`] reaches its `until_s` at the next interval end.
 //! The string and percussion do not feed back on the hydraulics (the paper's assumption of
 //! constant contact); their coupling to the rock is through the boundary values.
 //!
-//! The depth is `initial_depth_m` plus the cylinder's travel since the start.
+//! The hole depth is the deepest point reached: `initial_depth_m` plus the cylinder's furthest
+//! travel since the start (it never decreases). While the feed is retracted above it the bit
+//! is off the bottom and the rock neither resists the feed nor loads the rotation.
 //!
 //! # Controllers
 //!
