@@ -44,7 +44,7 @@ fn energy_balance_without_damping_dissipates_nothing() {
         s.string_energy_j
     );
     // the whole balance, term by term, closes by the same amount; the static correction's
-    // numerical loss (O(dt): 4e-4 of the work at 1 us) is named, not hidden
+    // numerical loss (O(dt): 4e-4 to 5e-4 of the work at 1 us) is named, not hidden
     let closing =
         w + s.feed_work_j - s.rock_energy_j - s.string_energy_j - s.static_correction_loss_j;
     assert!(

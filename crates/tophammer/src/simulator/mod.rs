@@ -275,7 +275,7 @@ pub struct DrillSummary {
     /// excluded) \[J\].
     pub string_energy_j: f64,
     /// L_static: energy the truncated modes' static correction takes at each change of the
-    /// string's inputs, `Δu^T R Δu / 2` (numerical, of order `dt`: 4e-4 of the percussion
+    /// string's inputs, `Δu^T R Δu / 2` (numerical, of order `dt`: 5e-4 of the percussion
     /// work at 1 us on the paper scenario, 0 with every axial mode kept) \[J\].
     pub static_correction_loss_j: f64,
     /// `W_rock / (W_perc + W_feed)`: the fraction of the work done on the string that went
