@@ -123,7 +123,7 @@ fn main() {
     interrupt::install();
     let result = run();
     if let Err(e) = &result {
-        eprintln!("error: {e:#}");
+        eprintln!("error: {}", error_text(e));
     }
     if let Some((n, name)) = interrupt::received() {
         let status = interrupt::exit_status(n);
@@ -133,6 +133,21 @@ fn main() {
     if result.is_err() {
         std::process::exit(1);
     }
+}
+
+/// The error and its causes, each once: a library error whose message already quotes its cause
+/// (`writing results to F: No space left on device`) is not followed by that cause again.
+fn error_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain().map(|c| c.to_string()) {
+        if !text.contains(&cause) {
+            if !text.is_empty() {
+                text.push_str(": ");
+            }
+            text.push_str(&cause);
+        }
+    }
+    text
 }
 
 fn run() -> Result<()> {
@@ -283,10 +298,12 @@ fn print_buckling(p: &tophammer::drill_string::DrillStringParams, p_cr: Option<f
     }
 }
 
-/// Ends a run's results folder: `failed` with the error, or the summary (`summary.json` when
-/// `write_summary`), the plots (drawn by `plot` from the recorded columns, before `status.json`
-/// is written) then `partial` (when `stopped` says the run was interrupted, with the time
-/// reached) or `complete`.
+/// Ends a run's results folder: `failed` with the error (of the run, or of writing
+/// `summary.json`), or the summary (`summary.json` when `write_summary`), the plots (drawn by
+/// `plot` from the recorded columns, before `status.json` is written) then `partial` (when
+/// `stopped` says the run was interrupted, with the time reached) or `complete`. A folder is
+/// never left saying `running`, unless even the failed status cannot be written (the error says
+/// so).
 fn finish_run<S: serde::Serialize>(
     mut dir: ResultsDir,
     result: Result<S, SimError>,
@@ -294,18 +311,30 @@ fn finish_run<S: serde::Serialize>(
     plot: impl FnOnce(&Columns) -> Result<(), SimError>,
     write_summary: bool,
 ) -> Result<S> {
+    let result = result.and_then(|s| {
+        if write_summary {
+            dir.write_summary(&s)?;
+        }
+        Ok(s)
+    });
     let summary = match result {
         Ok(s) => s,
         Err(e) => {
-            dir.finish(RunStatus::Failed {
-                error: e.to_string(),
-            })?;
-            return Err(e.into());
+            let error = e.to_string();
+            return Err(
+                match dir.finish(RunStatus::Failed {
+                    error: error.clone(),
+                }) {
+                    // A full disk fails the finish with the same error as the run: say it once.
+                    Err(f) if !f.to_string().contains(&error) => {
+                        anyhow::anyhow!("{error}; then finishing the results failed: {f}")
+                    }
+                    Err(f) => f.into(),
+                    Ok(_) => e.into(),
+                },
+            );
         }
     };
-    if write_summary {
-        dir.write_summary(&summary)?;
-    }
     let (interrupted, t) = stopped(&summary);
     let status = if interrupted {
         let by = interrupt::received().map_or("a stop request", |(_, name)| name);
@@ -315,8 +344,9 @@ fn finish_run<S: serde::Serialize>(
     } else {
         RunStatus::Complete
     };
+    let path = dir.path().to_path_buf();
     dir.finish_with(status, plot)
-        .context("finishing the results (plots)")?;
+        .with_context(|| format!("finishing the results folder {}", path.display()))?;
     Ok(summary)
 }
 

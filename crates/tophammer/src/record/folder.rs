@@ -1,19 +1,22 @@
-//! Claiming a results folder: the lock that keeps two processes apart while one creates it, and
-//! the removal of an earlier run's files (`overwrite`), which touches nothing it cannot prove
-//! a run of tophammer wrote.
+//! Claiming a results folder: the lock that keeps two processes apart while one creates it, the
+//! space reserve that lets a run on a full disk still say `failed`, and the removal of an
+//! earlier run's files (`overwrite`), which touches nothing it cannot prove a run of tophammer
+//! wrote.
 //!
 //! ```text
 //! replaceable  <=>  status.json parses as a tophammer status file (format_version known)
 //!                   and every entry of the folder is one of
 //!                     status.json, summary.json, .status.json.tmp, .summary.json.tmp, .raw/,
-//!                     a file the manifest lists, <group>.csv / .npz / .mat of a listed group
+//!                     .reserve, a file the manifest lists,
+//!                     <group>.csv / .npz / .mat of a listed group
 //! removal       =   exactly those entries; the folder itself stays
 //! ```
 
 use super::results_dir::{StatusFile, FORMAT_VERSION, STATUS_FILE, SUMMARY_FILE};
 use super::stream::{io_err, RAW_DIR};
 use crate::error::SimError;
-use std::io::ErrorKind;
+use crate::noise::SplitMix64;
+use std::io::{ErrorKind, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -23,6 +26,45 @@ const LOCK_WAIT: Duration = Duration::from_secs(5);
 
 fn refuse(path: &Path, kind: ErrorKind, message: String) -> SimError {
     io_err(path, std::io::Error::new(kind, message))
+}
+
+/// The space reserve inside a results folder (see [`make_reserve`]).
+pub(crate) const RESERVE_FILE: &str = ".reserve";
+
+/// Size of the reserve \[bytes\]: the last `status.json` and its temporary copy. A manifest
+/// takes about 100 bytes a channel (6.7 kB for the paper's run with its 3 groups), so 256 KiB
+/// hold the status of a run of over 1000 channels with its error message.
+const RESERVE_BYTES: usize = 256 * 1024;
+
+/// Writes the reserve `dir/.reserve`: space taken while the disk still has it and given back
+/// ([`release_reserve`]) just before the last `status.json` is written, so that a run that
+/// fills the disk can still write `failed`. Its bytes are a pseudo-random stream, so that a
+/// compressing or deduplicating file system allocates them too. On failure (the disk already
+/// full) the partial reserve is removed and the error names it.
+pub(crate) fn make_reserve(dir: &Path) -> Result<(), SimError> {
+    let path = dir.join(RESERVE_FILE);
+    let mut bytes = Vec::with_capacity(RESERVE_BYTES);
+    let mut random = SplitMix64(RESERVE_BYTES as u64);
+    while bytes.len() < RESERVE_BYTES {
+        bytes.extend_from_slice(&random.next_u64().to_le_bytes());
+    }
+    let written = std::fs::File::create(&path).and_then(|mut f| f.write_all(&bytes));
+    written.map_err(|e| {
+        release_reserve(dir);
+        refuse(
+            &path,
+            e.kind(),
+            format!(
+                "{e}: a results folder needs at least {} KiB free to start (the space kept to write its last status.json)",
+                RESERVE_BYTES / 1024
+            ),
+        )
+    })
+}
+
+/// Removes the reserve of `dir` (best effort: a reserve already gone is fine).
+pub(crate) fn release_reserve(dir: &Path) {
+    let _ = std::fs::remove_file(dir.join(RESERVE_FILE));
 }
 
 /// A lock file `.<name>.tophammer-lock` beside the results folder `<name>`, created exclusively
@@ -99,7 +141,7 @@ fn run_entries(path: &Path) -> Result<Vec<PathBuf>, String> {
             status.format_version
         ));
     }
-    let mut known: Vec<String> = [STATUS_FILE, SUMMARY_FILE, RAW_DIR]
+    let mut known: Vec<String> = [STATUS_FILE, SUMMARY_FILE, RAW_DIR, RESERVE_FILE]
         .iter()
         .map(|s| s.to_string())
         .chain([STATUS_FILE, SUMMARY_FILE].map(|n| format!(".{n}.tmp")))
@@ -223,11 +265,16 @@ mod tests {
         );
         assert!(is_results_folder(&path));
         ResultsDir::create(&path, true).unwrap();
-        let left: Vec<_> = std::fs::read_dir(&path)
+        let mut left: Vec<_> = std::fs::read_dir(&path)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
-        assert_eq!(left, [STATUS_FILE], "only the new status.json is left");
+        left.sort();
+        assert_eq!(
+            left,
+            [RESERVE_FILE, STATUS_FILE],
+            "only the new run's status.json and space reserve are left"
+        );
         std::fs::remove_dir_all(&path).ok();
     }
 

@@ -1,6 +1,6 @@
 //! The results folder: creation, `status.json` and its manifest, `summary.json`, finish.
 
-use super::folder::{remove_results, FolderLock};
+use super::folder::{make_reserve, release_reserve, remove_results, FolderLock};
 use super::stream::{self, io_err, RAW_DIR};
 use super::{Backend, Recorder};
 use crate::error::SimError;
@@ -182,14 +182,19 @@ fn invalid(path: &Path, kind: std::io::ErrorKind, message: String) -> SimError {
 }
 
 /// Writes `bytes` to `dir/name` through a temporary file and a rename, so readers see either the
-/// old or the new file, never a half-written one.
+/// old or the new file, never a half-written one. A temporary file that could not be written
+/// (disk full) is removed.
 fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), SimError> {
     let tmp = dir.join(format!(".{name}.tmp"));
     let dest = dir.join(name);
-    let mut f = std::fs::File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
-    f.write_all(bytes).map_err(|e| io_err(&tmp, e))?;
-    f.sync_all().map_err(|e| io_err(&tmp, e))?;
-    drop(f);
+    let written = std::fs::File::create(&tmp).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io_err(&tmp, e));
+    }
     std::fs::rename(&tmp, &dest).map_err(|e| io_err(&dest, e))?;
     // Best effort: make the rename itself durable.
     if let Ok(d) = std::fs::File::open(dir) {
@@ -364,6 +369,7 @@ impl ResultsDir {
             }
         }
         std::fs::create_dir_all(&path).map_err(|e| io_err(&path, e))?;
+        make_reserve(&path)?;
         let started_unix_s = now_unix_s();
         let recorder = Recorder::streaming(path.clone(), formats, started_unix_s);
         write_status(
@@ -409,8 +415,10 @@ impl ResultsDir {
     /// Flushes and closes the CSVs, assembles the `.npz` and `.mat` files, removes the raw
     /// columns, and writes `status.json` last (atomically) with `status` and the manifest.
     ///
-    /// If finishing itself fails (disk full, ...), `status.json` is written as `failed` with
-    /// both the given status and the error, and the error is returned.
+    /// If finishing itself fails (disk full, ...), the half-written file is removed and
+    /// `status.json` is written as `failed` with both the given status and the error, and the
+    /// error is returned. The folder's space reserve (256 KiB taken at creation) is given back
+    /// first, so the status can be written on a full disk.
     pub fn finish(self, status: RunStatus) -> Result<StatusFile, SimError> {
         self.finish_with(status, |_| Ok(()))
     }
@@ -419,36 +427,44 @@ impl ResultsDir {
     /// closed and assembled but before the raw columns are removed and `status.json` is written:
     /// the place to draw plots from the data without reading a CSV back (and with
     /// `output.csv = false`). An error of `before` fails the finish like any other, so a folder
-    /// whose plots are missing never says `complete`.
+    /// whose plots are missing never says `complete`; the files `before` wrote are then
+    /// removed (a plot cut short by a full disk is not left behind).
     pub fn finish_with(
         mut self,
         status: RunStatus,
         before: impl FnOnce(&Columns) -> Result<(), SimError>,
     ) -> Result<StatusFile, SimError> {
-        match self.finish_files(before) {
-            Ok(()) => write_status(
+        let files = self.finish_files(before);
+        release_reserve(&self.path);
+        let Err(e) = files else {
+            return write_status(
                 &self.path,
                 status.into(),
                 self.started_unix_s,
                 manifest(&self.recorder, true, self.summary, &self.extra),
-            ),
-            Err(e) => {
-                let described = match status {
-                    RunStatus::Complete => "complete".to_string(),
-                    RunStatus::Partial { reason } => format!("partial ({reason})"),
-                    RunStatus::Failed { error } => format!("failed ({error})"),
-                };
-                let state = StatusState::Failed {
-                    error: format!("run {described}, then finishing the results failed: {e}"),
-                };
-                let _ = write_status(
-                    &self.path,
-                    state,
-                    self.started_unix_s,
-                    manifest(&self.recorder, false, self.summary, &self.extra),
-                );
-                Err(e)
-            }
+            );
+        };
+        let described = match status {
+            RunStatus::Complete => "complete".to_string(),
+            RunStatus::Partial { reason } => format!("partial ({reason})"),
+            RunStatus::Failed { error } => format!("failed ({error})"),
+        };
+        let state = StatusState::Failed {
+            error: format!("run {described}, then finishing the results failed: {e}"),
+        };
+        let written = write_status(
+            &self.path,
+            state,
+            self.started_unix_s,
+            manifest(&self.recorder, false, self.summary, &self.extra),
+        );
+        match written {
+            Ok(_) => Err(e),
+            Err(w) => Err(invalid(
+                &self.path,
+                std::io::ErrorKind::Other,
+                format!("{e}; then {STATUS_FILE} could not be rewritten as failed either ({w}): it still says running"),
+            )),
         }
     }
 
@@ -473,10 +489,18 @@ impl ResultsDir {
             }
         }
         let listed = entries(&self.path)?;
-        before(&Columns {
+        let drawn = before(&Columns {
             dir: &self.path,
             rec,
-        })?;
+        });
+        if let Err(e) = drawn {
+            for name in entries(&self.path).unwrap_or_default() {
+                if !listed.contains(&name) {
+                    let _ = std::fs::remove_file(self.path.join(name));
+                }
+            }
+            return Err(e);
+        }
         self.extra = entries(&self.path)?
             .into_iter()
             .filter(|e| !listed.contains(e))

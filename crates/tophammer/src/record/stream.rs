@@ -191,15 +191,109 @@ fn npy_header_f64(n: u64) -> Vec<u8> {
     h
 }
 
+/// `result` of writing the file `path` that is assembled at finish (`.npz`, `.mat`); on an error
+/// the half-written file is removed (best effort), so a full disk leaves no truncated file that
+/// a reader could take for a whole one.
+fn removed_on_error(path: PathBuf, result: Result<(), SimError>) -> Result<PathBuf, SimError> {
+    if result.is_err() {
+        let _ = std::fs::remove_file(&path);
+    }
+    result.map(|()| path)
+}
+
+/// The file under a zip writer. It passes writes and seeks through until the first error, which
+/// it returns, then swallows everything: zip 0.6 finalises an unfinished `ZipWriter` in its
+/// `Drop` and prints "ZipWriter drop failed" to stderr when that fails, so the writer dropped
+/// after an error (disk full) must find a sink that accepts. After the error it keeps a
+/// virtual position (`pos`, `end`), so zip's size arithmetic (end of member - its start) stays
+/// consistent. `failed` stays set, so a finish that went through a swallowed write is still
+/// reported as failed.
+#[derive(Debug)]
+struct Sink<W> {
+    inner: W,
+    failed: bool,
+    /// Position in the file \[bytes\] and the furthest reached.
+    pos: u64,
+    end: u64,
+}
+
+impl<W> Sink<W> {
+    fn new(inner: W) -> Self {
+        Self {
+            inner,
+            failed: false,
+            pos: 0,
+            end: 0,
+        }
+    }
+
+    /// The inner writer, or an error when a write failed earlier.
+    fn into_inner(self) -> std::io::Result<W> {
+        if self.failed {
+            return Err(std::io::Error::other(
+                "an earlier write to this file failed",
+            ));
+        }
+        Ok(self.inner)
+    }
+
+    fn moved_to(&mut self, pos: u64) {
+        self.pos = pos;
+        self.end = self.end.max(pos);
+    }
+}
+
+impl<W: Write> Write for Sink<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = if self.failed {
+            buf.len()
+        } else {
+            self.inner.write(buf).inspect_err(|_| self.failed = true)?
+        };
+        self.moved_to(self.pos + n as u64);
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        if self.failed {
+            return Ok(());
+        }
+        self.inner.flush().inspect_err(|_| self.failed = true)
+    }
+}
+
+impl<W: std::io::Seek> std::io::Seek for Sink<W> {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        use std::io::SeekFrom;
+        let pos = if self.failed {
+            match to {
+                SeekFrom::Start(p) => p,
+                SeekFrom::Current(d) => self.pos.saturating_add_signed(d),
+                SeekFrom::End(d) => self.end.saturating_add_signed(d),
+            }
+        } else {
+            self.inner.seek(to).inspect_err(|_| self.failed = true)?
+        };
+        self.moved_to(pos);
+        Ok(pos)
+    }
+}
+
 /// Writes `<group>.npz` from the raw columns: arrays `t` and one per channel, named as the
 /// channels (`np.load(f)["string.strain_gauge_0"]`), each 1-D `<f8` of length n, stored (not
 /// compressed) zip members `<name>.npy` whose data is copied from the raw column in bulk.
 pub(crate) fn write_npz(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
     let path = dir.join(format!("{}.npz", g.name));
+    let written = write_npz_to(dir, g, &path);
+    removed_on_error(path, written)
+}
+
+fn write_npz_to(dir: &Path, g: &Group, path: &Path) -> Result<(), SimError> {
     let n = g.n_samples;
-    let e = |err: std::io::Error| io_err(&path, err);
-    let file = File::create(&path).map_err(e)?;
-    let mut zip = zip::ZipWriter::new(BufWriter::with_capacity(BUFFER_BYTES, file));
+    let e = |err: std::io::Error| io_err(path, err);
+    let file = File::create(path).map_err(e)?;
+    let sink = BufWriter::with_capacity(BUFFER_BYTES, Sink::new(file));
+    let mut zip = zip::ZipWriter::new(sink);
     let options = zip::write::FileOptions::default()
         .compression_method(zip::CompressionMethod::Stored)
         // A fixed date keeps the file identical from run to run.
@@ -212,12 +306,11 @@ pub(crate) fn write_npz(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
         zip.start_file(format!("{name}.npy"), options)
             .map_err(|z| e(z.into()))?;
         zip.write_all(&header).map_err(e)?;
-        copy_raw(dir, &g.name, k, n, &mut zip, &path)?;
+        copy_raw(dir, &g.name, k, n, &mut zip, path)?;
     }
     let w = zip.finish().map_err(|z| e(z.into()))?;
-    let file = w.into_inner().map_err(|err| e(err.into_error()))?;
-    file.sync_all().map_err(e)?;
-    Ok(path)
+    let sink = w.into_inner().map_err(|err| e(err.into_error()))?;
+    sink.into_inner().map_err(e)?.sync_all().map_err(e)
 }
 
 /// Largest data element of one `.mat` variable \[bytes\]: MATLAB reads level-5 (`-v6`/`-v7`)
@@ -242,9 +335,14 @@ pub(crate) fn mat_fits(n: u64) -> bool {
 /// The caller checks [`mat_fits`].
 pub(crate) fn write_mat(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
     let path = dir.join(format!("{}.mat", g.name));
+    let written = write_mat_to(dir, g, &path);
+    removed_on_error(path, written)
+}
+
+fn write_mat_to(dir: &Path, g: &Group, path: &Path) -> Result<(), SimError> {
     let n = g.n_samples;
-    let e = |err: std::io::Error| io_err(&path, err);
-    let file = File::create(&path).map_err(e)?;
+    let e = |err: std::io::Error| io_err(path, err);
+    let file = File::create(path).map_err(e)?;
     let mut w = BufWriter::with_capacity(BUFFER_BYTES, file);
     // Header: 116 bytes of text (fixed, so the same run gives the same bytes), 8 bytes of
     // subsystem offset (none), version 0x0100 and the endian indicator `IM` (little endian).
@@ -297,11 +395,10 @@ pub(crate) fn write_mat(dir: &Path, g: &Group) -> Result<PathBuf, SimError> {
         head.extend_from_slice(&MI_DOUBLE.to_le_bytes());
         head.extend_from_slice(&((8 * n) as u32).to_le_bytes());
         w.write_all(&head).map_err(e)?;
-        copy_raw(dir, &g.name, k, n, &mut w, &path)?;
+        copy_raw(dir, &g.name, k, n, &mut w, path)?;
     }
     let file = w.into_inner().map_err(|err| e(err.into_error()))?;
-    file.sync_all().map_err(e)?;
-    Ok(path)
+    file.sync_all().map_err(e)
 }
 
 /// Level-5 data types and array class used by [`write_mat`].
@@ -315,6 +412,58 @@ const MX_DOUBLE_CLASS: u32 = 6;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::io::{Cursor, Seek, SeekFrom};
+
+    /// A file that fills up: accepts `room` bytes, then fails every write with "no space".
+    #[derive(Debug)]
+    struct FullAfter {
+        file: Cursor<Vec<u8>>,
+        room: u64,
+    }
+
+    impl Write for FullAfter {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if self.file.position() + buf.len() as u64 > self.room {
+                return Err(std::io::Error::from(std::io::ErrorKind::StorageFull));
+            }
+            self.file.write(buf)
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl Seek for FullAfter {
+        fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+            self.file.seek(pos)
+        }
+    }
+
+    #[test]
+    fn a_zip_writer_failing_on_a_full_disk_reports_once_and_finalises_silently() {
+        // zip 0.6 prints "ZipWriter drop failed" when the finalisation in its Drop fails; through
+        // the sink it cannot fail after the first error: a second finish (what Drop does)
+        // succeeds, while the sink still says the file is broken.
+        let full = FullAfter {
+            file: Cursor::new(Vec::new()),
+            room: 10_000,
+        };
+        let mut zip = zip::ZipWriter::new(BufWriter::with_capacity(4096, Sink::new(full)));
+        let stored =
+            zip::write::FileOptions::default().compression_method(zip::CompressionMethod::Stored);
+        zip.start_file("t.npy", stored).unwrap();
+        let first = zip.write_all(&[7u8; 100_000]).unwrap_err();
+        assert_eq!(first.kind(), std::io::ErrorKind::StorageFull, "{first}");
+        let w = zip
+            .finish()
+            .expect("finalising after the error must not fail (Drop would print)");
+        let sink = w.into_inner().expect("the buffer flushes into the sink");
+        assert!(sink.failed, "the sink remembers the failed write");
+        assert!(
+            sink.into_inner().is_err(),
+            "a file that lost a write is not handed back as good"
+        );
+    }
 
     #[test]
     fn mat_size_limit_is_matlab_s_2_gib_per_variable() {
