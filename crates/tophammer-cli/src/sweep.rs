@@ -381,7 +381,7 @@ fn write_table(
             Outcome::Failed(e) => {
                 failed += 1;
                 row.extend(blank());
-                row.push(format!("{e:#}"));
+                row.push(crate::error_text(e));
             }
             Outcome::NotStarted => {
                 not_started += 1;

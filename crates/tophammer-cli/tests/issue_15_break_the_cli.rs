@@ -42,6 +42,20 @@ fn wait_for(file: &Path, bytes: u64) {
     }
 }
 
+/// Starts `tophammer <command> scenarios/<name>.toml <args> --out <out>` with its output piped.
+fn spawn(command: &str, name: &str, args: &[&str], out: &Path) -> std::process::Child {
+    bin()
+        .arg(command)
+        .arg(scenario(name))
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 fn kill(child: &std::process::Child, signal: &str) {
     Command::new("kill")
         .args([signal, &child.id().to_string()])
@@ -80,15 +94,12 @@ fn overwrite_refuses_a_folder_that_is_not_provably_a_results_folder_and_touches_
 fn circuits_stops_on_sigterm_with_status_143_marked_partial_and_its_plot_listed() {
     // An hour of circuits: far longer than the test; SIGTERM must stop it (it was ignored).
     let out = tmp("circuits-term");
-    let child = bin()
-        .arg("circuits")
-        .arg(scenario("circuits"))
-        .args(["--set", "circuits.t_end_s=3600", "--out"])
-        .arg(&out)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn(
+        "circuits",
+        "circuits",
+        &["--set", "circuits.t_end_s=3600"],
+        &out,
+    );
     wait_for(&out.join("circuits.csv"), 100_000);
     kill(&child, "-TERM");
     let res = child.wait_with_output().unwrap();
@@ -112,23 +123,19 @@ fn circuits_stops_on_sigterm_with_status_143_marked_partial_and_its_plot_listed(
 #[test]
 fn an_interrupted_sweep_exits_130_says_so_and_starts_no_new_run() {
     let out = tmp("sweep-int");
-    let child = bin()
-        .arg("sweep")
-        .arg(scenario("paper"))
-        .args([
+    let child = spawn(
+        "sweep",
+        "paper",
+        &[
             "--set",
             "drilling.duration_s=600",
             "--vary",
             "drilling.commands.rotation_valve=0.6,0.7,0.8",
             "--jobs",
             "1",
-            "--out",
-        ])
-        .arg(&out)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+        ],
+        &out,
+    );
     wait_for(&out.join("run_0001/strain.csv"), 100_000);
     kill(&child, "-INT");
     let res = child.wait_with_output().unwrap();
@@ -253,4 +260,87 @@ fn jobs_beyond_the_number_of_runs_are_bounded_and_said() {
     // It took over 50 s before (100000 threads); two 5 ms runs take a few seconds.
     assert!(t0.elapsed() < Duration::from_secs(60), "{:?}", t0.elapsed());
     std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn an_interrupted_impact_exits_143_marked_partial() {
+    // 10 s of a single pulse (1e7 string steps): far longer than the test. It exited 0.
+    let out = tmp("impact-term");
+    let child = spawn(
+        "impact",
+        "paper",
+        &[
+            "--set",
+            "impact.duration_s=10",
+            "--set",
+            "impact.sample_period_s=1e-4",
+        ],
+        &out,
+    );
+    wait_for(&out.join("string.csv"), 100_000);
+    kill(&child, "-TERM");
+    let res = child.wait_with_output().unwrap();
+    let err = text(&res.stderr);
+    assert_eq!(res.status.code(), Some(143), "{err}");
+    assert!(err.contains("interrupted by SIGTERM"), "{err}");
+    let status = std::fs::read_to_string(out.join("status.json")).unwrap();
+    assert!(
+        status.contains("\"partial\"") && status.contains("interrupted by SIGTERM at t = "),
+        "{status}"
+    );
+    std::fs::remove_dir_all(&out).ok();
+}
+
+/// Peak resident memory \[bytes\] of `circuits` run for `t_end_s`, read from the child's
+/// `/proc/<pid>/status` (`VmHWM`, the high-water mark) until it exits.
+#[cfg(target_os = "linux")]
+fn circuits_peak_memory(t_end_s: f64, tag: &str) -> u64 {
+    let out = tmp(tag);
+    let mut child = bin()
+        .arg("circuits")
+        .arg(scenario("circuits"))
+        .args(["--set", &format!("circuits.t_end_s={t_end_s}")])
+        .args([
+            "--set",
+            "output.csv=false",
+            "--set",
+            "output.mat=false",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let proc_status = format!("/proc/{}/status", child.id());
+    let mut peak_kb = 0u64;
+    while child.try_wait().unwrap().is_none() {
+        let hwm = std::fs::read_to_string(&proc_status).ok().and_then(|s| {
+            let line = s.lines().find(|l| l.starts_with("VmHWM:"))?.to_string();
+            line.split_whitespace().nth(1)?.parse::<u64>().ok()
+        });
+        peak_kb = peak_kb.max(hwm.unwrap_or(0));
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        child.wait().unwrap().success(),
+        "circuits of {t_end_s} s failed"
+    );
+    std::fs::remove_dir_all(&out).ok();
+    1024 * peak_kb
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn circuits_memory_stays_flat_however_long_the_run() {
+    // It kept every sample in memory: 306 MB over 600 s, 0.5 MB per simulated second. Streamed
+    // to disk, 30 s take what 2 s take; 4 MB of slack covers the allocator's noise (0.4 MB
+    // between 30 s and 300 s measured) and is well below the 14 MB that 28 s more cost before.
+    let short = circuits_peak_memory(2.0, "circuits-mem-short");
+    let long = circuits_peak_memory(30.0, "circuits-mem-long");
+    assert!(short > 0, "no VmHWM read");
+    assert!(
+        long < short + 4_000_000,
+        "peak memory of circuits: {long} bytes over 30 s against {short} bytes over 2 s (tolerance 4 MB)"
+    );
 }

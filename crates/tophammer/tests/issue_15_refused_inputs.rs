@@ -187,3 +187,39 @@ fn an_out_of_range_array_override_is_blamed_on_set_not_on_the_file() {
     .to_string();
     assert_has(&e, &["--set: key `rock_profile.layers[0].to_m`"]);
 }
+
+#[test]
+fn a_percussion_csv_row_of_three_values_is_refused_with_its_file_and_line() {
+    // The inline rows refuse a third value (above); a CSV file must too, not drop it.
+    let dir = std::env::temp_dir().join(format!("tophammer-i15-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("frequency.csv");
+    std::fs::write(&csv, "q_perc [m^3/s],f [Hz]\n0.0,0.0\n0.001,50.0,7\n").unwrap();
+    let m = refused(&[&format!(
+        "percussion.frequency_hz_vs_flow_m3_per_s={{ csv_file = \"{}\" }}",
+        csv.display()
+    )]);
+    assert_has(&m, &[&csv.display().to_string(), "line: 3", "3 fields"]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_circuits_run_of_zero_length_is_refused_as_documented() {
+    // docs/scenario.md said `circuits.t_end_s >= 0` while the code refused 0: now both (0, 3600].
+    let m = refused(&["circuits.t_end_s=0"]);
+    assert_has(
+        &m,
+        &[
+            "--set: key `circuits.t_end_s` = 0",
+            "must be in (0, 3600] s",
+        ],
+    );
+    let docs = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scenario.md"),
+    )
+    .unwrap();
+    assert!(
+        docs.contains("| `circuits.t_end_s` | s | `1.0` | in (0, 3600] |"),
+        "docs/scenario.md gives another range for circuits.t_end_s"
+    );
+}

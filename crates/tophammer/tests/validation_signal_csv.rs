@@ -58,6 +58,13 @@ fn bad_headers_and_units_are_refused() {
         "feed_valve",
         &["two columns"],
     );
+    // A data row with a third value is refused too (issue 15: nothing is silently dropped).
+    refused(
+        "h6.csv",
+        "t [s],v [-]\n0,1\n0.1,1,9\n",
+        "feed_valve",
+        &["h6.csv", "line: 3", "3 fields"],
+    );
     let s = load("h5.csv", "t [s],p [Pa]\n0,1e7\n", "feed_supply_pressure_pa").unwrap();
     assert_eq!(
         s,
