@@ -17,8 +17,9 @@ use clap::Args;
 
 use tophammer::estimator::{BlowEstimate, BoundaryEstimate, Estimator, EstimatorParams};
 use tophammer::plot::{line_plot, Figure, Panel, Series};
-use tophammer::record::{ResultsDir, RunStatus};
+use tophammer::record::{Recorder, ResultsDir};
 use tophammer::scenario::Scenario;
+use tophammer::SimError;
 
 /// Arguments of `tophammer estimate`.
 #[derive(Args, Clone)]
@@ -230,39 +231,11 @@ pub fn estimate(a: &EstimateArgs) -> Result<()> {
     let mut est = Estimator::new(&sc.drill_string, dt, &p)
         .with_context(|| format!("{}: building the estimator", a.scenario.display()))?;
     let mut dir = ResultsDir::create_with(&a.out, a.overwrite, sc.output.clone())?;
-    let rec = dir.recorder();
-    let gb = rec.add_group("blows", dt)?;
-    for (n, u) in BLOW_CHANNELS {
-        rec.add_channel(gb, n, u)?;
-    }
-    let gw = rec.add_group("waves", dt)?;
-    for (n, u) in [("incident", "-"), ("reflected", "-"), ("force", "N")] {
-        rec.add_channel(gw, n, u)?;
-    }
-    let geo = *est.geometry();
-    let t0 = input.t[0];
-    let mut blows = Vec::new();
     let clock = std::time::Instant::now();
-    // pad before the start so that a blow at t = 0 (an impact run) has its quiet part
-    let pad = est.pre_samples();
-    let first = input.strain[0];
-    let samples = std::iter::repeat_n(first, pad).chain(input.strain.iter().copied());
-    for s in samples {
-        let Some(mut e) = est.push(s)? else { continue };
-        e.t_s += t0 - pad as f64 * dt;
-        dir.recorder().record(gb, e.t_s, &blow_row(&e))?;
-        let r = est.last_record();
-        for n in 0..geo.window_steps {
-            let t = e.t_s + (geo.delay_steps + n) as f64 * dt;
-            let v = [
-                r[geo.delay_steps + n],
-                r[geo.delay_steps + geo.window_steps + n],
-                est.incident_force()[n],
-            ];
-            dir.recorder().record(gw, t, &v)?;
-        }
-        blows.push(e);
-    }
+    let blows = match record_estimates(&mut est, &input, dt, dir.recorder()) {
+        Ok(blows) => blows,
+        Err(e) => return Err(crate::fail_folder(dir, e)),
+    };
     let compute = clock.elapsed().as_secs_f64();
     let summary = EstimateSummary {
         input: a.input.display().to_string(),
@@ -275,9 +248,14 @@ pub fn estimate(a: &EstimateArgs) -> Result<()> {
         last: blows.last().copied(),
         compute_s_per_blow: compute / blows.len().max(1) as f64,
     };
-    dir.write_summary(&summary)?;
     let out = a.out.clone();
-    dir.finish_with(RunStatus::Complete, |_| plot(&out, &blows, &input.truth))?;
+    let summary = crate::finish_run(
+        dir,
+        Ok(summary),
+        |_| (false, 0.0),
+        |_| plot(&out, &blows, &input.truth),
+        true,
+    )?;
     println!(
         "{} blows, {} with k identifiable, {} change alarms; {:.2} ms per blow; results in {}",
         summary.blows,
@@ -287,6 +265,48 @@ pub fn estimate(a: &EstimateArgs) -> Result<()> {
         out.display()
     );
     Ok(())
+}
+
+/// Feeds the strain of `input` (sampled every `dt` \[s\]) to `est`, recording every blow's
+/// estimate (group `blows`) and its wave windows (group `waves`) into `rec`.
+fn record_estimates(
+    est: &mut Estimator,
+    input: &Input,
+    dt: f64,
+    rec: &mut Recorder,
+) -> Result<Vec<BlowEstimate>, SimError> {
+    let gb = rec.add_group("blows", dt)?;
+    for (n, u) in BLOW_CHANNELS {
+        rec.add_channel(gb, n, u)?;
+    }
+    let gw = rec.add_group("waves", dt)?;
+    for (n, u) in [("incident", "-"), ("reflected", "-"), ("force", "N")] {
+        rec.add_channel(gw, n, u)?;
+    }
+    let geo = *est.geometry();
+    let t0 = input.t[0];
+    let mut blows = Vec::new();
+    // pad before the start so that a blow at t = 0 (an impact run) has its quiet part
+    let pad = est.pre_samples();
+    let first = input.strain[0];
+    let samples = std::iter::repeat_n(first, pad).chain(input.strain.iter().copied());
+    for s in samples {
+        let Some(mut e) = est.push(s)? else { continue };
+        e.t_s += t0 - pad as f64 * dt;
+        rec.record(gb, e.t_s, &blow_row(&e))?;
+        let r = est.last_record();
+        for n in 0..geo.window_steps {
+            let t = e.t_s + (geo.delay_steps + n) as f64 * dt;
+            let v = [
+                r[geo.delay_steps + n],
+                r[geo.delay_steps + geo.window_steps + n],
+                est.incident_force()[n],
+            ];
+            rec.record(gw, t, &v)?;
+        }
+        blows.push(e);
+    }
+    Ok(blows)
 }
 
 type Curve = (Vec<f64>, Vec<f64>);

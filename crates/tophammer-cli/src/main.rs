@@ -319,21 +319,7 @@ fn finish_run<S: serde::Serialize>(
     });
     let summary = match result {
         Ok(s) => s,
-        Err(e) => {
-            let error = e.to_string();
-            return Err(
-                match dir.finish(RunStatus::Failed {
-                    error: error.clone(),
-                }) {
-                    // A full disk fails the finish with the same error as the run: say it once.
-                    Err(f) if !f.to_string().contains(&error) => {
-                        anyhow::anyhow!("{error}; then finishing the results failed: {f}")
-                    }
-                    Err(f) => f.into(),
-                    Ok(_) => e.into(),
-                },
-            );
-        }
+        Err(e) => return Err(fail_folder(dir, e)),
     };
     let (interrupted, t) = stopped(&summary);
     let status = if interrupted {
@@ -348,6 +334,22 @@ fn finish_run<S: serde::Serialize>(
     dir.finish_with(status, plot)
         .with_context(|| format!("finishing the results folder {}", path.display()))?;
     Ok(summary)
+}
+
+/// Ends the results folder of a run that failed with `e` as `failed`; the error to report (with
+/// the finishing error when that failed too, e.g. a full disk).
+fn fail_folder(dir: ResultsDir, e: SimError) -> anyhow::Error {
+    let error = e.to_string();
+    match dir.finish(RunStatus::Failed {
+        error: error.clone(),
+    }) {
+        // A full disk fails the finish with the same error as the run: say it once.
+        Err(f) if !f.to_string().contains(&error) => {
+            anyhow::anyhow!("{error}; then finishing the results failed: {f}")
+        }
+        Err(f) => f.into(),
+        Ok(_) => e.into(),
+    }
 }
 
 fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {

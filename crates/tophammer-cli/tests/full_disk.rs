@@ -100,13 +100,11 @@ fn fill_the_disk(name: &str, args: &[&str]) -> Option<Vec<&'static str>> {
     let full = pages_bytes(&reference);
     std::fs::remove_dir_all(&reference).ok();
     let mut phases = Vec::new();
-    // Peak use exceeds the final size (the raw columns, the reserve and the CSV coexist with
-    // the assembled files), so sizes up to 1.4 x the final one still fail; 3 x always fits.
-    for (k, fraction) in [0.15, 0.4, 0.65, 0.85, 1.0, 1.15, 1.3, 3.0]
-        .iter()
-        .enumerate()
-    {
-        let bytes = (fraction * full as f64) as u64;
+    // The folder's space reserve (256 KiB, docs/scenario.md) on top of a fraction of the final
+    // size. Peak use exceeds the final size (the raw columns and the CSV coexist with the
+    // assembled files), so fractions up to about 1.3 still fail; 3 always fits.
+    for (k, fraction) in [0.2, 0.5, 0.8, 1.0, 1.2, 3.0].iter().enumerate() {
+        let bytes = 256 * 1024 + (fraction * full as f64) as u64;
         let disk = SmallDisk::mount(&format!("{name}-{k}"), bytes)?;
         let out = disk.0.join("r");
         let res = run(&out);
@@ -190,6 +188,32 @@ fn circuits_filling_the_disk_fails_before_writing_complete() {
     let circuits = scenario("circuits").display().to_string();
     let args = ["circuits", &circuits, "--set", "circuits.t_end_s=2"];
     let Some(phases) = fill_the_disk("circuits", &args) else {
+        return;
+    };
+    assert!(
+        phases.contains(&"assembling") || phases.contains(&"plotting"),
+        "{phases:?}"
+    );
+}
+
+#[test]
+fn an_estimate_filling_the_disk_fails_before_writing_complete() {
+    // Its input, one blow of `impact`, on the ordinary disk.
+    let input = std::env::temp_dir().join(format!("tophammer-disk-{}-pulse", std::process::id()));
+    let _ = std::fs::remove_dir_all(&input);
+    let res = bin()
+        .arg("impact")
+        .arg(scenario("paper"))
+        .arg("--out")
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert!(res.status.success(), "{}", text(&res.stderr));
+    let paper = scenario("paper").display().to_string();
+    let pulse = input.display().to_string();
+    let phases = fill_the_disk("estimate", &["estimate", &paper, "--input", &pulse]);
+    std::fs::remove_dir_all(&input).ok();
+    let Some(phases) = phases else {
         return;
     };
     assert!(

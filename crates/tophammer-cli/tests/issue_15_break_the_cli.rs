@@ -344,3 +344,27 @@ fn circuits_memory_stays_flat_however_long_the_run() {
         "peak memory of circuits: {long} bytes over 30 s against {short} bytes over 2 s (tolerance 4 MB)"
     );
 }
+
+#[test]
+fn two_runs_started_into_one_folder_at_once_give_one_result_and_one_clear_refusal() {
+    // Both passed the existence check; the loser then failed with "No such file or directory".
+    // The creation lock lets one in; the other finds the folder taken and says so.
+    for round in 0..3 {
+        let out = tmp(&format!("race-{round}"));
+        let args = ["--set", "circuits.t_end_s=0.01"];
+        let children = [0, 1].map(|_| spawn("circuits", "circuits", &args, &out));
+        let results = children.map(|c| c.wait_with_output().unwrap());
+        let won = results.iter().filter(|r| r.status.success()).count();
+        let errors: Vec<String> = results.iter().map(|r| text(&r.stderr)).collect();
+        assert_eq!(won, 1, "round {round}: one run gets the folder: {errors:?}");
+        let loser = results.iter().find(|r| !r.status.success()).unwrap();
+        let err = text(&loser.stderr);
+        assert!(
+            loser.status.code() == Some(1)
+                && err.contains("exists and is not empty")
+                && !err.contains("No such file"),
+            "round {round}: {err}"
+        );
+        std::fs::remove_dir_all(&out).ok();
+    }
+}
