@@ -150,14 +150,14 @@ fn a_string_without_gauges_is_refused() {
 
 #[test]
 fn more_elements_than_the_build_can_hold_are_refused_with_the_memory_needed() {
-    // 20000 + 4 elements: 200 n^2 bytes = 80 GB.
+    // 20000 + 4 elements: 600 n^2 bytes = 240 GB (2000 measured at 2.4 GB).
     let m = refused(&["drill_string.rod.n_elements=20000"]);
     assert_has(
         &m,
         &[
             "drill_string.rod.n_elements + bit.n_elements",
             "at most 2000",
-            "80.0 GB",
+            "240.1 GB",
         ],
     );
 }

@@ -155,14 +155,15 @@ pub const MOMENT_RANGE_M4: (f64, f64) = (0.0, 1.0);
 pub const DENSITY_RANGE_KG_PER_M3: (f64, f64) = (100.0, 25e3);
 /// Most finite elements of the rod and of the bit together. The model build holds dense
 /// matrices of each DOF family (about n + 1 rows each) and decomposes them: memory grows as
-/// n^2 and time as n^3. Measured (`tophammer validate`, paper scenario, 2 shared cores):
-/// n = 500: 2 s, 57 MB; 1000: 8.5 s, 0.2 GB; 2000: 83 s, 0.8 GB; 20000 would need 80 GB.
+/// n^2 and time as n^3. Measured (`tophammer validate`, paper scenario, peak resident memory,
+/// 2 cores shared with other work): n = 500: 10 s (2 s of CPU), 0.16 GB; 1000: 56 s, 0.6 GB;
+/// 2000: 11 min, 2.4 GB; 20000 would need 240 GB.
 pub const MAX_ELEMENTS: usize = 2000;
 
-/// Peak memory of the model build for `n` elements in all \[bytes\]: 200 n^2, the measured
-/// figures of [`MAX_ELEMENTS`].
+/// Peak memory of the model build for `n` elements in all \[bytes\]: 600 n^2, fitted to the
+/// measured peaks of [`MAX_ELEMENTS`] (587 n^2 at 1000, 588 n^2 at 2000).
 pub fn build_memory_bytes(n: usize) -> f64 {
-    200.0 * (n as f64).powi(2)
+    600.0 * (n as f64).powi(2)
 }
 
 /// Smallest axial bit-rock spring k_x \[N/m\]. The string is free axially at the drill end
@@ -612,7 +613,7 @@ impl DrillStringParams {
                     name: "rod.n_elements + bit.n_elements".into(),
                     value: n as f64,
                     allowed: format!(
-                        "must be at most {MAX_ELEMENTS}: the model build would need about {:.1} GB of memory and hours (it grows as n^2 and n^3; {MAX_ELEMENTS} elements take 0.8 GB and 1.5 min)",
+                        "must be at most {MAX_ELEMENTS}: the model build would need about {:.1} GB of memory and hours (it grows as n^2 and n^3; {MAX_ELEMENTS} elements take 2.4 GB and minutes)",
                         build_memory_bytes(n) / 1e9
                     ),
                 });
