@@ -13,12 +13,10 @@ use clap::{Args, Parser, Subcommand};
 use tophammer::drill_string::DrillStringModel;
 use tophammer::hydraulics::runner::{circuit_channels, run_circuits_into, CircuitScenario};
 use tophammer::impact::{run_impact, IMPACT_GROUP};
-use tophammer::plot::{line_plot_streamed, StreamedPanel, StreamedSeries};
-use tophammer::record::{Columns, Recorder, ResultsDir, RunStatus};
+use tophammer::plot::{column_series, line_plot_streamed, StreamedPanel};
+use tophammer::record::{Columns, Recorder, ResultsDir};
 use tophammer::scenario::Scenario;
-use tophammer::simulator::{
-    drill_channel, gauge_channel, strain_channel, Drill, DRILL_GROUP, STRAIN_GROUP,
-};
+use tophammer::simulator::Drill;
 use tophammer::SimError;
 
 #[derive(Parser)]
@@ -283,41 +281,28 @@ fn print_buckling(p: &tophammer::drill_string::DrillStringParams, p_cr: Option<f
     }
 }
 
-/// Ends a run's results folder: `failed` with the error, or the summary (`summary.json` when
-/// `write_summary`), the plots (drawn by `plot` from the recorded columns, before `status.json`
-/// is written) then `partial` (when `stopped` says the run was interrupted, with the time
-/// reached) or `complete`.
+/// [`tophammer::run_folder::finish_run`] with what stopped the run named by the signal
+/// received (or `a stop request`).
 fn finish_run<S: serde::Serialize>(
-    mut dir: ResultsDir,
+    dir: ResultsDir,
     result: Result<S, SimError>,
     stopped: impl Fn(&S) -> (bool, f64),
     plot: impl FnOnce(&Columns) -> Result<(), SimError>,
     write_summary: bool,
 ) -> Result<S> {
-    let summary = match result {
-        Ok(s) => s,
-        Err(e) => {
-            dir.finish(RunStatus::Failed {
-                error: e.to_string(),
-            })?;
-            return Err(e.into());
-        }
-    };
-    if write_summary {
-        dir.write_summary(&summary)?;
-    }
-    let (interrupted, t) = stopped(&summary);
-    let status = if interrupted {
-        let by = interrupt::received().map_or("a stop request", |(_, name)| name);
-        RunStatus::Partial {
-            reason: format!("interrupted by {by} at t = {t} s"),
-        }
-    } else {
-        RunStatus::Complete
-    };
-    dir.finish_with(status, plot)
-        .context("finishing the results (plots)")?;
-    Ok(summary)
+    Ok(tophammer::run_folder::finish_run(
+        dir,
+        result,
+        stopped,
+        interrupted_by(),
+        plot,
+        write_summary,
+    )?)
+}
+
+/// What stopped a run: the signal received, or `a stop request`.
+fn interrupted_by() -> &'static str {
+    interrupt::received().map_or("a stop request", |(_, name)| name)
 }
 
 fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
@@ -348,40 +333,14 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     Ok(())
 }
 
-/// Channel `y` of `group` (scaled by `sy`) against its time (scaled by `sx`), streamed from the
-/// recorded columns; only the rows `rows` (indices) when given, with x measured from `x0` \[s\].
-fn streamed<'a>(
-    cols: &'a Columns,
-    group: &'a str,
-    label: &str,
-    y: &'a str,
-    (sx, sy): (f64, f64),
-    window: Option<(std::ops::Range<u64>, f64)>,
-) -> StreamedSeries<'a> {
-    StreamedSeries {
-        label: label.to_string(),
-        points: Box::new(move |f| {
-            let mut i = 0u64;
-            cols.for_each_row(group, &["t", y], |r| {
-                match &window {
-                    None => f(r[0] * sx, r[1] * sy),
-                    Some((rows, x0)) if rows.contains(&i) => f((r[0] - x0) * sx, r[1] * sy),
-                    Some(_) => {}
-                }
-                i += 1;
-                Ok(())
-            })
-        }),
-    }
-}
-
 fn plot_impact(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
     let g = IMPACT_GROUP;
     let stresses: Vec<(String, String)> = (0..)
         .map(|i| (format!("gauge {i}"), format!("string.gauge_{i}.stress")))
         .take_while(|(_, c)| cols.has(g, c))
         .collect();
-    let ms = |label: &str, y: &'static str, s: f64| streamed(cols, g, label, y, (1e3, s), None);
+    let ms =
+        |label: &str, y: &'static str, s: f64| column_series(cols, g, label, y, (1e3, s), None);
     line_plot_streamed(
         out.join("stress_wave.png"),
         &format!("{name}: stress wave of one blow"),
@@ -391,7 +350,7 @@ fn plot_impact(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
                 y_label: "gauge stress [MPa]".into(),
                 series: stresses
                     .iter()
-                    .map(|(l, c)| streamed(cols, g, l, c, (1e3, 1e-6), None))
+                    .map(|(l, c)| column_series(cols, g, l, c, (1e3, 1e-6), None))
                     .collect(),
             },
             StreamedPanel {
@@ -456,7 +415,7 @@ fn plot_circuits(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError>
         y_label: y_label.to_string(),
         series: series
             .iter()
-            .map(|(label, y)| streamed(cols, g, label, y, (1.0, s), None))
+            .map(|(label, y)| column_series(cols, g, label, y, (1.0, s), None))
             .collect(),
     };
     line_plot_streamed(
@@ -500,7 +459,7 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
     let name = sc.display_name(&a.scenario);
     let drill = build_drill(a, &sc)?;
     interrupt::stoppable();
-    let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
+    let dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
     let stop = interrupt::stop_flag();
     let duration = sc.drilling.duration_s;
     let bar = if quiet {
@@ -516,25 +475,24 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
         b
     };
     let mut last = 0u64;
-    let result = sc
-        .run_on(&drill, dir.recorder(), None, Some(stop), |t| {
+    let summary = sc.run_into_folder(
+        &drill,
+        dir,
+        (&name, true),
+        Some(stop),
+        || interrupted_by().to_string(),
+        |t| {
             let pos = (1000.0 * t / duration) as u64;
             if pos > last {
                 last = pos;
                 bar.set_position(pos);
                 bar.set_message(format!("{t:.3} s"));
             }
-        })
-        .map(|(s, _)| s);
+        },
+        |_| Ok(()),
+    );
     bar.finish_and_clear();
-    let out = o.out.clone();
-    let summary = finish_run(
-        dir,
-        result,
-        |s| (s.interrupted, s.simulated_s),
-        |c| plot_drill(c, &out, &name),
-        true,
-    )?;
+    let summary = summary?;
     println!(
         "{name}: {:.3} s drilled to {:.4} m, {:.2} m/min, {:.0} rpm, {} blows of {:.0} J, {:.1} % of the wave energy not delivered to the rock{}",
         summary.simulated_s,
@@ -546,114 +504,6 @@ fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
         100.0 * summary.reflected_energy_fraction,
         if summary.interrupted { " (interrupted: results marked partial)" } else { "" }
     );
-    println!("results in {}", out.display());
-    Ok(())
-}
-
-fn plot_drill(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
-    let rpm = 60.0 / (2.0 * std::f64::consts::PI);
-    // A panel of one drill-group channel (scaled by `s`) against time.
-    let drill = |y_label: &str, label: &str, y: &'static str, s: f64| StreamedPanel {
-        y_label: y_label.to_string(),
-        series: vec![streamed(cols, DRILL_GROUP, label, y, (1.0, s), None)],
-    };
-    line_plot_streamed(
-        out.join("drilling.png"),
-        &format!("{name}: plunger position and velocity, rotation speed (Fig. 10)"),
-        "t [s]",
-        vec![
-            drill(
-                "position [m]",
-                "feed cylinder x",
-                drill_channel::feed_x,
-                1.0,
-            ),
-            drill(
-                "velocity [m/min]",
-                "feed cylinder v",
-                drill_channel::feed_v,
-                60.0,
-            ),
-            drill(
-                "rotation [rpm]",
-                "motor speed",
-                drill_channel::rotation_speed,
-                rpm,
-            ),
-            drill(
-                "boundary d [MN s/m]",
-                "d_x",
-                drill_channel::rock_d_axial,
-                1e-6,
-            ),
-        ],
-    )?;
-    let gauge = &gauge_channel(0, "stress");
-    line_plot_streamed(
-        out.join("stress_wave_run.png"),
-        &format!("{name}: stress wave during drilling and the boundary values (Fig. 8)"),
-        "t [s]",
-        vec![
-            StreamedPanel {
-                y_label: "gauge stress [MPa]".into(),
-                series: vec![streamed(
-                    cols,
-                    STRAIN_GROUP,
-                    "gauge 0",
-                    gauge,
-                    (1.0, 1e-6),
-                    None,
-                )],
-            },
-            drill(
-                "boundary k [MN/m]",
-                "k_x",
-                drill_channel::rock_k_axial,
-                1e-6,
-            ),
-            drill(
-                "boundary d [MN s/m]",
-                "d_x",
-                drill_channel::rock_d_axial,
-                1e-6,
-            ),
-        ],
-    )?;
-    // Fig. 9: one impact cycle, from the third-last to the second-last blow start (the last
-    // three starts, row index and time, are kept while streaming the force).
-    let mut starts: Vec<(u64, f64)> = Vec::new();
-    let (mut i, mut before) = (0u64, None::<f64>);
-    cols.for_each_row(
-        STRAIN_GROUP,
-        &["t", strain_channel::percussion_force],
-        |r| {
-            if before.is_some_and(|b| b <= 0.0) && r[1] > 0.0 {
-                if starts.len() == 3 {
-                    starts.remove(0);
-                }
-                starts.push((i, r[0]));
-            }
-            (i, before) = (i + 1, Some(r[1]));
-            Ok(())
-        },
-    )?;
-    if let [(i0, t0), (i1, _), _] = starts[..] {
-        line_plot_streamed(
-            out.join("impact_cycle.png"),
-            &format!("{name}: one impact cycle (Fig. 9)"),
-            "time since the blow [ms]",
-            vec![StreamedPanel {
-                y_label: "gauge stress [MPa]".into(),
-                series: vec![streamed(
-                    cols,
-                    STRAIN_GROUP,
-                    "gauge 0",
-                    gauge,
-                    (1e3, 1e-6),
-                    Some((i0..i1, t0)),
-                )],
-            }],
-        )?;
-    }
+    println!("results in {}", o.out.display());
     Ok(())
 }

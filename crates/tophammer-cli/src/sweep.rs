@@ -8,39 +8,12 @@ use anyhow::{Context, Result};
 use tophammer::record::{is_results_folder, remove_results, ResultsDir};
 use tophammer::scenario::Scenario;
 use tophammer::simulator::Drill;
+use tophammer::sweep::{
+    combinations, overrides, run_name, split_values, write_table, Axes, Counts, Outcome, TABLE,
+};
 use tophammer::ConfigError;
 
-use crate::{build_drill, finish_run, interrupt, load, ScenarioArgs};
-
-/// The table of all summaries.
-const TABLE: &str = "sweep.csv";
-
-/// The parsed `--vary` options: each key with its values, in the order given.
-type Axes = Vec<(String, Vec<String>)>;
-
-/// The values of `list` split at the commas outside brackets, braces and quotes, so that an
-/// array or inline table is one value: `[1, 2],[3, 4]` gives `[1, 2]` and `[3, 4]`.
-fn split_values(list: &str) -> Vec<String> {
-    let (mut out, mut cur, mut depth, mut quote) = (Vec::new(), String::new(), 0i32, None);
-    for ch in list.chars() {
-        match (quote, ch) {
-            (Some(q), c) if c == q => quote = None,
-            (Some(_), _) => {}
-            (None, '"' | '\'') => quote = Some(ch),
-            (None, '[' | '{') => depth += 1,
-            (None, ']' | '}') => depth -= 1,
-            (None, ',') if depth == 0 => {
-                out.push(cur.trim().to_string());
-                cur.clear();
-                continue;
-            }
-            _ => {}
-        }
-        cur.push(ch);
-    }
-    out.push(cur.trim().to_string());
-    out
-}
+use crate::{build_drill, interrupt, load, ScenarioArgs};
 
 /// Parses every `--vary KEY=V1,V2,...`; all problems are reported together.
 fn parse_axes(vary: &[String]) -> Result<Axes> {
@@ -136,24 +109,6 @@ fn check_values(a: &ScenarioArgs, axes: &Axes) -> Result<()> {
     Ok(())
 }
 
-/// Every combination of the varied values, first key slowest.
-fn combinations(vary: &Axes) -> Vec<Vec<String>> {
-    let mut out = vec![Vec::new()];
-    for (_, values) in vary {
-        out = out
-            .into_iter()
-            .flat_map(|c| {
-                values.iter().map(move |v| {
-                    let mut c = c.clone();
-                    c.push(v.clone());
-                    c
-                })
-            })
-            .collect();
-    }
-    out
-}
-
 /// The number of parallel runs: `jobs` (default: the cores) bounded by the number of runs.
 fn job_count(jobs: Option<usize>, runs: usize) -> Result<usize> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -224,44 +179,28 @@ fn clear_folder(out: &Path, entries: &[std::path::PathBuf]) -> Result<()> {
     Ok(())
 }
 
-/// How one run of the sweep ended.
-enum Outcome {
-    /// Its summary (complete, or partial when interrupted).
-    Ran(serde_json::Value),
-    /// It failed.
-    Failed(anyhow::Error),
-    /// An interrupt came before it started: no folder was created.
-    NotStarted,
-}
-
-/// Runs combination `i` into `out/run_NNNN`, unless an interrupt came first.
+/// Runs combination `i` into `out/run_NNNN` (no plots), unless an interrupt came first.
 fn run_one(out: &Path, i: usize, sc: &Scenario, drill: &Drill) -> Outcome {
     if interrupt::stop_flag().is_stop_requested() {
         return Outcome::NotStarted;
     }
     let go = || -> Result<serde_json::Value> {
-        let mut dir = ResultsDir::create_with(out.join(run_name(i)), false, sc.output.clone())?;
-        let stop = interrupt::stop_flag();
-        let result = sc
-            .run_on(drill, dir.recorder(), None, Some(stop), |_| {})
-            .map(|(s, _)| s);
-        let summary = finish_run(
+        let dir = ResultsDir::create_with(out.join(run_name(i)), false, sc.output.clone())?;
+        let summary = sc.run_into_folder(
+            drill,
             dir,
-            result,
-            |s| (s.interrupted, s.simulated_s),
+            ("", false),
+            Some(interrupt::stop_flag()),
+            || crate::interrupted_by().to_string(),
+            |_| {},
             |_| Ok(()),
-            true,
         )?;
         Ok(serde_json::to_value(&summary)?)
     };
     match go() {
         Ok(v) => Outcome::Ran(v),
-        Err(e) => Outcome::Failed(e),
+        Err(e) => Outcome::Failed(format!("{e:#}")),
     }
-}
-
-fn run_name(i: usize) -> String {
-    format!("run_{:04}", i + 1)
 }
 
 /// Loads and builds every combination (in parallel: the eigen-decompositions are a large part
@@ -278,7 +217,7 @@ fn build_all(
             .par_iter()
             .map(|c| {
                 let mut set = a.set.clone();
-                set.extend(axes.iter().zip(c).map(|((k, _), v)| format!("{k}={v}")));
+                set.extend(overrides(axes, c));
                 let sa = ScenarioArgs {
                     scenario: a.scenario.clone(),
                     set,
@@ -295,15 +234,10 @@ fn build_all(
         match r {
             Ok(x) => ok.push(x),
             Err(e) => {
-                let values: Vec<String> = axes
-                    .iter()
-                    .zip(c)
-                    .map(|((k, _), v)| format!("{k}={v}"))
-                    .collect();
                 errors.push(format!(
                     "{} (--vary {}): {e:#}",
                     run_name(i),
-                    values.join(" ")
+                    overrides(axes, c).join(" ")
                 ));
             }
         }
@@ -338,65 +272,34 @@ pub fn sweep(
             .map(|(i, (sc, drill))| run_one(out, i, sc, drill))
             .collect()
     });
-    let counts = write_table(out, &axes, &combos, &results)
+    let counts = write_sweep_table(out, &axes, &combos, &results)
         .with_context(|| format!("writing {}", out.join(TABLE).display()))?;
     report(out, combos.len(), counts)
 }
 
-/// Runs that failed, were interrupted (partial) and were not started.
-type Counts = (usize, usize, usize);
-
-/// Writes `sweep.csv`: one row per combination, in combination order (the same table for any
-/// number of jobs), with the summary, or the error, or `not started (interrupted)`.
-fn write_table(
+/// Writes `sweep.csv` ([`write_table`]: the same table for any number of jobs).
+fn write_sweep_table(
     out: &Path,
     axes: &Axes,
     combos: &[Vec<String>],
     results: &[Outcome],
 ) -> Result<Counts> {
-    let mut w = csv::Writer::from_path(out.join(TABLE))?;
-    let mut header = vec!["run".to_string()];
-    header.extend(axes.iter().map(|(k, _)| k.clone()));
-    let fields: Vec<String> = results
-        .iter()
-        .find_map(|r| match r {
-            Outcome::Ran(serde_json::Value::Object(o)) => Some(o.keys().cloned().collect()),
-            _ => None,
-        })
-        .unwrap_or_default();
-    header.extend(fields.iter().cloned());
-    header.push("error".into());
-    w.write_record(&header)?;
-    let (mut failed, mut partial, mut not_started) = (0, 0, 0);
-    for (i, (c, r)) in combos.iter().zip(results).enumerate() {
-        let mut row = vec![run_name(i)];
-        row.extend(c.iter().cloned());
-        let blank = || fields.iter().map(|_| String::new());
-        match r {
-            Outcome::Ran(v) => {
-                partial += usize::from(v["interrupted"] == serde_json::Value::Bool(true));
-                row.extend(fields.iter().map(|f| v[f].to_string()));
-                row.push(String::new());
-            }
-            Outcome::Failed(e) => {
-                failed += 1;
-                row.extend(blank());
-                row.push(format!("{e:#}"));
-            }
-            Outcome::NotStarted => {
-                not_started += 1;
-                row.extend(blank());
-                row.push("not started (interrupted)".into());
-            }
-        }
-        w.write_record(&row)?;
-    }
-    w.flush()?;
-    Ok((failed, partial, not_started))
+    let file = std::fs::File::create(out.join(TABLE))?;
+    Ok(write_table(
+        std::io::BufWriter::new(file),
+        axes,
+        combos,
+        results,
+    )?)
 }
 
 /// The console line of a finished sweep, and its error when a run failed.
-fn report(out: &Path, n: usize, (failed, partial, not_started): Counts) -> Result<()> {
+fn report(out: &Path, n: usize, counts: Counts) -> Result<()> {
+    let Counts {
+        failed,
+        partial,
+        not_started,
+    } = counts;
     let table = out.join(TABLE);
     if let Some((_, name)) = interrupt::received() {
         println!(
@@ -417,25 +320,6 @@ fn report(out: &Path, n: usize, (failed, partial, not_started): Counts) -> Resul
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn vary_values_split_at_top_level_commas_only() {
-        assert_eq!(split_values("4e6, 5e6"), ["4e6", "5e6"]);
-        assert_eq!(
-            split_values("[0.5, 1.0],[2.0]"),
-            ["[0.5, 1.0]", "[2.0]"],
-            "arrays are whole values"
-        );
-        assert_eq!(
-            split_values("{ steps = [[0, 1], [1, 2]] },\"a,b\""),
-            ["{ steps = [[0, 1], [1, 2]] }", "\"a,b\""]
-        );
-        assert_eq!(
-            split_values("1,"),
-            ["1", ""],
-            "an empty value stays visible"
-        );
-    }
 
     #[test]
     fn a_key_varied_twice_and_every_bad_option_are_reported_together() {

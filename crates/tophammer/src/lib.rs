@@ -27,6 +27,7 @@
 //! | [`control::Controller`], [`control::CommandValues`], [`control::Measurements`] | controllers in the loop, the command and measurement channels (declared once) |
 //! | [`scenario::Scenario`] | a whole scenario file (TOML) with `--set` overrides and validation; `Scenario::drill` and `Scenario::run` build and run its drill |
 //! | [`record::Recorder`], [`record::ResultsDir`] | recording groups at their own periods; results folders (CSV, NPZ, MAT, status) |
+//! | [`run_folder`], [`sweep`] | what `tophammer run` and `sweep` write (results folder with plots, `sweep.csv`), shared by the CLI and the Python bindings |
 //!
 //! ## Data flow of the drill string
 //!
@@ -68,10 +69,12 @@ pub mod percussion;
 pub mod plot;
 pub mod record;
 pub mod rock;
+pub mod run_folder;
 pub mod scenario;
 pub mod signal;
 pub mod simulator;
 pub mod stress_wave;
+pub mod sweep;
 pub mod units;
 
 pub use error::{ConfigError, ModelError, SimError};

@@ -487,3 +487,31 @@ impl Column {
         }
     }
 }
+
+/// Channel `y` of `group` (scaled by `sy`) against its time (scaled by `sx`), streamed from the
+/// recorded columns of a results folder being finished; only the rows `rows` (indices) when
+/// `window` gives them, with x measured from its `x0` \[s\].
+pub fn column_series<'a>(
+    cols: &'a crate::record::Columns,
+    group: &'a str,
+    label: &str,
+    y: &'a str,
+    (sx, sy): (f64, f64),
+    window: Option<(std::ops::Range<u64>, f64)>,
+) -> StreamedSeries<'a> {
+    StreamedSeries {
+        label: label.to_string(),
+        points: Box::new(move |f| {
+            let mut i = 0u64;
+            cols.for_each_row(group, &["t", y], |r| {
+                match &window {
+                    None => f(r[0] * sx, r[1] * sy),
+                    Some((rows, x0)) if rows.contains(&i) => f((r[0] - x0) * sx, r[1] * sy),
+                    Some(_) => {}
+                }
+                i += 1;
+                Ok(())
+            })
+        }),
+    }
+}

@@ -69,6 +69,17 @@ pub struct ChannelId {
     pub index: usize,
 }
 
+/// One group as laid out ([`Recorder::layout`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupLayout {
+    /// Group name.
+    pub name: String,
+    /// Sampling period \[s\].
+    pub period_s: f64,
+    /// The channels (name, unit), in column order after `t`.
+    pub channels: Vec<(String, String)>,
+}
+
 /// Name, unit and derived MATLAB variable name of one channel.
 #[derive(Debug, Clone)]
 pub(crate) struct ChannelMeta {
@@ -291,6 +302,23 @@ impl Recorder {
             group,
             index: g.channels.len() - 1,
         })
+    }
+
+    /// Every group's name, period and channels (name, unit), in creation order: what a
+    /// binding needs to hand the columns over with their names and units.
+    pub fn layout(&self) -> Vec<GroupLayout> {
+        self.groups
+            .iter()
+            .map(|g| GroupLayout {
+                name: g.name.clone(),
+                period_s: g.period_s,
+                channels: g
+                    .channels
+                    .iter()
+                    .map(|c| (c.name.clone(), c.unit.clone()))
+                    .collect(),
+            })
+            .collect()
     }
 
     /// The id of the group called `name`.

@@ -499,6 +499,11 @@ pub struct Columns<'a> {
 }
 
 impl Columns<'_> {
+    /// The groups and their channels ([`Recorder::layout`]).
+    pub fn layout(&self) -> Vec<super::GroupLayout> {
+        self.rec.layout()
+    }
+
     /// Rows of group `group` (`None` for an unknown group).
     pub fn sample_count(&self, group: &str) -> Option<u64> {
         let id = self.rec.group_id(group)?;

@@ -497,14 +497,25 @@ impl<S: StringModel> Drill<S> {
         }
     }
 
-    /// The state at t = 0: circuits at rest, the string at rest and unloaded, no blow yet.
+    /// The state at t = 0: circuits at rest, the string at rest and unloaded, no blow yet;
+    /// the sensors' noise streams at their seed, `controller.sensors.noise_seed`.
     pub fn initial_state(&self) -> Result<DrillState<S::State>, SimError> {
+        self.initial_state_seeded(self.sensors.noise_seed)
+    }
+
+    /// [`Drill::initial_state`] with the sensors' noise streams (the readings' and the noisy
+    /// gauge's wave analysis) started from `seed` instead of the scenario's: the same drill,
+    /// other draws of its sensor noise (`reset(seed)` of the bindings).
+    pub fn initial_state_seeded(&self, seed: u64) -> Result<DrillState<S::State>, SimError> {
         let feed = FeedCircuit::new(self.hydraulics.feed.clone())?;
         let rot = RotationCircuit::new(self.hydraulics.rotation.clone())?;
         let waves = BlowWindows::for_gauge(&self.string_params, 0).map(BlowAnalyser::new);
         // the analysis of the noisy gauge (none without noise: it would equal `waves`); its
         // stream is the sensors' seed's, mixed so it differs from theirs
-        let s = &self.sensors;
+        let s = &SensorParams {
+            noise_seed: seed,
+            ..self.sensors.clone()
+        };
         let sensed = waves.as_ref().filter(|_| s.strain_noise > 0.0).map(|w| {
             let seed = s.noise_seed ^ 0xA5A5_5A5A_C3C3_3C3C;
             BlowAnalyser::new(*w.windows()).with_strain_noise(s.strain_noise, seed)
@@ -528,7 +539,7 @@ impl<S: StringModel> Drill<S> {
             last_commands: None,
             waves,
             sensed_waves: sensed,
-            sensors: SensorState::new(&self.sensors),
+            sensors: SensorState::new(s),
             controller: ControllerClock::default(),
             totals: RunTotals::default(),
         })

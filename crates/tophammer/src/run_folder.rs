@@ -1,0 +1,186 @@
+//! The results folder of a coupled run, as `tophammer run` writes it: the recorded groups
+//! (CSV, NPZ, MAT), `summary.json`, the plots of Figs. 8-10 and `status.json` last. The
+//! command line and the Python bindings both write it through [`Scenario::run_into_folder`],
+//! so their folders hold the same files, bit for bit (the wall-clock times of `status.json`
+//! aside).
+
+use serde::Serialize;
+
+use crate::error::SimError;
+use crate::plot::{column_series, line_plot_streamed, StreamedPanel};
+use crate::record::{Columns, ResultsDir, RunStatus, StopFlag};
+use crate::scenario::Scenario;
+use crate::simulator::{
+    drill_channel, gauge_channel, strain_channel, Drill, DrillSummary, DRILL_GROUP, STRAIN_GROUP,
+};
+
+/// Ends a run's results folder: `failed` with the error, or the summary (`summary.json` when
+/// `write_summary`), the plots (drawn by `plot` from the recorded columns, before
+/// `status.json` is written) then `partial` (when `stopped` says the run was interrupted, with
+/// the time reached; `interrupted_by` names what stopped it, e.g. `SIGINT`) or `complete`.
+pub fn finish_run<S: Serialize>(
+    mut dir: ResultsDir,
+    result: Result<S, SimError>,
+    stopped: impl Fn(&S) -> (bool, f64),
+    interrupted_by: &str,
+    plot: impl FnOnce(&Columns) -> Result<(), SimError>,
+    write_summary: bool,
+) -> Result<S, SimError> {
+    let summary = match result {
+        Ok(s) => s,
+        Err(e) => {
+            dir.finish(RunStatus::Failed {
+                error: e.to_string(),
+            })?;
+            return Err(e);
+        }
+    };
+    if write_summary {
+        dir.write_summary(&summary)?;
+    }
+    let (interrupted, t) = stopped(&summary);
+    let status = if interrupted {
+        RunStatus::Partial {
+            reason: format!("interrupted by {interrupted_by} at t = {t} s"),
+        }
+    } else {
+        RunStatus::Complete
+    };
+    dir.finish_with(status, plot)?;
+    Ok(summary)
+}
+
+impl Scenario {
+    /// The coupled run of [`Scenario::run_on`] recorded into `dir`, which it finishes
+    /// ([`finish_run`]): `summary.json`, the plots titled with `name` (when `plots`; the
+    /// sweep's runs have none) and `status.json`. `interrupted_by()` names what raised `stop`
+    /// when the run was interrupted; `read` gets the recorded columns before they are closed
+    /// (e.g. to copy them into memory).
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_into_folder(
+        &self,
+        drill: &Drill,
+        mut dir: ResultsDir,
+        (name, plots): (&str, bool),
+        stop: Option<&StopFlag>,
+        interrupted_by: impl FnOnce() -> String,
+        progress: impl FnMut(f64),
+        read: impl FnOnce(&Columns) -> Result<(), SimError>,
+    ) -> Result<DrillSummary, SimError> {
+        let result = self
+            .run_on(drill, dir.recorder(), None, stop, progress)
+            .map(|(s, _)| s);
+        let out = dir.path().to_path_buf();
+        let by = if result.as_ref().is_ok_and(|s| s.interrupted) {
+            interrupted_by()
+        } else {
+            String::new()
+        };
+        finish_run(
+            dir,
+            result,
+            |s| (s.interrupted, s.simulated_s),
+            &by,
+            |c| {
+                read(c)?;
+                if plots {
+                    plot_drill(c, &out, name)?;
+                }
+                Ok(())
+            },
+            true,
+        )
+    }
+}
+
+/// The plots of `tophammer run` in `out`: `drilling.png` (Fig. 10), `stress_wave_run.png`
+/// (Fig. 8) and `impact_cycle.png` (Fig. 9, one impact cycle: from the third-last to the
+/// second-last blow start; drawn when three blows started), titled with `name`.
+pub fn plot_drill(cols: &Columns, out: &std::path::Path, name: &str) -> Result<(), SimError> {
+    let rpm = 60.0 / (2.0 * std::f64::consts::PI);
+    // A panel of one drill-group channel (scaled by `s`) against time.
+    let drill = |y_label: &str, label: &str, y: &'static str, s: f64| StreamedPanel {
+        y_label: y_label.to_string(),
+        series: vec![column_series(cols, DRILL_GROUP, label, y, (1.0, s), None)],
+    };
+    let (k, d) = (drill_channel::rock_k_axial, drill_channel::rock_d_axial);
+    line_plot_streamed(
+        out.join("drilling.png"),
+        &format!("{name}: plunger position and velocity, rotation speed (Fig. 10)"),
+        "t [s]",
+        vec![
+            drill(
+                "position [m]",
+                "feed cylinder x",
+                drill_channel::feed_x,
+                1.0,
+            ),
+            drill(
+                "velocity [m/min]",
+                "feed cylinder v",
+                drill_channel::feed_v,
+                60.0,
+            ),
+            drill(
+                "rotation [rpm]",
+                "motor speed",
+                drill_channel::rotation_speed,
+                rpm,
+            ),
+            drill("boundary d [MN s/m]", "d_x", d, 1e-6),
+        ],
+    )?;
+    let gauge = &gauge_channel(0, "stress");
+    let stress = |scale_x: f64, window| StreamedPanel {
+        y_label: "gauge stress [MPa]".into(),
+        series: vec![column_series(
+            cols,
+            STRAIN_GROUP,
+            "gauge 0",
+            gauge,
+            (scale_x, 1e-6),
+            window,
+        )],
+    };
+    line_plot_streamed(
+        out.join("stress_wave_run.png"),
+        &format!("{name}: stress wave during drilling and the boundary values (Fig. 8)"),
+        "t [s]",
+        vec![
+            stress(1.0, None),
+            drill("boundary k [MN/m]", "k_x", k, 1e-6),
+            drill("boundary d [MN s/m]", "d_x", d, 1e-6),
+        ],
+    )?;
+    if let [(i0, t0), (i1, _), _] = last_blow_starts(cols)?[..] {
+        line_plot_streamed(
+            out.join("impact_cycle.png"),
+            &format!("{name}: one impact cycle (Fig. 9)"),
+            "time since the blow [ms]",
+            vec![stress(1e3, Some((i0..i1, t0)))],
+        )?;
+    }
+    Ok(())
+}
+
+/// The last three blow starts (row index and time of the `strain` group where the percussion
+/// force turns positive), kept while streaming the force.
+fn last_blow_starts(cols: &Columns) -> Result<Vec<(u64, f64)>, SimError> {
+    let mut starts: Vec<(u64, f64)> = Vec::new();
+    let (mut i, mut before) = (0u64, None::<f64>);
+    cols.for_each_row(
+        STRAIN_GROUP,
+        &["t", strain_channel::percussion_force],
+        |r| {
+            if before.is_some_and(|b| b <= 0.0) && r[1] > 0.0 {
+                if starts.len() == 3 {
+                    starts.remove(0);
+                }
+                starts.push((i, r[0]));
+            }
+            (i, before) = (i + 1, Some(r[1]));
+            Ok(())
+        },
+    )?;
+    Ok(starts)
+}
