@@ -46,7 +46,7 @@ impl PyDrillState {
         Ok(PyBytes::new(py, &b))
     }
 
-    /// A state from [`to_bytes`]' bytes.
+    /// A state from the bytes of `to_bytes`.
     #[staticmethod]
     fn from_bytes(data: &[u8]) -> PyResult<Self> {
         let state = DrillState::from_bytes(data).map_err(to_py)?;
