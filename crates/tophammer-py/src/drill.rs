@@ -15,14 +15,20 @@ use pyo3::types::{PyBytes, PyDict, PyTuple};
 use numpy::PyArray1;
 
 use tophammer::control::{CommandValues, COMMAND_CHANNELS, COMMAND_COUNT, MEASUREMENT_CHANNELS};
+use tophammer::record::StopFlag;
 use tophammer::simulator::{
     BlowRow, Drill, DrillState, IntervalView, Observer, Stepper, StopReason,
 };
 use tophammer::stress_wave::BlowEnergies;
 use tophammer::SimError;
 
+/// Steps longer than this \[s\] of simulated time run interruptibly (Ctrl-C stops them between
+/// exchange intervals); shorter ones (a control period) cost no thread.
+const LONG_STEP_S: f64 = 0.2;
+
 use crate::errors::{refused, to_py};
 use crate::json::json_to_py;
+use crate::run::interruptible;
 use crate::scenario::PyScenario;
 
 /// The complete state of a drill: its time, circuits, string, sensors, analyses, totals.
@@ -226,7 +232,8 @@ impl PyDrill {
     /// Holds `commands` (a dict of some channels, the others kept, or all six values in
     /// `COMMAND_CHANNELS` order; None keeps them all) for `duration` \[s\] (whole exchange
     /// intervals: it ends at the first interval end at or after `t + duration`), the GIL
-    /// released; returns the sensors' readings at the end and the step's analysed blows.
+    /// released (Ctrl-C stops a step longer than 0.2 s and raises `KeyboardInterrupt`);
+    /// returns the sensors' readings at the end and the step's analysed blows.
     /// A non-finite or out-of-range command or duration raises `ScenarioError`, nothing done.
     #[pyo3(signature = (commands, duration))]
     fn step<'py>(
@@ -250,9 +257,20 @@ impl PyDrill {
             ..
         } = self;
         let t0 = std::time::Instant::now();
-        let report = py
-            .detach(|| drill.advance(stepper, state, &cmds, until, blows, None))
-            .map_err(to_py)?;
+        let report = if duration > LONG_STEP_S {
+            // long enough to want Ctrl-C: on a thread of its own, the stop flag raised on
+            // a signal (the state is then where the drill stopped)
+            let stop = StopFlag::new();
+            let work = || drill.advance(stepper, state, &cmds, until, blows, Some(&stop));
+            let (report, pending) = interruptible(py, &stop, work)?;
+            if let Some(e) = pending {
+                return Err(e);
+            }
+            report
+        } else {
+            py.detach(|| drill.advance(stepper, state, &cmds, until, blows, None))
+        }
+        .map_err(to_py)?;
         self.last_step_rust_s = t0.elapsed().as_secs_f64();
         debug_assert_eq!(report.reason, StopReason::Reached);
         self.readings(py)

@@ -31,7 +31,7 @@ const INTERRUPT: &str = "KeyboardInterrupt";
 /// Runs `work` on its own thread while this thread waits with the GIL released, looking at
 /// Python's signals every 50 ms; on a signal's exception (Ctrl-C) `stop` is raised and the
 /// work is waited for. Returns the work's result and the exception to raise after it.
-fn interruptible<T: Send>(
+pub fn interruptible<T: Send>(
     py: Python<'_>,
     stop: &StopFlag,
     work: impl FnOnce() -> T + Send,
