@@ -80,3 +80,14 @@ def test_the_environment_runs_in_a_vector_environment():
     assert np.array_equal(obs[0], obs[1])
     assert obs[0, 4] > 0.0, "drilled deeper than the initial depth (0 m) at full action"
     envs.close()
+
+
+def test_the_environment_runs_in_an_async_vector_environment_of_subprocesses():
+    envs = gym.vector.AsyncVectorEnv([lambda: tgym.DrillEnv(**ENV) for _ in range(2)])
+    try:
+        obs, _ = envs.reset(seed=[1, 2])
+        for _ in range(2):
+            obs, rew, *_ = envs.step(np.tile(envs.single_action_space.high, (2, 1)))
+        assert obs.shape == (2, 7) and np.array_equal(obs[0], obs[1]), obs
+    finally:
+        envs.close()
