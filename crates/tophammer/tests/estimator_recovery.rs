@@ -1,24 +1,69 @@
 //! The estimator on simulated blows of the paper's string (Table I geometry, gauge at 1.55 m,
-//! 1 MHz) with a known boundary: noise-free recovery over the issue's range, the reported
-//! standard deviations against the scatter of 100 noisy repetitions, and the identifiability
-//! of `k`. The blows are simulated by the same reduced model re-projected to the true
-//! boundary (`ReducedString::with_boundary`), so the model-based fit has no model error here;
-//! the estimator sees only the strain.
+//! 1 MHz) with a known boundary: noise-free recovery over the issue's range, the tabulated fit
+//! against the re-projecting one, the reported standard deviations against the scatter of 100
+//! noisy repetitions, and the identifiability of `k`. The blows are simulated by the same
+//! reduced model re-projected to the true boundary (`ReducedString::with_boundary`), so the
+//! model-based fit has no model error here other than the grid's interpolation; the estimator
+//! sees only the strain.
 
 #[path = "estimator_support.rs"]
 mod support;
 
 use support::*;
-use tophammer::estimator::{estimate_signal, BlowEstimate, EstimatorParams};
+use tophammer::estimator::{BlowEstimate, Estimator, EstimatorParams, ModelMethod};
 
-/// One blow at 0.5 ms in 3 ms of signal, estimated with the default settings.
-fn one_blow(k: f64, d: f64, noise_rel: f64, seed: u64) -> BlowEstimate {
-    let p = paper_string(1e-6);
-    let x = simulate(&reference(&p), k, d, &[0.5e-3], 3e-3);
+/// One blow at 0.5 ms in 3 ms of signal, estimated by `est`.
+fn blow_by(mut est: Estimator, k: f64, d: f64, noise_rel: f64, seed: u64) -> BlowEstimate {
+    let x = simulate(&reference(&paper_string(1e-6)), k, d, &[0.5e-3], 3e-3);
     let x = noisy(&x, noise_rel * peak(&x), seed);
-    let est = estimate_signal(&p, 1e-6, &x, &EstimatorParams::default()).expect("estimate");
+    let est = est.run(&x).expect("estimate");
     assert_eq!(est.len(), 1, "blows found: {}, expected 1", est.len());
     est[0]
+}
+
+/// One blow estimated with the default settings.
+fn one_blow(k: f64, d: f64, noise_rel: f64, seed: u64) -> BlowEstimate {
+    blow_by(paper_estimator(), k, d, noise_rel, seed)
+}
+
+#[test]
+fn tabulated_fit_equals_the_reprojected_fit_between_grid_nodes() {
+    // The tabulated fit interpolates exact responses (Catmull-Rom, O(h^3)); the re-projecting
+    // fit is exact for the model at every trial boundary. Off the nodes (370 MN/m and
+    // 3.1 MN s/m lie inside cells), noise-free and with 1 % noise, they must agree on d to
+    // 0.3 % (measured 0.05 to 0.15 %: the interpolation error at the default spacing) and on
+    // the reported standard deviation of d to 5 %.
+    let old = Estimator::new(
+        &paper_string(1e-6),
+        1e-6,
+        &EstimatorParams {
+            method: ModelMethod::Reprojected,
+            ..Default::default()
+        },
+    )
+    .expect("reprojecting estimator");
+    for noise in [0.0, 0.01] {
+        let (k, d) = (370e6, 3.1e6);
+        let a = one_blow(k, d, noise, 21).model;
+        let b = blow_by(old.clone(), k, d, noise, 21).model;
+        let rel = a.d_n_s_per_m / b.d_n_s_per_m - 1.0;
+        assert!(
+            rel.abs() < 3e-3,
+            "d at noise {noise}: tabulated {:e}, re-projected {:e}, difference {rel:.5}, \
+             tolerance 0.003",
+            a.d_n_s_per_m,
+            b.d_n_s_per_m
+        );
+        if noise > 0.0 {
+            let rs = a.d_std_n_s_per_m / b.d_std_n_s_per_m - 1.0;
+            assert!(
+                rs.abs() < 0.05,
+                "std of d: tabulated {:e}, re-projected {:e}, tolerance 5 %",
+                a.d_std_n_s_per_m,
+                b.d_std_n_s_per_m
+            );
+        }
+    }
 }
 
 #[test]
@@ -66,22 +111,19 @@ fn reported_standard_deviations_match_the_scatter_of_noisy_repetitions() {
     // 100 repetitions, gauge noise 1 % of the incident peak. With 100 samples the sample
     // standard deviation itself scatters by 1/sqrt(2 * 99) = 7 %: the issue's 20 % is about
     // three of those.
-    let p = paper_string(1e-6);
-    let r = reference(&p);
+    let r = reference(&paper_string(1e-6));
     let mut failures: Vec<String> = Vec::new();
     for (k, d) in [(300e6, 4.63e6), (150e6, 1e6)] {
         let clean = simulate(&r, k, d, &[1.0e-3], 3.5e-3);
         let sigma = 0.01 * peak(&clean);
         let reps = 100;
-        let mut x = Vec::with_capacity(reps * clean.len());
-        for i in 0..reps {
-            x.extend(noisy(&clean, sigma, 1000 + i as u64));
-        }
-        let params = EstimatorParams {
-            hold_off_s: 3e-3,
-            ..Default::default()
-        };
-        let est = estimate_signal(&p, 1e-6, &x, &params).expect("estimate");
+        // each repetition on a fresh estimator: independent blows, no tracked start
+        let est: Vec<BlowEstimate> = (0..reps)
+            .flat_map(|i| {
+                let x = noisy(&clean, sigma, 1000 + i as u64);
+                paper_estimator().run(&x).expect("estimate")
+            })
+            .collect();
         assert_eq!(
             est.len(),
             reps,

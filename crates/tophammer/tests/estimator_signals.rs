@@ -40,7 +40,9 @@ fn blow_finder_skips_missing_blows_and_removes_a_dc_offset_at_1_3_mhz() {
         .iter()
         .map(|v| v + 0.3 * pk)
         .collect();
-    let est = estimate_signal(&p, dt, &x, &params()).expect("estimate");
+    let mut e13 = Estimator::new(&p, dt, &params()).expect("estimator at 1.3 MHz");
+    let g = *e13.geometry();
+    let est = e13.run(&x).expect("estimate");
     assert_eq!(
         est.len(),
         times.len(),
@@ -48,8 +50,6 @@ fn blow_finder_skips_missing_blows_and_removes_a_dc_offset_at_1_3_mhz() {
         est.len(),
         times.len()
     );
-    let est_geo = Estimator::new(&p, dt, &EstimatorParams::default()).unwrap();
-    let g = est_geo.geometry();
     for (e, tb) in est.iter().zip(times) {
         let front = e.t_s + g.lead_steps as f64 * dt;
         assert!(
@@ -84,7 +84,7 @@ fn a_clipped_blow_is_flagged_and_not_fitted() {
     let clean = simulate(&reference(&p), 300e6, 4.63e6, &[0.5e-3], 3e-3);
     let rail = 0.8 * peak(&clean);
     let x: Vec<f64> = clean.iter().map(|v| v.max(-rail)).collect();
-    let est = estimate_signal(&p, 1e-6, &x, &params()).expect("estimate");
+    let est = paper_estimator().run(&x).expect("estimate");
     assert_eq!(est.len(), 1, "blows found {}", est.len());
     assert!(
         est[0].clipped,
@@ -103,7 +103,7 @@ fn bad_input_gives_errors_naming_the_problem() {
     assert!(e.to_string().contains("signal length"), "too short: {e}");
     let mut x = vec![0.0; 4000];
     x[1234] = f64::NAN;
-    match estimate_signal(&p, 1e-6, &x, &params()).unwrap_err() {
+    match paper_estimator().run(&x).unwrap_err() {
         SimError::NonFinite { quantity, t, .. } => {
             assert!(
                 quantity.contains("strain") && (t - 1.234e-3).abs() < 1e-9,

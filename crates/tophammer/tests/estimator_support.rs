@@ -70,3 +70,14 @@ pub fn noisy(x: &[f64], sigma: f64, seed: u64) -> Vec<f64> {
     let mut g = GaussianNoise::new(seed);
     x.iter().map(|v| v + sigma * g.sample()).collect()
 }
+
+/// The estimator of the paper's string at 1 MHz with the default settings, built once per
+/// test binary (its grid costs a few seconds in the test profile) and cloned by each use.
+pub fn paper_estimator() -> tophammer::estimator::Estimator {
+    static E: std::sync::OnceLock<tophammer::estimator::Estimator> = std::sync::OnceLock::new();
+    E.get_or_init(|| {
+        tophammer::estimator::Estimator::new(&paper_string(1e-6), 1e-6, &Default::default())
+            .expect("paper estimator")
+    })
+    .clone()
+}

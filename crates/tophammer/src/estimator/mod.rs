@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! strain samples --BlowFinder--> blow record (baseline and noise from the quiet part)
-//!     --ModelFit: F^ = P eps_inc (incident force), LM on (ln k, ln d), covariance--> k, d, stds
+//!     --TabulatedFit: F^ = P eps_inc (incident force), LM on (ln k, ln d), cov----> k, d, stds
 //!     --WaveFit: R(w) from the separated windows, LM on (ln k, ln d)-------------> k, d, stds
 //!     --Tracker: Kalman over blows, CUSUM on ln d--------------------------------> tracked, change
 //! ```
@@ -28,25 +28,31 @@
 //! # Streaming
 //!
 //! [`Estimator::push`] takes one sample and returns a [`BlowEstimate`] when a blow's record
-//! closes. The finder, the reconstruction and the wave fit allocate nothing after
-//! construction; the model fit re-projects the string for each trial boundary
-//! ([`crate::drill_string::ReducedString::with_boundary`]), which allocates and costs
-//! milliseconds (docs/model/estimator.md gives the cost per blow).
+//! closes. The default model fit ([`TabulatedFit`]) works on gauge responses tabulated once
+//! on a grid of boundaries (one re-projection per node at construction, seconds); per blow,
+//! the finder, the reconstruction, both fits and the tracker allocate nothing. The
+//! re-projecting fit ([`ModelFit`], `ModelMethod::Reprojected`) is the exact reference: it
+//! re-projects the string for each trial boundary, allocates, and costs about a thousand
+//! times more (docs/model/estimator.md and docs/performance.md give the cost per blow).
 
 pub mod blows;
+pub mod deconvolution;
+pub mod fft;
 mod lm;
 pub mod model_fit;
 pub mod noise;
+pub mod tabulated;
 pub mod tracking;
 pub mod wave_fit;
 
 pub use blows::{BlowFinder, BlowRecord};
 pub use model_fit::ModelFit;
 pub use noise::GaussianNoise;
+pub use tabulated::{GridSpec, TabulatedFit};
 pub use tracking::{Tracked, Tracker, TrackingParams};
 pub use wave_fit::WaveFit;
 
-use crate::drill_string::{DrillStringModel, DrillStringParams};
+use crate::drill_string::{DrillStringModel, DrillStringParams, ModeSelection};
 use crate::error::{all_of, check_param, check_positive, ModelError, SimError};
 
 /// Sample counts and wave figures of one gauge's blow record (module doc).
@@ -163,12 +169,13 @@ pub struct FitOutcome {
 }
 
 impl FitOutcome {
-    fn new(theta: [f64; 2], cov: [[f64; 2]; 2], rss: f64, n: usize, iterations: usize) -> Self {
+    /// The outcome of the iteration `r` with covariance `cov` over `n` residuals.
+    fn new(r: &lm::LmResult, cov: [[f64; 2]; 2], n: usize) -> Self {
         Self {
-            theta,
+            theta: r.theta,
             cov,
-            residual_rms: (rss / n.max(1) as f64).sqrt(),
-            iterations,
+            residual_rms: (r.rss / n.max(1) as f64).sqrt(),
+            iterations: r.iterations,
         }
     }
 
@@ -216,6 +223,14 @@ pub struct EstimatorParams {
     pub d_bounds_n_s_per_m: [f64; 2],
     /// `k` is reported identifiable when its relative standard deviation is below this \[-\].
     pub k_identifiable_rel_std: f64,
+    /// Which model-based fit runs.
+    pub method: ModelMethod,
+    /// The tabulated fit's grid: range of `k` \[N/m\] (also the fit's range of `k`).
+    pub grid_k_n_per_m: [f64; 2],
+    /// The tabulated fit's grid: range of `d` \[N s/m\] (also the fit's range of `d`).
+    pub grid_d_n_s_per_m: [f64; 2],
+    /// The tabulated fit's largest node spacing in `ln k` and `ln d` \[-\].
+    pub grid_step: [f64; 2],
     /// Longest sampling period accepted \[s\].
     pub max_sample_period_s: f64,
     /// The filter over blows.
@@ -236,6 +251,11 @@ impl Default for EstimatorParams {
             k_bounds_n_per_m: [1e6, 1e11],
             d_bounds_n_s_per_m: [1e4, 1e9],
             k_identifiable_rel_std: 0.3,
+            method: ModelMethod::Tabulated,
+            // chosen: the issue's range (100 to 1000 MN/m, 0.5 to 10 MN s/m) with a margin
+            grid_k_n_per_m: [30e6, 3e9],
+            grid_d_n_s_per_m: [0.2e6, 20e6],
+            grid_step: [0.5, 0.35], // docs/model/estimator.md: the interpolation error (0.2 % of d)
             max_sample_period_s: 5e-6, // 200 kHz: four samples on a 20 us front
             tracking: TrackingParams::default(),
         }
@@ -276,6 +296,33 @@ impl EstimatorParams {
             ),
             check_positive("estimator.max_sample_period_s", self.max_sample_period_s),
         ])
+    }
+}
+
+/// Which model-based fit the estimator runs (docs/model/estimator.md compares them).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum ModelMethod {
+    /// Responses tabulated once on a grid of boundaries ([`TabulatedFit`]): the default.
+    #[default]
+    Tabulated,
+    /// The string re-projected for every trial boundary ([`ModelFit`]): the reference, about
+    /// a thousand times slower.
+    Reprojected,
+}
+
+/// The model-based fit in use.
+#[derive(Debug, Clone)]
+enum ModelPath {
+    Tabulated(Box<TabulatedFit>),
+    Reprojected(Box<ModelFit>),
+}
+
+impl ModelPath {
+    fn force(&self) -> &[f64] {
+        match self {
+            Self::Tabulated(f) => &f.deconvolution.force,
+            Self::Reprojected(f) => &f.deconvolution.force,
+        }
     }
 }
 
@@ -341,7 +388,7 @@ pub struct Estimator {
     p: EstimatorParams,
     geo: BlowGeometry,
     finder: BlowFinder,
-    model: ModelFit,
+    model: ModelPath,
     wave: WaveFit,
     tracker: Tracker,
     start: [f64; 2],
@@ -359,20 +406,33 @@ impl Estimator {
     ) -> Result<Self, ModelError> {
         p.validate()?;
         let geo = BlowGeometry::new(string, p.gauge, sample_period_s, p.max_sample_period_s)?;
-        let mut sp = string.clone();
-        sp.time_step_s = sample_period_s;
-        let model = DrillStringModel::new(&sp)?;
-        let mut fit = ModelFit::new(&model.reduced, geo, p.ridge)?;
-        fit.max_iterations = p.max_iterations;
+        let reference = axial_model(string, sample_period_s)?;
+        let model = match p.method {
+            ModelMethod::Tabulated => {
+                let grid = GridSpec {
+                    k_n_per_m: p.grid_k_n_per_m,
+                    d_n_s_per_m: p.grid_d_n_s_per_m,
+                    step: p.grid_step,
+                };
+                let mut f = TabulatedFit::new(&reference, geo, p.ridge, &grid)?;
+                f.max_iterations = p.max_iterations;
+                ModelPath::Tabulated(Box::new(f))
+            }
+            ModelMethod::Reprojected => {
+                let mut f = ModelFit::new(&reference, geo, p.ridge)?;
+                f.max_iterations = p.max_iterations;
+                ModelPath::Reprojected(Box::new(f))
+            }
+        };
         let wave = WaveFit::new(geo, p.band_hz)?;
-        let quiet = ((p.quiet_s / sample_period_s).round() as usize).max(8);
+        let quiet = quiet_steps(p, sample_period_s);
         let hold = (p.hold_off_s / sample_period_s).round() as u64;
         let b = &string.boundary;
         Ok(Self {
             p: *p,
             geo,
             finder: BlowFinder::new(geo, quiet, hold, p.trigger_strain, p.trigger_fraction),
-            model: fit,
+            model,
             wave,
             tracker: Tracker::new(p.tracking),
             start: [b.k_axial_n_per_m, b.d_axial_n_s_per_m],
@@ -431,6 +491,9 @@ impl Estimator {
             .map_or(self.start, |t| t.theta.map(f64::exp));
         let kmax = p.k_identifiable_rel_std;
         if !clipped {
+            if let ModelPath::Tabulated(f) = &mut self.model {
+                f.prepare(&self.record);
+            }
             let m = self.fit_staged(true, guess, bounds, noise)?;
             let w = self.fit_staged(false, guess, bounds, noise)?;
             e.model = BoundaryEstimate::of(m.theta, m.cov, kmax);
@@ -455,7 +518,10 @@ impl Estimator {
         noise: f64,
     ) -> Result<FitOutcome, ModelError> {
         if model {
-            self.model.fit(&self.record, start, bounds, noise)
+            match &mut self.model {
+                ModelPath::Tabulated(f) => f.fit(start, bounds, noise),
+                ModelPath::Reprojected(f) => f.fit(&self.record, start, bounds, noise),
+            }
         } else {
             self.wave
                 .fit(&self.record, start, bounds, noise, self.p.max_iterations)
@@ -500,8 +566,25 @@ impl Estimator {
 
     /// The drill-end force reconstructed for the last blow \[N\].
     pub fn incident_force(&self) -> &[f64] {
-        &self.model.force
+        self.model.force()
     }
+}
+
+/// The axial family of `string` alone (the gauge strain does not depend on the others: the
+/// families are decoupled), stepped every `dt_s`: the estimator's reference model.
+fn axial_model(
+    string: &DrillStringParams,
+    dt_s: f64,
+) -> Result<crate::drill_string::ReducedString, ModelError> {
+    let mut sp = string.clone();
+    sp.time_step_s = dt_s;
+    let axial = match sp.modes.selection {
+        ModeSelection::PerFamily => sp.modes.axial,
+        ModeSelection::Lowest => DrillStringModel::new(&sp)?.reduced.kept_counts()[0],
+    };
+    sp.modes.selection = ModeSelection::PerFamily;
+    (sp.modes.axial, sp.modes.lateral, sp.modes.roll) = (axial, 0, 0);
+    Ok(DrillStringModel::new(&sp)?.reduced)
 }
 
 /// Runs the estimator over a whole signal sampled every `sample_period_s`.
@@ -511,26 +594,45 @@ pub fn estimate_signal(
     strain: &[f64],
     p: &EstimatorParams,
 ) -> Result<Vec<BlowEstimate>, SimError> {
-    let mut est = Estimator::new(string, sample_period_s, p)?;
-    let need = est.geo.record_steps + est.finder_quiet();
+    p.validate()?;
+    let geo = BlowGeometry::new(string, p.gauge, sample_period_s, p.max_sample_period_s)?;
+    check_length(
+        strain.len(),
+        geo.record_steps + quiet_steps(p, sample_period_s),
+    )?;
+    Estimator::new(string, sample_period_s, p)?.run(strain)
+}
+
+fn check_length(len: usize, need: usize) -> Result<(), ModelError> {
     check_param(
         "signal length [samples]",
-        strain.len() as f64,
-        strain.len() >= need,
+        len as f64,
+        len >= need,
         &format!("a blow needs at least {need} samples (quiet part and record)"),
-    )?;
-    let mut out = Vec::new();
-    for &s in strain {
-        if let Some(b) = est.push(s)? {
-            out.push(b);
+    )
+}
+
+fn quiet_steps(p: &EstimatorParams, dt_s: f64) -> usize {
+    ((p.quiet_s / dt_s).round() as usize).max(8)
+}
+
+impl Estimator {
+    /// Feeds a whole signal; returns the estimates of the blows whose records close in it.
+    pub fn run(&mut self, strain: &[f64]) -> Result<Vec<BlowEstimate>, SimError> {
+        check_length(strain.len(), self.geo.record_steps + self.finder_quiet())?;
+        let mut out = Vec::new();
+        for &s in strain {
+            if let Some(b) = self.push(s)? {
+                out.push(b);
+            }
         }
+        Ok(out)
     }
-    Ok(out)
 }
 
 impl Estimator {
     fn finder_quiet(&self) -> usize {
-        ((self.p.quiet_s / self.geo.dt_s).round() as usize).max(8)
+        quiet_steps(&self.p, self.geo.dt_s)
     }
 
     /// Samples the finder needs before a blow's front (quiet part and record lead): a signal

@@ -1,6 +1,8 @@
-//! The model-based fit: the string model's response to the reconstructed incident force,
-//! fitted to the measured strain over the reflected window by Levenberg-Marquardt on
-//! `theta = (ln k, ln d)`, the model re-projected for each trial boundary.
+//! The re-projecting model-based fit, the reference of [`super::tabulated`]: the string
+//! model's response to the reconstructed incident force, fitted to the measured strain over
+//! the reflected window by Levenberg-Marquardt on `theta = (ln k, ln d)`, the model
+//! re-projected for each trial boundary (exact, and about a thousand times slower than the
+//! tabulated fit).
 //!
 //! ```text
 //! incident force   F^ = argmin |T F - eps_inc|^2 + lambda |F|^2 = P eps_inc,
@@ -19,7 +21,8 @@
 //! motion at the step's two ends; the Jacobian is then approximate to O(dt^2), which changes
 //! the iteration's path but not its fixed point (`J^T r = 0` with `r = 0` on noise-free data).
 
-use super::lm::{inverse2, levenberg_marquardt, LeastSquares};
+use super::deconvolution::Deconvolution;
+use super::lm::{levenberg_marquardt, LeastSquares};
 use super::{BlowGeometry, FitOutcome};
 use crate::drill_string::{BoundaryParams, ReducedString, StringInputs};
 use crate::error::ModelError;
@@ -39,10 +42,8 @@ pub struct ModelFit {
     current: ReducedString,
     geo: BlowGeometry,
     rows: Rows,
-    /// `P`, row-major `n_W x n_W`.
-    deconvolution: Vec<f64>,
-    /// The reconstructed incident force `F^` \[N\].
-    pub force: Vec<f64>,
+    /// `F^ = P eps_inc`.
+    pub deconvolution: Deconvolution,
     y: Vec<f64>,
     bit_u: Vec<f64>,
     bit_v: Vec<f64>,
@@ -56,7 +57,7 @@ pub struct ModelFit {
 }
 
 /// The gauge's response to a one-step unit force at the drill end, samples `0..n`.
-fn impulse_response(s: &ReducedString, gauge: usize, n: usize, out: &mut [f64]) {
+pub(super) fn impulse_response(s: &ReducedString, gauge: usize, n: usize, out: &mut [f64]) {
     let mut st = s.zero_state();
     out[0] = 0.0;
     for k in 1..n {
@@ -67,85 +68,6 @@ fn impulse_response(s: &ReducedString, gauge: usize, n: usize, out: &mut [f64]) 
         };
         s.step(&mut st, &u);
         out[k] = s.output(&st, &u, gauge);
-    }
-}
-
-/// Cholesky factor (lower, in place) of a symmetric positive definite row-major matrix.
-fn cholesky(a: &mut [f64], n: usize) -> Result<(), ModelError> {
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        if d <= 0.0 || !d.is_finite() {
-            return Err(ModelError::Numerical {
-                what: "estimator: incident deconvolution".into(),
-                detail: format!("normal matrix not positive definite at column {j} ({d:e})"),
-            });
-        }
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / d;
-        }
-    }
-    Ok(())
-}
-
-/// `P = (T^T T + lambda I)^-1 T^T`, `T[i][j] = h[n_d + i - j]`.
-fn deconvolution_matrix(
-    h: &[f64],
-    nd: usize,
-    nw: usize,
-    ridge: f64,
-) -> Result<Vec<f64>, ModelError> {
-    let t = |i: usize, j: usize| if nd + i >= j { h[nd + i - j] } else { 0.0 };
-    let mut tt = vec![0.0; nw * nw];
-    for a in 0..nw {
-        for b in 0..=a {
-            let s: f64 = (0..nw).map(|i| t(i, a) * t(i, b)).sum();
-            tt[a * nw + b] = s;
-            tt[b * nw + a] = s;
-        }
-    }
-    let scale = (0..nw).map(|a| tt[a * nw + a]).sum::<f64>() / nw as f64;
-    for a in 0..nw {
-        tt[a * nw + a] += ridge * scale;
-    }
-    cholesky(&mut tt, nw)?;
-    // columns of P: solve (L L^T) p = T^T e_i for each data sample i
-    let mut p = vec![0.0; nw * nw];
-    let mut col = vec![0.0; nw];
-    for i in 0..nw {
-        for (a, c) in col.iter_mut().enumerate() {
-            *c = t(i, a);
-        }
-        solve_llt(&tt, nw, &mut col);
-        for a in 0..nw {
-            p[a * nw + i] = col[a];
-        }
-    }
-    Ok(p)
-}
-
-fn solve_llt(l: &[f64], n: usize, x: &mut [f64]) {
-    for i in 0..n {
-        let mut s = x[i];
-        for k in 0..i {
-            s -= l[i * n + k] * x[k];
-        }
-        x[i] = s / l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = x[i];
-        for k in i + 1..n {
-            s -= l[k * n + i] * x[k];
-        }
-        x[i] = s / l[i * n + i];
     }
 }
 
@@ -173,14 +95,13 @@ impl ModelFit {
         let (nd, nw, n) = (geo.delay_steps, geo.window_steps, geo.record_steps);
         let mut h = vec![0.0; n];
         impulse_response(reference, rows.gauge, n, &mut h);
-        let deconvolution = deconvolution_matrix(&h, nd, nw, ridge)?;
+        let deconvolution = Deconvolution::new(&h, nd, nw, ridge)?;
         Ok(Self {
             reference: reference.clone(),
             current: reference.clone(),
             geo,
             rows,
             deconvolution,
-            force: vec![0.0; nw],
             y: vec![0.0; n],
             bit_u: vec![0.0; n],
             bit_v: vec![0.0; n],
@@ -191,16 +112,6 @@ impl ModelFit {
             simulated_at: None,
             max_iterations: 20,
         })
-    }
-
-    /// `F^ = P eps_inc` from a record (strain minus baseline).
-    pub fn reconstruct_incident(&mut self, record: &[f64]) {
-        let (nd, nw) = (self.geo.delay_steps, self.geo.window_steps);
-        let inc = &record[nd..nd + nw];
-        for a in 0..nw {
-            let row = &self.deconvolution[a * nw..(a + 1) * nw];
-            self.force[a] = row.iter().zip(inc).map(|(p, e)| p * e).sum();
-        }
     }
 
     fn set_boundary(&mut self, k: f64, d: f64) -> Result<(), ModelError> {
@@ -224,7 +135,7 @@ impl ModelFit {
         let n = self.geo.record_steps;
         for k in 1..n {
             let u = StringInputs {
-                drill_axial_force_n: self.force.get(k - 1).copied().unwrap_or(0.0),
+                drill_axial_force_n: self.deconvolution.force.get(k - 1).copied().unwrap_or(0.0),
                 ..Default::default()
             };
             s.step(&mut st, &u);
@@ -266,7 +177,7 @@ impl ModelFit {
         bounds: [[f64; 2]; 2],
         noise_std: f64,
     ) -> Result<FitOutcome, ModelError> {
-        self.reconstruct_incident(record);
+        self.deconvolution.reconstruct(record);
         self.record.copy_from_slice(record);
         let ln = |v: [f64; 2]| v.map(f64::ln);
         let lo = [bounds[0][0].ln(), bounds[1][0].ln()];
@@ -274,13 +185,7 @@ impl ModelFit {
         let r = levenberg_marquardt(self, ln(start), lo, hi, self.max_iterations)?;
         let (jtj, _) = self.normal(r.theta)?;
         let cov = self.covariance(jtj, noise_std);
-        Ok(FitOutcome::new(
-            r.theta,
-            cov,
-            r.rss,
-            self.geo.window_steps,
-            r.iterations,
-        ))
+        Ok(FitOutcome::new(&r, cov, self.geo.window_steps))
     }
 
     /// Sets the model to `theta` and simulates it, unless it is there already.
@@ -315,7 +220,7 @@ impl ModelFit {
         (jtj, g)
     }
 
-    /// `C = s^2 (J^T J)^-1 (J^T J + B^T B) (J^T J)^-1` (module doc).
+    /// The covariance (module doc): `H^T J` from the fitted model's impulse response.
     fn covariance(&mut self, jtj: [[f64; 2]; 2], noise_std: f64) -> [[f64; 2]; 2] {
         let nw = self.geo.window_steps;
         impulse_response(
@@ -324,7 +229,6 @@ impl ModelFit {
             self.geo.record_steps,
             &mut self.impulse,
         );
-        // H^T J per column (H: force to reflected-window strain of the fitted model)
         for c in 0..2 {
             for m in 0..nw {
                 self.hj[c][m] = self
@@ -334,35 +238,8 @@ impl ModelFit {
                     .sum();
             }
         }
-        // B = P^T (H^T J), accumulated into B^T B row by row
-        let mut btb = [[0.0; 2]; 2];
-        for a in 0..nw {
-            let mut v = [0.0; 2];
-            for i in 0..nw {
-                let p = self.deconvolution[i * nw + a];
-                v[0] += p * self.hj[0][i];
-                v[1] += p * self.hj[1][i];
-            }
-            for x in 0..2 {
-                for y in 0..2 {
-                    btb[x][y] += v[x] * v[y];
-                }
-            }
-        }
-        let inv = inverse2(jtj);
-        let mid = [0, 1].map(|x| [0, 1].map(|y| jtj[x][y] + btb[x][y]));
-        let s2 = noise_std * noise_std;
-        [0, 1].map(|x| {
-            [0, 1].map(|y| {
-                let mut acc = 0.0;
-                for a in 0..2 {
-                    for c in 0..2 {
-                        acc += inv[x][a] * mid[a][c] * inv[c][y];
-                    }
-                }
-                s2 * acc
-            })
-        })
+        let [h0, h1] = &self.hj;
+        self.deconvolution.covariance(jtj, [h0, h1], noise_std)
     }
 }
 

@@ -186,13 +186,7 @@ impl WaveFit {
         let var = g.window_steps as f64 * noise_std * noise_std / 2.0;
         let inv = inverse2(jtj);
         let cov = inv.map(|row| row.map(|v| v * var));
-        Ok(FitOutcome::new(
-            r.theta,
-            cov,
-            r.rss,
-            2 * self.bins,
-            r.iterations,
-        ))
+        Ok(FitOutcome::new(&r, cov, 2 * self.bins))
     }
 }
 
