@@ -1,13 +1,14 @@
 //! Cost of the bit-rock boundary estimator per blow on the paper's string (gauge at 1.55 m,
 //! 1 MHz, a 3 ms signal holding one blow, 1 % noise): the whole streaming estimator (blow
-//! finder, incident deconvolution, model-based fit with its re-projections, covariance, wave
-//! fit, tracking), on the paper's boundary and on a soft one.
+//! finder, incident deconvolution, model-based fit, covariance, wave fit, tracking), on the
+//! paper's boundary and on a soft one, with the tabulated fit (the default) and the
+//! re-projecting one (the old path) side by side; and the tabulated fit's construction.
 //!
 //! Run: `cargo bench -p tophammer --bench estimator`.
 
 use divan::{black_box, Bencher};
 use tophammer::drill_string::{BoundaryParams, DrillStringModel, DrillStringParams, StringInputs};
-use tophammer::estimator::{Estimator, EstimatorParams, GaussianNoise};
+use tophammer::estimator::{Estimator, EstimatorParams, GaussianNoise, ModelMethod};
 use tophammer::impact::PulseSpec;
 
 fn main() {
@@ -40,19 +41,43 @@ fn signal(p: &DrillStringParams, k: f64, d: f64) -> Vec<f64> {
     x.iter().map(|v| v + 0.01 * pk * n.sample()).collect()
 }
 
-#[divan::bench(args = [(300e6, 4.63e6), (150e6, 1e6)])]
-fn per_blow(bencher: Bencher, (k, d): (f64, f64)) {
-    let p = DrillStringParams::default();
-    let x = signal(&p, k, d);
-    let est = Estimator::new(&p, 1e-6, &EstimatorParams::default()).unwrap();
-    bencher.bench_local(|| {
-        let mut e = est.clone();
-        let mut out = None;
-        for &v in &x {
-            if let Some(b) = e.push(v).unwrap() {
-                out = Some(b);
+/// The estimator with `method` on the paper's string at 1 MHz.
+fn estimator(method: ModelMethod) -> Estimator {
+    let p = EstimatorParams {
+        method,
+        ..Default::default()
+    };
+    Estimator::new(&DrillStringParams::default(), 1e-6, &p).unwrap()
+}
+
+/// One blow's signal through a fresh clone of `est` (the clone is not timed).
+fn bench_blow(bencher: Bencher, est: &Estimator, x: &[f64]) {
+    bencher
+        .with_inputs(|| est.clone())
+        .bench_local_values(|mut e| {
+            let mut out = None;
+            for &v in x {
+                if let Some(b) = e.push(v).unwrap() {
+                    out = Some(b);
+                }
             }
-        }
-        black_box(out)
-    });
+            black_box(out)
+        });
+}
+
+#[divan::bench(args = [(300e6, 4.63e6), (150e6, 1e6)])]
+fn per_blow_tabulated(bencher: Bencher, (k, d): (f64, f64)) {
+    let x = signal(&DrillStringParams::default(), k, d);
+    bench_blow(bencher, &estimator(ModelMethod::Tabulated), &x);
+}
+
+#[divan::bench(args = [(300e6, 4.63e6), (150e6, 1e6)], sample_count = 5, sample_size = 1)]
+fn per_blow_reprojected(bencher: Bencher, (k, d): (f64, f64)) {
+    let x = signal(&DrillStringParams::default(), k, d);
+    bench_blow(bencher, &estimator(ModelMethod::Reprojected), &x);
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn build_tabulated() -> Estimator {
+    estimator(ModelMethod::Tabulated)
 }

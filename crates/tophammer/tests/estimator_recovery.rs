@@ -12,9 +12,9 @@ mod support;
 use support::*;
 use tophammer::estimator::{BlowEstimate, Estimator, EstimatorParams, ModelMethod};
 
-/// One blow at 0.5 ms in 3 ms of signal, estimated by `est`.
+/// One blow at 0.5 ms in 3.5 ms of signal, estimated by `est`.
 fn blow_by(mut est: Estimator, k: f64, d: f64, noise_rel: f64, seed: u64) -> BlowEstimate {
-    let x = simulate(&reference(&paper_string(1e-6)), k, d, &[0.5e-3], 3e-3);
+    let x = simulate(&reference(&paper_string(1e-6)), k, d, &[0.5e-3], 3.5e-3);
     let x = noisy(&x, noise_rel * peak(&x), seed);
     let est = est.run(&x).expect("estimate");
     assert_eq!(est.len(), 1, "blows found: {}, expected 1", est.len());
@@ -112,18 +112,24 @@ fn reported_standard_deviations_match_the_scatter_of_noisy_repetitions() {
     // standard deviation itself scatters by 1/sqrt(2 * 99) = 7 %: the 20 % is about
     // three of those.
     let r = reference(&paper_string(1e-6));
+    let params = EstimatorParams {
+        hold_off_s: 3e-3,
+        subtract_ringing: false,
+        ..Default::default()
+    };
+    let plain = Estimator::new(&paper_string(1e-6), 1e-6, &params).expect("estimator");
     let mut failures: Vec<String> = Vec::new();
     for (k, d) in [(300e6, 4.63e6), (150e6, 1e6)] {
-        let clean = simulate(&r, k, d, &[1.0e-3], 3.5e-3);
+        let clean = simulate(&r, k, d, &[0.5e-3], 3.5e-3);
         let sigma = 0.01 * peak(&clean);
         let reps = 100;
-        // each repetition on a fresh estimator: independent blows, no tracked start
-        let est: Vec<BlowEstimate> = (0..reps)
-            .flat_map(|i| {
-                let x = noisy(&clean, sigma, 1000 + i as u64);
-                paper_estimator().run(&x).expect("estimate")
-            })
-            .collect();
+        let mut x = Vec::with_capacity(reps * clean.len());
+        for i in 0..reps {
+            x.extend(noisy(&clean, sigma, 1000 + i as u64));
+        }
+        // the repetitions in one signal, the tracker giving each blow its start (as on a
+        // rig); they are not a continuous run, so no ringing is subtracted
+        let est = plain.clone().run(&x).expect("estimate");
         assert_eq!(
             est.len(),
             reps,

@@ -62,26 +62,43 @@ fn blow_finder_skips_missing_blows_and_removes_a_dc_offset_at_1_3_mhz() {
             e.noise_std,
             0.01 * pk
         );
-        if tb > 1e-3 {
-            // Later blows start while the earlier ones still ring in the lightly damped
-            // string (a known limitation: the fit assumes a quiet string at the record's
-            // start, docs/model/estimator.md); only the first blow is fitted from rest.
-            continue;
-        }
+        // Later blows start while the earlier ones still ring (a third of the peak after
+        // 17 ms): the estimator subtracts the ringing its own model predicts from the forces
+        // it reconstructed. Tolerance: 4 standard deviations plus 1 % for the prediction's
+        // error (the earlier blows' reconstructed forces and tracked boundary).
         let err = e.model.d_n_s_per_m / 2e6 - 1.0;
         assert!(
-            err.abs() < 4.0 * e.model.d_std_n_s_per_m / 2e6,
-            "d {:e} against 2e6, 4 std {:e}",
+            err.abs() < 4.0 * e.model.d_std_n_s_per_m / 2e6 + 0.01,
+            "blow at {tb} s: d {:e} against 2e6, tolerance 4 std {:e} + 1 %",
             e.model.d_n_s_per_m,
             e.model.d_std_n_s_per_m
         );
     }
+    // The test can fail: without the subtraction the later blows are far off.
+    let mut plain = Estimator::new(
+        &p,
+        dt,
+        &EstimatorParams {
+            subtract_ringing: false,
+            ..params()
+        },
+    )
+    .expect("estimator without ringing subtraction");
+    let worst = plain.run(&x).expect("estimate")[1..]
+        .iter()
+        .map(|e| (e.model.d_n_s_per_m / 2e6 - 1.0).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst > 0.1,
+        "without ringing subtraction the later blows' worst d error is {worst:.3}, expected \
+         above 0.1 (the known failure the subtraction fixes)"
+    );
 }
 
 #[test]
 fn a_clipped_blow_is_flagged_and_not_fitted() {
     let p = paper_string(1e-6);
-    let clean = simulate(&reference(&p), 300e6, 4.63e6, &[0.5e-3], 3e-3);
+    let clean = simulate(&reference(&p), 300e6, 4.63e6, &[0.5e-3], 3.5e-3);
     let rail = 0.8 * peak(&clean);
     let x: Vec<f64> = clean.iter().map(|v| v.max(-rail)).collect();
     let est = paper_estimator().run(&x).expect("estimate");

@@ -24,6 +24,8 @@ pub struct BlowRecord<'a> {
     pub strain: &'a [f64],
     /// Baseline removed (mean of the quiet part) \[-\].
     pub baseline: f64,
+    /// The quiet part before the record, raw, `n_q` samples \[-\].
+    pub quiet: &'a [f64],
     /// Noise standard deviation measured on the quiet part \[-\].
     pub noise_std: f64,
     /// True when the signal saturated within the record.
@@ -46,6 +48,7 @@ pub struct BlowFinder {
     armed_from: u64,
     last_peak: f64,
     record: Vec<f64>,
+    quiet: Vec<f64>,
     scratch: Vec<f64>,
 }
 
@@ -72,6 +75,7 @@ impl BlowFinder {
             armed_from: 0,
             last_peak: 0.0,
             record: vec![0.0; geo.record_steps],
+            quiet: vec![0.0; quiet_steps],
             scratch: vec![0.0; quiet_steps.saturating_sub(1)],
         }
     }
@@ -119,7 +123,10 @@ impl BlowFinder {
     fn cut(&mut self, start: u64) -> BlowRecord<'_> {
         let q = self.quiet_steps as u64;
         let n = self.geo.record_steps;
-        let baseline = (start - q..start).map(|j| self.at(j)).sum::<f64>() / q as f64;
+        for k in 0..self.quiet.len() {
+            self.quiet[k] = self.at(start - q + k as u64);
+        }
+        let baseline = self.quiet.iter().sum::<f64>() / q as f64;
         for k in 0..self.scratch.len() {
             let j = start - q + k as u64;
             self.scratch[k] = (self.at(j + 1) - self.at(j)).abs();
@@ -154,6 +161,7 @@ impl BlowFinder {
             start_sample: start,
             strain: &self.record,
             baseline,
+            quiet: &self.quiet,
             noise_std,
             clipped: best_run >= 3,
         }

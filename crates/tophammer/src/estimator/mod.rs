@@ -41,6 +41,7 @@ pub mod fft;
 mod lm;
 pub mod model_fit;
 pub mod noise;
+pub mod ringing;
 pub mod tabulated;
 pub mod tracking;
 pub mod wave_fit;
@@ -48,6 +49,7 @@ pub mod wave_fit;
 pub use blows::{BlowFinder, BlowRecord};
 pub use model_fit::ModelFit;
 pub use noise::GaussianNoise;
+pub use ringing::Ringing;
 pub use tabulated::{GridSpec, TabulatedFit};
 pub use tracking::{Tracked, Tracker, TrackingParams};
 pub use wave_fit::WaveFit;
@@ -231,6 +233,11 @@ pub struct EstimatorParams {
     pub grid_d_n_s_per_m: [f64; 2],
     /// The tabulated fit's largest node spacing in `ln k` and `ln d` \[-\].
     pub grid_step: [f64; 2],
+    /// Subtract the ringing of earlier blows predicted by the estimator's own model.
+    pub subtract_ringing: bool,
+    /// The ringing model is re-projected when the tracked `k` or `d` moves by more than this
+    /// fraction \[-\].
+    pub ringing_rebuild_rel: f64,
     /// Longest sampling period accepted \[s\].
     pub max_sample_period_s: f64,
     /// The filter over blows.
@@ -256,6 +263,8 @@ impl Default for EstimatorParams {
             grid_k_n_per_m: [30e6, 3e9],
             grid_d_n_s_per_m: [0.2e6, 20e6],
             grid_step: [0.5, 0.35], // docs/model/estimator.md: the interpolation error (0.2 % of d)
+            subtract_ringing: true,
+            ringing_rebuild_rel: 0.1, // chosen: 10 %, a re-projection only at a layer change
             max_sample_period_s: 5e-6, // 200 kHz: four samples on a 20 us front
             tracking: TrackingParams::default(),
         }
@@ -295,6 +304,7 @@ impl EstimatorParams {
                 self.k_identifiable_rel_std,
             ),
             check_positive("estimator.max_sample_period_s", self.max_sample_period_s),
+            check_positive("estimator.ringing_rebuild_rel", self.ringing_rebuild_rel),
         ])
     }
 }
@@ -391,6 +401,7 @@ pub struct Estimator {
     model: ModelPath,
     wave: WaveFit,
     tracker: Tracker,
+    ringing: Option<Ringing>,
     start: [f64; 2],
     record: Vec<f64>,
     blows: u64,
@@ -427,6 +438,29 @@ impl Estimator {
         let wave = WaveFit::new(geo, p.band_hz)?;
         let quiet = quiet_steps(p, sample_period_s);
         let hold = (p.hold_off_s / sample_period_s).round() as u64;
+        let ringing = if p.subtract_ringing {
+            check_param(
+                "estimator.hold_off_s",
+                p.hold_off_s,
+                hold as usize >= quiet + geo.record_steps,
+                &format!(
+                    "with subtract_ringing the records may not overlap: at least {:e} s (the \
+                     quiet part and a record)",
+                    (quiet + geo.record_steps) as f64 * sample_period_s
+                ),
+            )?;
+            let gauge = gauge_row(&reference, geo.gauge)?;
+            let r = Ringing::new(
+                &reference,
+                gauge,
+                quiet,
+                geo.record_steps,
+                p.ringing_rebuild_rel,
+            );
+            Some(r)
+        } else {
+            None
+        };
         let b = &string.boundary;
         Ok(Self {
             p: *p,
@@ -435,6 +469,7 @@ impl Estimator {
             model,
             wave,
             tracker: Tracker::new(p.tracking),
+            ringing,
             start: [b.k_axial_n_per_m, b.d_axial_n_s_per_m],
             record: vec![0.0; geo.record_steps],
             blows: 0,
@@ -462,7 +497,25 @@ impl Estimator {
         };
         self.record.copy_from_slice(rec.strain);
         let (start, noise, clipped) = (rec.start_sample, rec.noise_std, rec.clipped);
-        Ok(Some(self.estimate(start, noise, clipped)?))
+        if let Some(r) = &mut self.ringing {
+            r.predict(start);
+            let (pq, pr) = r.predicted.split_at(rec.quiet.len());
+            let q = rec.quiet.iter().zip(pq).map(|(e, p)| e - p);
+            let shift = q.sum::<f64>() / pq.len() as f64 - rec.baseline;
+            self.record
+                .iter_mut()
+                .zip(pr)
+                .for_each(|(e, p)| *e -= p + shift);
+        }
+        let e = self.estimate(start, noise, clipped)?;
+        if let Some(r) = &mut self.ringing {
+            let b = e.tracked;
+            if b.k_n_per_m > 0.0 && b.d_n_s_per_m > 0.0 {
+                r.follow(b.k_n_per_m, b.d_n_s_per_m)?;
+            }
+            r.add_blow(start, self.model.force());
+        }
+        Ok(Some(e))
     }
 
     fn estimate(
@@ -490,10 +543,11 @@ impl Estimator {
             .current()
             .map_or(self.start, |t| t.theta.map(f64::exp));
         let kmax = p.k_identifiable_rel_std;
+        match &mut self.model {
+            ModelPath::Tabulated(f) => f.prepare(&self.record),
+            ModelPath::Reprojected(f) => f.deconvolution.reconstruct(&self.record),
+        }
         if !clipped {
-            if let ModelPath::Tabulated(f) = &mut self.model {
-                f.prepare(&self.record);
-            }
             let m = self.fit_staged(true, guess, bounds, noise)?;
             let w = self.fit_staged(false, guess, bounds, noise)?;
             e.model = BoundaryEstimate::of(m.theta, m.cov, kmax);
@@ -528,9 +582,9 @@ impl Estimator {
         }
     }
 
-    /// Fits in two stages: `d` alone with `k` held at the guess, then both from there. When
-    /// the second stage does not bound `k` (relative standard deviation above the threshold),
-    /// the first stage's outcome is kept, with `k` at the guess and its unconditional variance
+    /// Fits in two stages: `d` alone with `k` held at the guess, then, if the first stage's
+    /// bound on `k` is below twice the threshold, both from there. When a stage does not bound `k`
+    /// (relative standard deviation above the threshold), the first stage's outcome is kept, with `k` at the guess and its unconditional variance
     /// (what the blow can tell about `k`), and `d` with its variance given `k` (the Schur
     /// complement `C_dd - C_dk^2 / C_kk`, the inverse of `d`'s Fisher information for white
     /// noise). Fitting `d` first keeps an unidentifiable `k` from wandering to a bound and
@@ -544,9 +598,15 @@ impl Estimator {
     ) -> Result<FitOutcome, ModelError> {
         let held = [[guess[0], guess[0]], bounds[1]];
         let mut first = self.fit_once(model, guess, held, noise)?;
-        let both = self.fit_once(model, [guess[0], first.d()], bounds, noise)?;
-        if both.rel_std()[0] < self.p.k_identifiable_rel_std {
-            return Ok(both);
+        let threshold = self.p.k_identifiable_rel_std;
+        let mut var_k = first.cov[0][0];
+        // the first stage's bound is taken at the guessed k: a margin of 2 before giving up
+        if first.rel_std()[0] < 2.0 * threshold {
+            let both = self.fit_once(model, [guess[0], first.d()], bounds, noise)?;
+            if both.rel_std()[0] < threshold {
+                return Ok(both);
+            }
+            var_k = var_k.max(both.cov[0][0]);
         }
         let c = first.cov;
         let var_d = if c[0][0] > 0.0 {
@@ -554,7 +614,7 @@ impl Estimator {
         } else {
             c[1][1]
         };
-        first.cov = [[c[0][0].max(both.cov[0][0]), 0.0], [0.0, var_d]];
+        first.cov = [[var_k, 0.0], [0.0, var_d]];
         Ok(first)
     }
 
@@ -568,6 +628,20 @@ impl Estimator {
     pub fn incident_force(&self) -> &[f64] {
         self.model.force()
     }
+}
+
+/// The row of gauge `gauge`'s strain in `model`.
+fn gauge_row(
+    model: &crate::drill_string::ReducedString,
+    gauge: usize,
+) -> Result<usize, ModelError> {
+    model
+        .output_index(&format!("string.gauge_{gauge}.strain"))
+        .ok_or_else(|| ModelError::ParamOutOfRange {
+            name: "estimator.gauge".into(),
+            value: gauge as f64,
+            allowed: "the string model must have this gauge".into(),
+        })
 }
 
 /// The axial family of `string` alone (the gauge strain does not depend on the others: the

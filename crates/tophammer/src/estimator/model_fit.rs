@@ -185,7 +185,7 @@ impl ModelFit {
         let r = levenberg_marquardt(self, ln(start), lo, hi, self.max_iterations)?;
         let (jtj, _) = self.normal(r.theta)?;
         let cov = self.covariance(jtj, noise_std);
-        Ok(FitOutcome::new(&r, cov, self.geo.window_steps))
+        Ok(FitOutcome::new(&r, cov, self.geo.reflected_range().len()))
     }
 
     /// Sets the model to `theta` and simulates it, unless it is there already.

@@ -174,8 +174,7 @@ struct Stencil {
     w: [[f64; 16]; 3],
 }
 
-/// Node predictions kept within one blow.
-const SLOTS: usize = 64;
+/// No prediction of this node in the slots.
 const NONE: u32 = u32::MAX;
 
 /// The tabulated model-based fit (module doc).
@@ -222,14 +221,9 @@ impl TabulatedFit {
                 "must be in (0.01, 1] (node spacing in ln k, ln d)",
             )?;
         }
-        let gauge = reference
-            .output_index(&format!("string.gauge_{}.strain", geo.gauge))
-            .ok_or_else(|| ModelError::ParamOutOfRange {
-                name: "estimator.gauge".into(),
-                value: geo.gauge as f64,
-                allowed: "the string model must have this gauge".into(),
-            })?;
+        let gauge = super::gauge_row(reference, geo.gauge)?;
         let (nd, nw, n_rec) = (geo.delay_steps, geo.window_steps, geo.record_steps);
+        let nf = geo.reflected_range().len();
         let mut h = vec![0.0; n_rec];
         impulse_response(reference, gauge, n_rec, &mut h);
         let tables = Tables::new(reference, gauge, n_rec, grid)?;
@@ -242,11 +236,12 @@ impl TabulatedFit {
             fs: (vec![0.0; n], vec![0.0; n]),
             buf: (vec![0.0; n], vec![0.0; n]),
             slot_of: vec![NONE; nodes],
-            slots: vec![0.0; SLOTS * nw],
-            used: Vec::with_capacity(SLOTS),
-            refl: vec![0.0; nw],
-            y: vec![0.0; nw],
-            jac: [vec![0.0; nw], vec![0.0; nw]],
+            // a slot for every node: each node's prediction is made at most once a blow
+            slots: vec![0.0; nodes * nf],
+            used: Vec::with_capacity(nodes),
+            refl: vec![0.0; nf],
+            y: vec![0.0; nf],
+            jac: [vec![0.0; nf], vec![0.0; nf]],
             hj: [vec![0.0; nw], vec![0.0; nw]],
             max_iterations: 20,
         })
@@ -289,7 +284,7 @@ impl TabulatedFit {
         let r = levenberg_marquardt(self, theta0, lo, hi, self.max_iterations)?;
         let (jtj, _) = self.normal(r.theta)?;
         let cov = self.covariance(r.theta, jtj, noise_std);
-        Ok(FitOutcome::new(&r, cov, self.geo.window_steps))
+        Ok(FitOutcome::new(&r, cov, self.y.len()))
     }
 
     fn stencil(&self, theta: [f64; 2]) -> Stencil {
@@ -322,16 +317,6 @@ impl TabulatedFit {
                 m += 1;
             }
         }
-        if m == 0 {
-            return;
-        }
-        if self.used.len() + m > SLOTS {
-            for &n in &self.used {
-                self.slot_of[n] = NONE;
-            }
-            self.used.clear();
-            return self.ensure(nodes);
-        }
         for pair in missing[..m].chunks(2) {
             self.predict_pair(pair);
         }
@@ -351,12 +336,12 @@ impl TabulatedFit {
             im[k] = gr * fi + gi * fr;
         }
         t.fft.inverse(re, im);
-        let nw = self.geo.window_steps;
         let range = self.geo.reflected_range();
+        let nf = range.len();
         for (c, &node) in pair.iter().enumerate() {
             let slot = self.used.len();
             let src = if c == 0 { &self.buf.0 } else { &self.buf.1 };
-            self.slots[slot * nw..(slot + 1) * nw].copy_from_slice(&src[range.clone()]);
+            self.slots[slot * nf..(slot + 1) * nf].copy_from_slice(&src[range.clone()]);
             self.slot_of[node] = slot as u32;
             self.used.push(node);
         }
@@ -366,14 +351,14 @@ impl TabulatedFit {
     fn evaluate(&mut self, theta: [f64; 2], with_jac: bool) -> f64 {
         let st = self.stencil(theta);
         self.ensure(&st.nodes);
-        let nw = self.geo.window_steps;
+        let nf = self.y.len();
         self.y.fill(0.0);
         for c in 0..2 {
             self.jac[c].fill(0.0);
         }
         for (q, &node) in st.nodes.iter().enumerate() {
             let s = self.slot_of[node] as usize;
-            let yn = &self.slots[s * nw..(s + 1) * nw];
+            let yn = &self.slots[s * nf..(s + 1) * nf];
             axpy(&mut self.y, st.w[0][q], yn);
             if with_jac {
                 axpy(&mut self.jac[0], st.w[1][q], yn);
@@ -395,9 +380,9 @@ impl TabulatedFit {
         let (re, im) = &mut self.buf;
         re.fill(0.0);
         im.fill(0.0);
-        let r0 = self.geo.reflected_range().start;
-        re[r0..r0 + self.geo.window_steps].copy_from_slice(&self.jac[0]);
-        im[r0..r0 + self.geo.window_steps].copy_from_slice(&self.jac[1]);
+        let fitted = self.geo.reflected_range();
+        re[fitted.clone()].copy_from_slice(&self.jac[0]);
+        im[fitted].copy_from_slice(&self.jac[1]);
         t.fft.forward(re, im);
         for k in 0..n {
             let (mut hr, mut hi) = (0.0, 0.0);
@@ -435,7 +420,7 @@ impl LeastSquares for TabulatedFit {
         self.evaluate(theta, true);
         let mut jtj = [[0.0; 2]; 2];
         let mut g = [0.0; 2];
-        for n in 0..self.geo.window_steps {
+        for n in 0..self.y.len() {
             let j = [self.jac[0][n], self.jac[1][n]];
             let r = self.refl[n] - self.y[n];
             for a in 0..2 {
