@@ -41,13 +41,9 @@ fn signal(p: &DrillStringParams, k: f64, d: f64) -> Vec<f64> {
     x.iter().map(|v| v + 0.01 * pk * n.sample()).collect()
 }
 
-/// The estimator with `method` on the paper's string at 1 MHz.
-fn estimator(method: ModelMethod) -> Estimator {
-    let p = EstimatorParams {
-        method,
-        ..Default::default()
-    };
-    Estimator::new(&DrillStringParams::default(), 1e-6, &p).unwrap()
+/// The estimator with `p` on the paper's string at 1 MHz.
+fn estimator(p: &EstimatorParams) -> Estimator {
+    Estimator::new(&DrillStringParams::default(), 1e-6, p).unwrap()
 }
 
 /// One blow's signal through a fresh clone of `est` (the clone is not timed).
@@ -65,19 +61,43 @@ fn bench_blow(bencher: Bencher, est: &Estimator, x: &[f64]) {
         });
 }
 
+/// The tabulated fit in steady state: the estimator has seen one blow of this rock (its
+/// tracker starts there), no ringing subtraction (the fits, the finder and the tracker).
 #[divan::bench(args = [(300e6, 4.63e6), (150e6, 1e6)])]
 fn per_blow_tabulated(bencher: Bencher, (k, d): (f64, f64)) {
     let x = signal(&DrillStringParams::default(), k, d);
-    bench_blow(bencher, &estimator(ModelMethod::Tabulated), &x);
+    let mut est = estimator(&EstimatorParams {
+        subtract_ringing: false,
+        hold_off_s: 2e-3,
+        ..Default::default()
+    });
+    for &v in &x {
+        est.push(v).unwrap();
+    }
+    bench_blow(bencher, &est, &x);
 }
 
+/// The default estimator on a first blow of Table I's rock (ringing prediction included; no
+/// re-projection of the ringing model: the rock is the scenario's).
+#[divan::bench]
+fn per_blow_default_first(bencher: Bencher) {
+    let x = signal(&DrillStringParams::default(), 300e6, 4.63e6);
+    bench_blow(bencher, &estimator(&EstimatorParams::default()), &x);
+}
+
+/// The re-projecting fit (the old path), on a first blow, no ringing subtraction.
 #[divan::bench(args = [(300e6, 4.63e6), (150e6, 1e6)], sample_count = 5, sample_size = 1)]
 fn per_blow_reprojected(bencher: Bencher, (k, d): (f64, f64)) {
     let x = signal(&DrillStringParams::default(), k, d);
-    bench_blow(bencher, &estimator(ModelMethod::Reprojected), &x);
+    let p = EstimatorParams {
+        method: ModelMethod::Reprojected,
+        subtract_ringing: false,
+        ..Default::default()
+    };
+    bench_blow(bencher, &estimator(&p), &x);
 }
 
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn build_tabulated() -> Estimator {
-    estimator(ModelMethod::Tabulated)
+    estimator(&EstimatorParams::default())
 }

@@ -12,8 +12,10 @@ use std::f64::consts::PI;
 pub struct Fft {
     n: usize,
     rev: Vec<u32>,
-    /// `e^(-2 pi i j / N)`, `j < N/2`.
-    tw: Vec<(f64, f64)>,
+    /// The twiddles of each stage, contiguous: for the stage of half-length `h`,
+    /// `e^(-pi i j / h)`, `j < h`, at `h - 1 + j` (real and imaginary parts apart).
+    tw_re: Vec<f64>,
+    tw_im: Vec<f64>,
 }
 
 impl Fft {
@@ -27,13 +29,23 @@ impl Fft {
         let rev = (0..n as u32)
             .map(|i| i.reverse_bits() >> (32 - bits))
             .collect();
-        let tw = (0..n / 2)
-            .map(|j| {
-                let phi = -2.0 * PI * j as f64 / n as f64;
-                (phi.cos(), phi.sin())
-            })
-            .collect();
-        Self { n, rev, tw }
+        let (mut tw_re, mut tw_im) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let mut half = 1;
+        while half < n {
+            for j in 0..half {
+                // the same angle as the table of the full length: j (n / 2h) steps of 2 pi / n
+                let phi = -2.0 * PI * (j * (n / (2 * half))) as f64 / n as f64;
+                tw_re.push(phi.cos());
+                tw_im.push(phi.sin());
+            }
+            half *= 2;
+        }
+        Self {
+            n,
+            rev,
+            tw_re,
+            tw_im,
+        }
     }
 
     /// The length.
@@ -72,18 +84,21 @@ impl Fft {
         let sign = if inverse { -1.0 } else { 1.0 };
         let mut half = 1;
         while half < n {
-            let stride = n / (2 * half);
+            let (wr, wi) = (
+                &self.tw_re[half - 1..2 * half - 1],
+                &self.tw_im[half - 1..2 * half - 1],
+            );
             for start in (0..n).step_by(2 * half) {
+                let (ra, rb) = re[start..start + 2 * half].split_at_mut(half);
+                let (ia, ib) = im[start..start + 2 * half].split_at_mut(half);
                 for j in 0..half {
-                    let (wr, wi) = self.tw[j * stride];
-                    let wi = sign * wi;
-                    let (a, b) = (start + j, start + j + half);
-                    let tr = re[b] * wr - im[b] * wi;
-                    let ti = re[b] * wi + im[b] * wr;
-                    re[b] = re[a] - tr;
-                    im[b] = im[a] - ti;
-                    re[a] += tr;
-                    im[a] += ti;
+                    let (c, d) = (wr[j], sign * wi[j]);
+                    let tr = rb[j] * c - ib[j] * d;
+                    let ti = rb[j] * d + ib[j] * c;
+                    rb[j] = ra[j] - tr;
+                    ib[j] = ia[j] - ti;
+                    ra[j] += tr;
+                    ia[j] += ti;
                 }
             }
             half *= 2;

@@ -97,12 +97,19 @@ impl Ringing {
     pub fn add_blow(&mut self, s0: u64, force: &[f64]) {
         self.state.clone_from(&self.saved);
         let n = self.predicted.len() - self.quiet;
-        for k in 0..n {
+        let forced = force.len().min(n);
+        for &f in &force[..forced] {
             let u = StringInputs {
-                drill_axial_force_n: force.get(k).copied().unwrap_or(0.0),
+                drill_axial_force_n: f,
                 ..Default::default()
             };
             self.model.step(&mut self.state, &u);
+        }
+        // the rest of the record without input: one jump
+        if n > forced {
+            let zero = StringInputs::default();
+            self.held
+                .advance(&self.model, &mut self.state, n - forced, &zero, &[]);
         }
         self.at = s0 + n as u64;
     }

@@ -153,18 +153,27 @@ impl Tables {
         i * self.axes[1].nodes() + j
     }
 
-    /// `H[k]` of node `node` for any `k < N` (Hermitian symmetry above `N/2`).
-    #[inline]
-    fn bin(&self, node: usize, k: usize) -> (f64, f64) {
-        let n = self.fft.len();
-        let (re, im) = &self.spectra[node];
-        if k <= n / 2 {
-            (re[k], im[k])
-        } else {
-            (re[n - k], -im[n - k])
+    /// `out[k] = (a[k] + i b[k]) x[k]`, `k < N`, with `a`, `b` half spectra of real signals
+    /// (Hermitian symmetry above `N/2`) and `x` a full spectrum.
+    fn combine(a: Half<'_>, b: Half<'_>, x: Full<'_>, out: FullMut<'_>) {
+        let n = x.0.len();
+        let (or, oi) = out;
+        for k in 0..n {
+            // a[k] for k > N/2 is conj(a[N - k])
+            let (j, s) = if k <= n / 2 { (k, 1.0) } else { (n - k, -1.0) };
+            let (ar, ai, br, bi) = (a.0[j], s * a.1[j], b.0[j], s * b.1[j]);
+            let (gr, gi) = (ar - bi, ai + br);
+            let (xr, xi) = (x.0[k], x.1[k]);
+            or[k] = gr * xr - gi * xi;
+            oi[k] = gr * xi + gi * xr;
         }
     }
 }
+
+/// A half spectrum (real, imaginary), a full one, and a full one to write.
+type Half<'a> = (&'a [f64], &'a [f64]);
+type Full<'a> = (&'a [f64], &'a [f64]);
+type FullMut<'a> = (&'a mut [f64], &'a mut [f64]);
 
 /// Where a trial `theta` lies: the 16 nodes and their weights.
 #[derive(Debug, Clone, Copy)]
@@ -187,6 +196,8 @@ pub struct TabulatedFit {
     /// Full spectrum of `F^` of the current blow.
     fs: (Vec<f64>, Vec<f64>),
     buf: (Vec<f64>, Vec<f64>),
+    /// A half spectrum of scratch (the interpolated `H(theta)`; zeros for a lone node).
+    hsum: (Vec<f64>, Vec<f64>),
     slot_of: Vec<u32>,
     slots: Vec<f64>,
     used: Vec<usize>,
@@ -235,6 +246,7 @@ impl TabulatedFit {
             deconvolution: Deconvolution::new(&h, nd, nw, ridge)?,
             fs: (vec![0.0; n], vec![0.0; n]),
             buf: (vec![0.0; n], vec![0.0; n]),
+            hsum: (vec![0.0; n / 2 + 1], vec![0.0; n / 2 + 1]),
             slot_of: vec![NONE; nodes],
             // a slot for every node: each node's prediction is made at most once a blow
             slots: vec![0.0; nodes * nf],
@@ -325,16 +337,16 @@ impl TabulatedFit {
     /// `y = IDFT(H Fs)` of one or two nodes (`Z = (H_a + i H_b) Fs`: `y_a + i y_b`).
     fn predict_pair(&mut self, pair: &[usize]) {
         let t = &self.tables;
-        let n = t.fft.len();
+        // a lone node is paired with zeros
+        self.hsum.0.fill(0.0);
+        let zeros = self.hsum.0.as_slice();
+        let half = |node: usize| {
+            let (r, i) = &t.spectra[node];
+            (r.as_slice(), i.as_slice())
+        };
+        let b = pair.get(1).map_or((zeros, zeros), |&n| half(n));
         let (re, im) = &mut self.buf;
-        for k in 0..n {
-            let (ar, ai) = t.bin(pair[0], k);
-            let (br, bi) = pair.get(1).map_or((0.0, 0.0), |&b| t.bin(b, k));
-            let (gr, gi) = (ar - bi, ai + br);
-            let (fr, fi) = (self.fs.0[k], self.fs.1[k]);
-            re[k] = gr * fr - gi * fi;
-            im[k] = gr * fi + gi * fr;
-        }
+        Tables::combine(half(pair[0]), b, (&self.fs.0, &self.fs.1), (re, im));
         t.fft.inverse(re, im);
         let range = self.geo.reflected_range();
         let nf = range.len();
@@ -384,17 +396,25 @@ impl TabulatedFit {
         re[fitted.clone()].copy_from_slice(&self.jac[0]);
         im[fitted].copy_from_slice(&self.jac[1]);
         t.fft.forward(re, im);
+        // H(theta), half spectrum
+        let (hr, hi) = &mut self.hsum;
+        hr.fill(0.0);
+        hi.fill(0.0);
+        for (q, &node) in st.nodes.iter().enumerate() {
+            let (sr, si) = &t.spectra[node];
+            axpy(hr, st.w[0][q], sr);
+            axpy(hi, st.w[0][q], si);
+        }
         for k in 0..n {
-            let (mut hr, mut hi) = (0.0, 0.0);
-            for (q, &node) in st.nodes.iter().enumerate() {
-                let (br, bi) = t.bin(node, k);
-                hr += st.w[0][q] * br;
-                hi += st.w[0][q] * bi;
-            }
-            // conj(H) Z
+            // conj(H[k]) Z[k], H[k] = conj(H[N - k]) above N/2
+            let (a, b) = if k <= n / 2 {
+                (hr[k], -hi[k])
+            } else {
+                (hr[n - k], hi[n - k])
+            };
             let (zr, zi) = (re[k], im[k]);
-            re[k] = hr * zr + hi * zi;
-            im[k] = hr * zi - hi * zr;
+            re[k] = a * zr - b * zi;
+            im[k] = a * zi + b * zr;
         }
         t.fft.inverse(re, im);
         let nw = self.geo.window_steps;
