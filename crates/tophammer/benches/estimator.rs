@@ -12,7 +12,48 @@ use tophammer::estimator::{Estimator, EstimatorParams, GaussianNoise, ModelMetho
 use tophammer::impact::PulseSpec;
 
 fn main() {
+    cpu_time_per_blow();
     divan::main();
+}
+
+/// This thread's CPU time \[s\] (Linux `/proc/thread-self/schedstat`, ns on the CPU), or
+/// `None` elsewhere: the wall-clock figures of a shared guest include other processes' time.
+fn thread_cpu_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    Some(s.split_whitespace().next()?.parse::<f64>().ok()? * 1e-9)
+}
+
+/// Prints the CPU time per blow of the warm tabulated estimator (as `per_blow_tabulated`)
+/// over 50 blows of each rock.
+fn cpu_time_per_blow() {
+    for (k, d) in [(300e6, 4.63e6), (150e6, 1e6)] {
+        let x = signal(&DrillStringParams::default(), k, d);
+        let mut est = estimator(&EstimatorParams {
+            subtract_ringing: false,
+            hold_off_s: 2e-3,
+            ..Default::default()
+        });
+        for &v in &x {
+            est.push(v).unwrap();
+        }
+        let n = 50;
+        let runs: Vec<Estimator> = (0..n).map(|_| est.clone()).collect();
+        let (Some(t0), w0) = (thread_cpu_s(), std::time::Instant::now()) else {
+            return;
+        };
+        for mut e in runs {
+            for &v in &x {
+                black_box(e.push(v).unwrap());
+            }
+        }
+        let cpu = (thread_cpu_s().unwrap_or(t0) - t0) / n as f64;
+        let wall = w0.elapsed().as_secs_f64() / n as f64;
+        println!(
+            "cpu time per blow at ({k:e}, {d:e}): {:.3} ms (wall {:.3} ms)",
+            cpu * 1e3,
+            wall * 1e3
+        );
+    }
 }
 
 /// One blow at 0.5 ms in 3 ms of gauge-0 strain at boundary `(k, d)`, 1 % noise.

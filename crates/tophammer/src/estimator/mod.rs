@@ -5,6 +5,7 @@
 //!
 //! ```text
 //! strain samples --BlowFinder--> blow record (baseline and noise from the quiet part)
+//!     --Ringing: minus the earlier blows' ringing its own string model predicts----> record
 //!     --TabulatedFit: F^ = P eps_inc (incident force), LM on (ln k, ln d), cov----> k, d, stds
 //!     --WaveFit: R(w) from the separated windows, LM on (ln k, ln d)-------------> k, d, stds
 //!     --Tracker: Kalman over blows, CUSUM on ln d--------------------------------> tracked, change
