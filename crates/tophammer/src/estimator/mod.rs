@@ -5,7 +5,8 @@
 //!
 //! ```text
 //! strain samples --BlowFinder--> blow record (baseline and noise from the quiet part)
-//!     --ModelFit: F^ = P eps_inc (incident force), LM on (ln k, ln d), covariance--> k, d, stds
+//!     --Ringing: minus the earlier blows' ringing its own string model predicts----> record
+//!     --TabulatedFit: F^ = P eps_inc (incident force), LM on (ln k, ln d), cov----> k, d, stds
 //!     --WaveFit: R(w) from the separated windows, LM on (ln k, ln d)-------------> k, d, stds
 //!     --Tracker: Kalman over blows, CUSUM on ln d--------------------------------> tracked, change
 //! ```
@@ -28,25 +29,33 @@
 //! # Streaming
 //!
 //! [`Estimator::push`] takes one sample and returns a [`BlowEstimate`] when a blow's record
-//! closes. The finder, the reconstruction and the wave fit allocate nothing after
-//! construction; the model fit re-projects the string for each trial boundary
-//! ([`crate::drill_string::ReducedString::with_boundary`]), which allocates and costs
-//! milliseconds (docs/model/estimator.md gives the cost per blow).
+//! closes. The default model fit ([`TabulatedFit`]) works on gauge responses tabulated once
+//! on a grid of boundaries (one re-projection per node at construction, seconds); per blow,
+//! the finder, the reconstruction, both fits and the tracker allocate nothing. The
+//! re-projecting fit ([`ModelFit`], `ModelMethod::Reprojected`) is the exact reference: it
+//! re-projects the string for each trial boundary, allocates, and costs about a thousand
+//! times more (docs/model/estimator.md and docs/performance.md give the cost per blow).
 
 pub mod blows;
+pub mod deconvolution;
+pub mod fft;
 mod lm;
 pub mod model_fit;
 pub mod noise;
+pub mod ringing;
+pub mod tabulated;
 pub mod tracking;
 pub mod wave_fit;
 
 pub use blows::{BlowFinder, BlowRecord};
 pub use model_fit::ModelFit;
 pub use noise::GaussianNoise;
+pub use ringing::Ringing;
+pub use tabulated::{GridSpec, TabulatedFit};
 pub use tracking::{Tracked, Tracker, TrackingParams};
 pub use wave_fit::WaveFit;
 
-use crate::drill_string::{DrillStringModel, DrillStringParams};
+use crate::drill_string::{DrillStringModel, DrillStringParams, ModeSelection};
 use crate::error::{all_of, check_param, check_positive, ModelError, SimError};
 
 /// Sample counts and wave figures of one gauge's blow record (module doc).
@@ -163,12 +172,13 @@ pub struct FitOutcome {
 }
 
 impl FitOutcome {
-    fn new(theta: [f64; 2], cov: [[f64; 2]; 2], rss: f64, n: usize, iterations: usize) -> Self {
+    /// The outcome of the iteration `r` with covariance `cov` over `n` residuals.
+    fn new(r: &lm::LmResult, cov: [[f64; 2]; 2], n: usize) -> Self {
         Self {
-            theta,
+            theta: r.theta,
             cov,
-            residual_rms: (rss / n.max(1) as f64).sqrt(),
-            iterations,
+            residual_rms: (r.rss / n.max(1) as f64).sqrt(),
+            iterations: r.iterations,
         }
     }
 
@@ -216,6 +226,19 @@ pub struct EstimatorParams {
     pub d_bounds_n_s_per_m: [f64; 2],
     /// `k` is reported identifiable when its relative standard deviation is below this \[-\].
     pub k_identifiable_rel_std: f64,
+    /// Which model-based fit runs.
+    pub method: ModelMethod,
+    /// The tabulated fit's grid: range of `k` \[N/m\] (also the fit's range of `k`).
+    pub grid_k_n_per_m: [f64; 2],
+    /// The tabulated fit's grid: range of `d` \[N s/m\] (also the fit's range of `d`).
+    pub grid_d_n_s_per_m: [f64; 2],
+    /// The tabulated fit's largest node spacing in `ln k` and `ln d` \[-\].
+    pub grid_step: [f64; 2],
+    /// Subtract the ringing of earlier blows predicted by the estimator's own model.
+    pub subtract_ringing: bool,
+    /// The ringing model is re-projected when the tracked `k` or `d` moves by more than this
+    /// fraction \[-\].
+    pub ringing_rebuild_rel: f64,
     /// Longest sampling period accepted \[s\].
     pub max_sample_period_s: f64,
     /// The filter over blows.
@@ -236,6 +259,13 @@ impl Default for EstimatorParams {
             k_bounds_n_per_m: [1e6, 1e11],
             d_bounds_n_s_per_m: [1e4, 1e9],
             k_identifiable_rel_std: 0.3,
+            method: ModelMethod::Tabulated,
+            // chosen: the issue's range (100 to 1000 MN/m, 0.5 to 10 MN s/m) with a margin
+            grid_k_n_per_m: [30e6, 3e9],
+            grid_d_n_s_per_m: [0.2e6, 20e6],
+            grid_step: [0.5, 0.35], // docs/model/estimator.md: the interpolation error (0.2 % of d)
+            subtract_ringing: true,
+            ringing_rebuild_rel: 0.1, // chosen: 10 %, a re-projection only at a layer change
             max_sample_period_s: 5e-6, // 200 kHz: four samples on a 20 us front
             tracking: TrackingParams::default(),
         }
@@ -275,7 +305,35 @@ impl EstimatorParams {
                 self.k_identifiable_rel_std,
             ),
             check_positive("estimator.max_sample_period_s", self.max_sample_period_s),
+            check_positive("estimator.ringing_rebuild_rel", self.ringing_rebuild_rel),
         ])
+    }
+}
+
+/// Which model-based fit the estimator runs (docs/model/estimator.md compares them).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum ModelMethod {
+    /// Responses tabulated once on a grid of boundaries ([`TabulatedFit`]): the default.
+    #[default]
+    Tabulated,
+    /// The string re-projected for every trial boundary ([`ModelFit`]): the reference, about
+    /// a thousand times slower.
+    Reprojected,
+}
+
+/// The model-based fit in use.
+#[derive(Debug, Clone)]
+enum ModelPath {
+    Tabulated(Box<TabulatedFit>),
+    Reprojected(Box<ModelFit>),
+}
+
+impl ModelPath {
+    fn force(&self) -> &[f64] {
+        match self {
+            Self::Tabulated(f) => &f.deconvolution.force,
+            Self::Reprojected(f) => &f.deconvolution.force,
+        }
     }
 }
 
@@ -341,9 +399,10 @@ pub struct Estimator {
     p: EstimatorParams,
     geo: BlowGeometry,
     finder: BlowFinder,
-    model: ModelFit,
+    model: ModelPath,
     wave: WaveFit,
     tracker: Tracker,
+    ringing: Option<Ringing>,
     start: [f64; 2],
     record: Vec<f64>,
     blows: u64,
@@ -359,22 +418,59 @@ impl Estimator {
     ) -> Result<Self, ModelError> {
         p.validate()?;
         let geo = BlowGeometry::new(string, p.gauge, sample_period_s, p.max_sample_period_s)?;
-        let mut sp = string.clone();
-        sp.time_step_s = sample_period_s;
-        let model = DrillStringModel::new(&sp)?;
-        let mut fit = ModelFit::new(&model.reduced, geo, p.ridge)?;
-        fit.max_iterations = p.max_iterations;
+        let reference = axial_model(string, sample_period_s)?;
+        let model = match p.method {
+            ModelMethod::Tabulated => {
+                let grid = GridSpec {
+                    k_n_per_m: p.grid_k_n_per_m,
+                    d_n_s_per_m: p.grid_d_n_s_per_m,
+                    step: p.grid_step,
+                };
+                let mut f = TabulatedFit::new(&reference, geo, p.ridge, &grid)?;
+                f.max_iterations = p.max_iterations;
+                ModelPath::Tabulated(Box::new(f))
+            }
+            ModelMethod::Reprojected => {
+                let mut f = ModelFit::new(&reference, geo, p.ridge)?;
+                f.max_iterations = p.max_iterations;
+                ModelPath::Reprojected(Box::new(f))
+            }
+        };
         let wave = WaveFit::new(geo, p.band_hz)?;
-        let quiet = ((p.quiet_s / sample_period_s).round() as usize).max(8);
+        let quiet = quiet_steps(p, sample_period_s);
         let hold = (p.hold_off_s / sample_period_s).round() as u64;
+        let ringing = if p.subtract_ringing {
+            check_param(
+                "estimator.hold_off_s",
+                p.hold_off_s,
+                hold as usize >= quiet + geo.record_steps,
+                &format!(
+                    "with subtract_ringing the records may not overlap: at least {:e} s (the \
+                     quiet part and a record)",
+                    (quiet + geo.record_steps) as f64 * sample_period_s
+                ),
+            )?;
+            let gauge = gauge_row(&reference, geo.gauge)?;
+            let r = Ringing::new(
+                &reference,
+                gauge,
+                quiet,
+                geo.record_steps,
+                p.ringing_rebuild_rel,
+            );
+            Some(r)
+        } else {
+            None
+        };
         let b = &string.boundary;
         Ok(Self {
             p: *p,
             geo,
             finder: BlowFinder::new(geo, quiet, hold, p.trigger_strain, p.trigger_fraction),
-            model: fit,
+            model,
             wave,
             tracker: Tracker::new(p.tracking),
+            ringing,
             start: [b.k_axial_n_per_m, b.d_axial_n_s_per_m],
             record: vec![0.0; geo.record_steps],
             blows: 0,
@@ -402,7 +498,25 @@ impl Estimator {
         };
         self.record.copy_from_slice(rec.strain);
         let (start, noise, clipped) = (rec.start_sample, rec.noise_std, rec.clipped);
-        Ok(Some(self.estimate(start, noise, clipped)?))
+        if let Some(r) = &mut self.ringing {
+            r.predict(start);
+            let (pq, pr) = r.predicted.split_at(rec.quiet.len());
+            let q = rec.quiet.iter().zip(pq).map(|(e, p)| e - p);
+            let shift = q.sum::<f64>() / pq.len() as f64 - rec.baseline;
+            self.record
+                .iter_mut()
+                .zip(pr)
+                .for_each(|(e, p)| *e -= p + shift);
+        }
+        let e = self.estimate(start, noise, clipped)?;
+        if let Some(r) = &mut self.ringing {
+            let b = e.tracked;
+            if b.k_n_per_m > 0.0 && b.d_n_s_per_m > 0.0 {
+                r.follow(b.k_n_per_m, b.d_n_s_per_m)?;
+            }
+            r.add_blow(start, self.model.force());
+        }
+        Ok(Some(e))
     }
 
     fn estimate(
@@ -430,6 +544,10 @@ impl Estimator {
             .current()
             .map_or(self.start, |t| t.theta.map(f64::exp));
         let kmax = p.k_identifiable_rel_std;
+        match &mut self.model {
+            ModelPath::Tabulated(f) => f.prepare(&self.record),
+            ModelPath::Reprojected(f) => f.deconvolution.reconstruct(&self.record),
+        }
         if !clipped {
             let m = self.fit_staged(true, guess, bounds, noise)?;
             let w = self.fit_staged(false, guess, bounds, noise)?;
@@ -455,16 +573,19 @@ impl Estimator {
         noise: f64,
     ) -> Result<FitOutcome, ModelError> {
         if model {
-            self.model.fit(&self.record, start, bounds, noise)
+            match &mut self.model {
+                ModelPath::Tabulated(f) => f.fit(start, bounds, noise),
+                ModelPath::Reprojected(f) => f.fit(&self.record, start, bounds, noise),
+            }
         } else {
             self.wave
                 .fit(&self.record, start, bounds, noise, self.p.max_iterations)
         }
     }
 
-    /// Fits in two stages: `d` alone with `k` held at the guess, then both from there. When
-    /// the second stage does not bound `k` (relative standard deviation above the threshold),
-    /// the first stage's outcome is kept, with `k` at the guess and its unconditional variance
+    /// Fits in two stages: `d` alone with `k` held at the guess, then, if the first stage's
+    /// bound on `k` is below twice the threshold, both from there. When a stage does not bound `k`
+    /// (relative standard deviation above the threshold), the first stage's outcome is kept, with `k` at the guess and its unconditional variance
     /// (what the blow can tell about `k`), and `d` with its variance given `k` (the Schur
     /// complement `C_dd - C_dk^2 / C_kk`, the inverse of `d`'s Fisher information for white
     /// noise). Fitting `d` first keeps an unidentifiable `k` from wandering to a bound and
@@ -478,9 +599,15 @@ impl Estimator {
     ) -> Result<FitOutcome, ModelError> {
         let held = [[guess[0], guess[0]], bounds[1]];
         let mut first = self.fit_once(model, guess, held, noise)?;
-        let both = self.fit_once(model, [guess[0], first.d()], bounds, noise)?;
-        if both.rel_std()[0] < self.p.k_identifiable_rel_std {
-            return Ok(both);
+        let threshold = self.p.k_identifiable_rel_std;
+        let mut var_k = first.cov[0][0];
+        // the first stage's bound is taken at the guessed k: a margin of 2 before giving up
+        if first.rel_std()[0] < 2.0 * threshold {
+            let both = self.fit_once(model, [guess[0], first.d()], bounds, noise)?;
+            if both.rel_std()[0] < threshold {
+                return Ok(both);
+            }
+            var_k = var_k.max(both.cov[0][0]);
         }
         let c = first.cov;
         let var_d = if c[0][0] > 0.0 {
@@ -488,7 +615,7 @@ impl Estimator {
         } else {
             c[1][1]
         };
-        first.cov = [[c[0][0].max(both.cov[0][0]), 0.0], [0.0, var_d]];
+        first.cov = [[var_k, 0.0], [0.0, var_d]];
         Ok(first)
     }
 
@@ -500,8 +627,39 @@ impl Estimator {
 
     /// The drill-end force reconstructed for the last blow \[N\].
     pub fn incident_force(&self) -> &[f64] {
-        &self.model.force
+        self.model.force()
     }
+}
+
+/// The row of gauge `gauge`'s strain in `model`.
+fn gauge_row(
+    model: &crate::drill_string::ReducedString,
+    gauge: usize,
+) -> Result<usize, ModelError> {
+    model
+        .output_index(&format!("string.gauge_{gauge}.strain"))
+        .ok_or_else(|| ModelError::ParamOutOfRange {
+            name: "estimator.gauge".into(),
+            value: gauge as f64,
+            allowed: "the string model must have this gauge".into(),
+        })
+}
+
+/// The axial family of `string` alone (the gauge strain does not depend on the others: the
+/// families are decoupled), stepped every `dt_s`: the estimator's reference model.
+fn axial_model(
+    string: &DrillStringParams,
+    dt_s: f64,
+) -> Result<crate::drill_string::ReducedString, ModelError> {
+    let mut sp = string.clone();
+    sp.time_step_s = dt_s;
+    let axial = match sp.modes.selection {
+        ModeSelection::PerFamily => sp.modes.axial,
+        ModeSelection::Lowest => DrillStringModel::new(&sp)?.reduced.kept_counts()[0],
+    };
+    sp.modes.selection = ModeSelection::PerFamily;
+    (sp.modes.axial, sp.modes.lateral, sp.modes.roll) = (axial, 0, 0);
+    Ok(DrillStringModel::new(&sp)?.reduced)
 }
 
 /// Runs the estimator over a whole signal sampled every `sample_period_s`.
@@ -511,26 +669,45 @@ pub fn estimate_signal(
     strain: &[f64],
     p: &EstimatorParams,
 ) -> Result<Vec<BlowEstimate>, SimError> {
-    let mut est = Estimator::new(string, sample_period_s, p)?;
-    let need = est.geo.record_steps + est.finder_quiet();
+    p.validate()?;
+    let geo = BlowGeometry::new(string, p.gauge, sample_period_s, p.max_sample_period_s)?;
+    check_length(
+        strain.len(),
+        geo.record_steps + quiet_steps(p, sample_period_s),
+    )?;
+    Estimator::new(string, sample_period_s, p)?.run(strain)
+}
+
+fn check_length(len: usize, need: usize) -> Result<(), ModelError> {
     check_param(
         "signal length [samples]",
-        strain.len() as f64,
-        strain.len() >= need,
+        len as f64,
+        len >= need,
         &format!("a blow needs at least {need} samples (quiet part and record)"),
-    )?;
-    let mut out = Vec::new();
-    for &s in strain {
-        if let Some(b) = est.push(s)? {
-            out.push(b);
+    )
+}
+
+fn quiet_steps(p: &EstimatorParams, dt_s: f64) -> usize {
+    ((p.quiet_s / dt_s).round() as usize).max(8)
+}
+
+impl Estimator {
+    /// Feeds a whole signal; returns the estimates of the blows whose records close in it.
+    pub fn run(&mut self, strain: &[f64]) -> Result<Vec<BlowEstimate>, SimError> {
+        check_length(strain.len(), self.geo.record_steps + self.finder_quiet())?;
+        let mut out = Vec::new();
+        for &s in strain {
+            if let Some(b) = self.push(s)? {
+                out.push(b);
+            }
         }
+        Ok(out)
     }
-    Ok(out)
 }
 
 impl Estimator {
     fn finder_quiet(&self) -> usize {
-        ((self.p.quiet_s / self.geo.dt_s).round() as usize).max(8)
+        quiet_steps(&self.p, self.geo.dt_s)
     }
 
     /// Samples the finder needs before a blow's front (quiet part and record lead): a signal
