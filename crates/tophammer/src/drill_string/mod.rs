@@ -30,6 +30,7 @@ pub mod modal;
 pub mod model;
 pub mod params;
 pub mod reduced;
+pub mod wave;
 
 pub use assembly::{AssembledString, FamilyMatrices, Mesh};
 pub use dense::{DenseReducedString, DenseState};
@@ -40,6 +41,7 @@ pub use params::{
     ModeSelection, ModesParams, RayleighParams, SegmentParams,
 };
 pub use reduced::{EnergyTerms, HeldSteps, OutputDef, ReducedString, StringInputs, StringState};
+pub use wave::{WaveSegment, WaveState, WaveString};
 
 use crate::error::ModelError;
 
