@@ -10,9 +10,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 
-use tophammer::drill_string::DrillStringModel;
+use tophammer::drill_string::{DrillStringModel, StringModel, StringModelKind, WaveString};
 use tophammer::hydraulics::runner::{circuit_channels, run_circuits_into, CircuitScenario};
-use tophammer::impact::{run_impact, IMPACT_GROUP};
+use tophammer::impact::{run_impact_on, ImpactString, ImpactSummary, IMPACT_GROUP};
 use tophammer::plot::{line_plot_streamed, StreamedPanel, StreamedSeries};
 use tophammer::record::{Columns, Recorder, ResultsDir, RunStatus};
 use tophammer::scenario::Scenario;
@@ -320,15 +320,34 @@ fn finish_run<S: serde::Serialize>(
     Ok(summary)
 }
 
-fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
-    let sc = load(a)?;
-    let name = sc.display_name(&a.scenario);
-    let model = DrillStringModel::new(&sc.drill_string)
-        .with_context(|| format!("{}: building the drill string", a.scenario.display()))?;
+/// The results folder of `impact` and the blow on the string model `s`.
+fn impact_on<S: ImpactString>(
+    s: &S,
+    sc: &Scenario,
+    o: &OutArgs,
+) -> Result<(ResultsDir, Result<ImpactSummary, SimError>)> {
     interrupt::stoppable();
     let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
     let stop = interrupt::stop_flag();
-    let result = run_impact(&model, &sc.impact, dir.recorder(), Some(stop));
+    let result = run_impact_on(s, &sc.impact, dir.recorder(), Some(stop));
+    Ok((dir, result))
+}
+
+fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
+    let sc = load(a)?;
+    let name = sc.display_name(&a.scenario);
+    let building = || format!("{}: building the drill string", a.scenario.display());
+    let result = match sc.drill_string.model {
+        StringModelKind::FeModal => {
+            let model = DrillStringModel::new(&sc.drill_string).with_context(building)?;
+            impact_on(&model.reduced, &sc, o)?
+        }
+        StringModelKind::Wave => {
+            let model = WaveString::new(&sc.drill_string).with_context(building)?;
+            impact_on(&model, &sc, o)?
+        }
+    };
+    let (dir, result) = result;
     let out = o.out.clone();
     let summary = finish_run(
         dir,
@@ -497,8 +516,26 @@ fn build_drill(a: &ScenarioArgs, sc: &Scenario) -> Result<Drill> {
 
 fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
     let sc = load(a)?;
+    match sc.drill_string.model {
+        StringModelKind::FeModal => drill_on(a, o, quiet, &sc, build_drill(a, &sc)?),
+        StringModelKind::Wave => {
+            let drill = sc
+                .wave_drill()
+                .with_context(|| format!("{}: building the drill", a.scenario.display()))?;
+            drill_on(a, o, quiet, &sc, drill)
+        }
+    }
+}
+
+/// `tophammer run` on the drill `drill` of `sc`, whichever its string model.
+fn drill_on<S: StringModel>(
+    a: &ScenarioArgs,
+    o: &OutArgs,
+    quiet: bool,
+    sc: &Scenario,
+    drill: Drill<S>,
+) -> Result<()> {
     let name = sc.display_name(&a.scenario);
-    let drill = build_drill(a, &sc)?;
     interrupt::stoppable();
     let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
     let stop = interrupt::stop_flag();

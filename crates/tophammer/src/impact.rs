@@ -17,7 +17,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::drill_string::{DrillStringModel, StringInputs};
+use crate::drill_string::{
+    DrillStringModel, ReducedString, StringInputs, StringModel, StringState, WaveState, WaveString,
+};
 use crate::error::{all_of, check_param, check_positive, ConfigError, ModelError, SimError};
 use crate::files::resolve_path;
 use crate::record::{Recorder, StopFlag};
@@ -273,22 +275,64 @@ pub struct ImpactSummary {
 /// The name of the recording group of [`run_impact`].
 pub const IMPACT_GROUP: &str = "string";
 
-/// Simulates one pulse and records every string output plus the drill-end force in group
-/// [`IMPACT_GROUP`]. Stops early (and says so in the summary) when `stop` is raised.
+/// What [`run_impact_on`] needs of a string model beyond stepping it: its channels and the
+/// energy it stores.
+pub trait ImpactString: StringModel {
+    /// Name and unit of every output, in index order.
+    fn channels(&self) -> Vec<(String, String)>;
+    /// Kinetic plus strain energy in the string (with the boundary spring's) \[J\].
+    fn stored_energy_j(&self, state: &Self::State, inputs: &StringInputs) -> f64;
+}
+
+impl ImpactString for ReducedString {
+    fn channels(&self) -> Vec<(String, String)> {
+        let o = self.outputs().iter();
+        o.map(|o| (o.name.clone(), o.unit.clone())).collect()
+    }
+    fn stored_energy_j(&self, state: &StringState, inputs: &StringInputs) -> f64 {
+        let e = self.energy(state, inputs);
+        e.kinetic_j + e.potential_j
+    }
+}
+
+impl ImpactString for WaveString {
+    fn channels(&self) -> Vec<(String, String)> {
+        let o = self.outputs().iter();
+        o.map(|o| (o.name.clone(), o.unit.clone())).collect()
+    }
+    fn stored_energy_j(&self, state: &WaveState, _inputs: &StringInputs) -> f64 {
+        let (kinetic, strain) = self.energy(state);
+        kinetic + strain
+    }
+}
+
+/// Simulates one pulse on the reduced string of `model` ([`run_impact_on`]).
 pub fn run_impact(
     model: &DrillStringModel,
     params: &ImpactParams,
     recorder: &mut Recorder,
     stop: Option<&StopFlag>,
 ) -> Result<ImpactSummary, SimError> {
-    let s = &model.reduced;
+    run_impact_on(&model.reduced, params, recorder, stop)
+}
+
+/// Simulates one pulse on the string model `s` and records every string output plus the
+/// drill-end force in group [`IMPACT_GROUP`]. Stops early (and says so in the summary) when
+/// `stop` is raised.
+pub fn run_impact_on<S: ImpactString>(
+    s: &S,
+    params: &ImpactParams,
+    recorder: &mut Recorder,
+    stop: Option<&StopFlag>,
+) -> Result<ImpactSummary, SimError> {
     let dt = s.dt();
     let group = recorder.add_group(IMPACT_GROUP, params.sample_period_s)?;
     recorder.add_channel(group, "string.drill_end.force", "N")?;
-    for o in s.outputs() {
-        recorder.add_channel(group, &o.name, &o.unit)?;
+    let channels = s.channels();
+    for (name, unit) in &channels {
+        recorder.add_channel(group, name, unit)?;
     }
-    let n_out = s.outputs().len();
+    let n_out = channels.len();
     let mut values = vec![0.0; n_out + 1];
     let idx = |name: &str| {
         s.output_index(name)
@@ -300,6 +344,12 @@ pub fn run_impact(
         idx("string.bit.boundary_force"),
     );
     let i_stress = s.output_index("string.gauge_0.stress");
+    let outputs_into = |st: &S::State, inputs: &StringInputs, out: &mut [f64]| {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = s.output(st, inputs, i);
+        }
+    };
+    let time = |st: &S::State| S::steps_taken(st) as f64 * dt;
     let mut st = s.zero_state();
     let n_steps = (params.duration_s / dt).round() as u64;
     let mut sum = ImpactSummary::default();
@@ -308,7 +358,7 @@ pub fn run_impact(
     let mut inputs = StringInputs::default();
     // record the initial state
     values[0] = 0.0;
-    s.outputs_into(&st, &inputs, &mut values[1..]);
+    outputs_into(&st, &inputs, &mut values[1..]);
     recorder.record_if_due(group, 0.0, &values)?;
     for k in 0..n_steps {
         if stop.is_some_and(StopFlag::is_stop_requested) {
@@ -318,14 +368,14 @@ pub fn run_impact(
         let f = params.pulse.force((k as f64 + 0.5) * dt);
         inputs.drill_axial_force_n = f;
         s.step(&mut st, &inputs);
-        let t = s.time(&st);
-        s.outputs_into(&st, &inputs, &mut values[1..]);
+        let t = time(&st);
+        outputs_into(&st, &inputs, &mut values[1..]);
         values[0] = f;
         let y = &values[1..];
         if let Some((i, v)) = y.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(SimError::NonFinite {
                 subsystem: "drill_string".into(),
-                quantity: s.outputs()[i].name.clone(),
+                quantity: channels[i].0.clone(),
                 value: *v,
                 t,
             });
@@ -341,15 +391,14 @@ pub fn run_impact(
         recorder.record_if_due(group, t, &values)?;
         sum.steps = k + 1;
     }
-    let e = s.energy(&st, &inputs);
-    sum.string_energy_end_j = e.kinetic_j + e.potential_j;
+    sum.string_energy_end_j = s.stored_energy_j(&st, &inputs);
     sum.rayleigh_dissipated_j = sum.blow_energy_j - sum.rock_energy_j - sum.string_energy_end_j;
     sum.rock_energy_fraction = if sum.blow_energy_j != 0.0 {
         sum.rock_energy_j / sum.blow_energy_j
     } else {
         0.0
     };
-    sum.simulated_s = s.time(&st);
+    sum.simulated_s = time(&st);
     Ok(sum)
 }
 

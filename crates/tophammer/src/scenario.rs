@@ -27,7 +27,7 @@ use toml::de::{DeTable, DeValue};
 
 use crate::control::Controller;
 use crate::drill_string::DrillStringParams;
-use crate::drill_string::{DrillStringModel, StringModel};
+use crate::drill_string::{DrillStringModel, StringModel, StringModelKind, WaveString};
 use crate::error::SimError;
 use crate::error::{ConfigError, ModelError};
 use crate::hydraulics::runner::CircuitScenario;
@@ -39,7 +39,7 @@ use crate::record::OutputFormats;
 use crate::record::{Recorder, StopFlag};
 use crate::rock::RockModel;
 use crate::rock::{RockModelParams, RockProfile};
-use crate::simulator::{Drill, DrillState, DrillSummary, DrillingParams};
+use crate::simulator::{Drill, DrillState, DrillSummary, DrillingParams, StateOf};
 
 /// Name and description of a scenario.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -697,9 +697,32 @@ impl Scenario {
     /// The coupled drill of the scenario: its `[drill_string]` model, `[circuits.params]`,
     /// `[percussion]`, `[rock]`, `[rock_profile]`, `[drilling]` (checked; the drill keeps its
     /// coupling) and the sensors of `[controller.sensors]`.
+    /// Refused with `drill_string.model = "wave"` (use [`Scenario::wave_drill`]).
     pub fn drill(&self) -> Result<Drill, ModelError> {
+        self.refuse_model(StringModelKind::FeModal, "Scenario::wave_drill")?;
         let model = DrillStringModel::new(&self.drill_string)?;
         self.drill_on(model.reduced.clone(), &model)
+    }
+
+    /// [`Scenario::drill`] on the wave string ([`WaveString`]); refused unless
+    /// `drill_string.model = "wave"`.
+    pub fn wave_drill(&self) -> Result<Drill<WaveString>, ModelError> {
+        self.refuse_model(StringModelKind::Wave, "Scenario::drill")?;
+        let model = DrillStringModel::new(&self.drill_string)?;
+        self.drill_on(WaveString::new(&self.drill_string)?, &model)
+    }
+
+    /// An error unless `drill_string.model` is `kind`, naming the function `other` to call.
+    fn refuse_model(&self, kind: StringModelKind, other: &str) -> Result<(), ModelError> {
+        let m = self.drill_string.model;
+        crate::error::check_param(
+            "drill_string.model",
+            (m == StringModelKind::Wave) as u8 as f64,
+            m == kind,
+            &format!(
+                "0 = \"fe_modal\", 1 = \"wave\"; this builds the drill on {kind:?}: call {other} for {m:?}"
+            ),
+        )
     }
 
     /// [`Scenario::drill`] on the string model `string` built from `model` (e.g. the dense
@@ -746,14 +769,14 @@ impl Scenario {
     }
 
     /// [`Scenario::run`] on `drill`, built from this scenario ([`Scenario::drill`]).
-    pub fn run_on(
+    pub fn run_on<S: StringModel>(
         &self,
-        drill: &Drill,
+        drill: &Drill<S>,
         rec: &mut Recorder,
         user: Option<&mut dyn Controller>,
         stop: Option<&StopFlag>,
         progress: impl FnMut(f64),
-    ) -> Result<(DrillSummary, DrillState), SimError> {
+    ) -> Result<(DrillSummary, StateOf<S, crate::rock::BitContact>), SimError> {
         let mut state = drill.initial_state()?;
         let mut builtin = self.controller()?;
         let ctrl: Option<&mut dyn Controller> = match user {

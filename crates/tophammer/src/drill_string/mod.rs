@@ -38,7 +38,7 @@ pub use modal::{ModeInfo, StringModes};
 pub use model::{SpanVisitor, StringModel};
 pub use params::{
     BoundaryParams, DrillEndSupport, DrillStringParams, Family, LateralElement, LateralParams,
-    ModeSelection, ModesParams, RayleighParams, SegmentParams,
+    ModeSelection, ModesParams, RayleighParams, SegmentParams, StringModelKind,
 };
 pub use reduced::{EnergyTerms, HeldSteps, OutputDef, ReducedString, StringInputs, StringState};
 pub use wave::{WaveSegment, WaveState, WaveString};

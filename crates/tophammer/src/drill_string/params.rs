@@ -449,10 +449,25 @@ impl Default for ModesParams {
     }
 }
 
+/// Which model of the string `impact`, `run` and `sweep` step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StringModelKind {
+    /// The finite-element string reduced to modes and stepped exactly (section III).
+    #[default]
+    FeModal,
+    /// The axial string as travelling waves (method of characteristics,
+    /// [`WaveString`](super::WaveString)): exact for the continuous rod, lateral and roll
+    /// motion not modelled.
+    Wave,
+}
+
 /// All parameters of the drill string.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DrillStringParams {
+    /// The string model: the FE modal string (the paper's, the default) or the wave string.
+    pub model: StringModelKind,
     /// The drill rod, from the drill (shank) end. A partial table changes only the keys given;
     /// the others are the paper's rod.
     #[serde(deserialize_with = "partial_rod")]
@@ -481,6 +496,7 @@ pub struct DrillStringParams {
 impl Default for DrillStringParams {
     fn default() -> Self {
         Self {
+            model: StringModelKind::FeModal, // the paper's model
             rod: SegmentParams::paper_rod(),
             bit: SegmentParams::paper_bit(),
             boundary: BoundaryParams::default(),

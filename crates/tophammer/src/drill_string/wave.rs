@@ -232,13 +232,13 @@ impl WaveString {
         params.validate()?;
         let r = params.rayleigh;
         check_param(
-            "drill_string.rayleigh.alpha_per_s",
+            "rayleigh.alpha_per_s",
             r.alpha_per_s,
             r.alpha_per_s == 0.0,
             "must be 0 with drill_string.model = \"wave\" (Rayleigh damping is not modelled by the wave string yet)",
         )?;
         check_param(
-            "drill_string.rayleigh.beta_s",
+            "rayleigh.beta_s",
             r.beta_s,
             r.beta_s == 0.0,
             "must be 0 with drill_string.model = \"wave\" (Rayleigh damping is not modelled by the wave string yet)",
