@@ -168,11 +168,15 @@ fn a_dashpot_end_reflects_d_minus_z_over_d_plus_z() {
 /// cells hold the mean of `b` over each step, which the closed form gives exactly.
 #[test]
 fn a_spring_end_turns_a_step_wave_from_free_to_rigid_reflection() {
-    let rod = steel(3.1, 17e-4);
+    // a rod of whole steps, so that the gauge's place is not rescaled
+    let cdt = steel(1.0, 17e-4).wave_speed() * 1e-6;
+    let rod = steel(599.0 * cdt, 17e-4);
     let z = rod.impedance();
     let tau = 50e-6;
     let k = z / tau;
-    let s = string(rod.clone(), steel(0.15, 17e-4), k, 0.0, &[1.0]);
+    // the gauge at the centre of a cell (cell 193 of the rod): it reads that cell alone
+    let x = 193.5 * rod.wave_speed() * 1e-6;
+    let s = string(rod.clone(), steel(0.15, 17e-4), k, 0.0, &[x]);
     let f = 1e5;
     let dt = s.dt();
     let n = 1800;
@@ -186,7 +190,7 @@ fn a_spring_end_turns_a_step_wave_from_free_to_rigid_reflection() {
         .position(|&y| (y - plateau).abs() > 1e-6 * plateau.abs() && y != 0.0)
         .expect("the reflection arrives");
     let len: f64 = s.segments().iter().map(|g| g.grid_length).sum();
-    let expected = (2.0 * len - 1.0) / rod.wave_speed();
+    let expected = (2.0 * len - x) / rod.wave_speed();
     assert_close(
         "reflection arrival [s]",
         (first + 1) as f64 * dt,
@@ -195,7 +199,7 @@ fn a_spring_end_turns_a_step_wave_from_free_to_rigid_reflection() {
     );
     let mut worst: f64 = 0.0;
     // until the reflection, reflected again at the drill end, passes the gauge: 2 x/c later
-    let window = (2.0 * 1.0 / rod.wave_speed() / dt) as usize - 1;
+    let window = (2.0 * x / rod.wave_speed() / dt) as usize - 1;
     for j in 0..window {
         let (t0, t1) = (j as f64 * dt, (j + 1) as f64 * dt);
         // mean of A (1 - 2 e^(-t/tau)) over [t0, t1]

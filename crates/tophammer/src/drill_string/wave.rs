@@ -59,8 +59,11 @@
 //!   ```
 //!   and the emitted wave is `b_out` with the mean `u_b` (its mean over the step). The
 //!   spring's displacement `u_b` is state.
-//! - A gauge at `x` reads `N/(E A)` (strain) or `N/A` (stress) of the cell it lies in (the mean
-//!   of the two cells at a cell boundary): exact for the piecewise-constant waves.
+//! - A gauge at `x` reads `N/(E A)` (strain) or `N/A` (stress), `N` the sum of the two waves
+//!   interpolated linearly between the two nearest cell centres: a cell holds a wave's mean
+//!   over a step, its value at the cell's centre to second order, so the gauge is second-order
+//!   accurate in its position like the FE string's (which interpolates between element
+//!   centres). Exact where the waves are constant over the two cells.
 //!
 //! Everything is linear in the state and the inputs, so states superpose
 //! ([`WaveString::add_scaled`], aligning the rings by the step counts).
@@ -326,22 +329,22 @@ impl WaveString {
         out
     }
 
-    /// The segment and cells a gauge at `x` (from the drill end, on the given lengths) reads:
-    /// its place in the segment scaled to the grid length; one cell, or the two at a cell
-    /// boundary.
+    /// The segment, cells and weights a gauge at `x` (from the drill end, on the given
+    /// lengths) reads: its place in the segment scaled to the grid length, the linear
+    /// interpolation between the two nearest cell centres (a cell holds its wave's mean over
+    /// a step: the value at its centre to second order), the nearest cell within half a cell
+    /// of an end.
     fn gauge_cells(&self, x: f64) -> (usize, [usize; 2], [f64; 2]) {
         let mut x0 = 0.0;
         let last = self.segments.len() - 1;
         for (i, s) in self.segments.iter().enumerate() {
             if x <= x0 + s.length || i == last {
                 let p = ((x - x0) / s.length).clamp(0.0, 1.0) * s.steps as f64;
-                let c = (p.floor() as usize).min(s.steps - 1);
-                let at_boundary = p == p.floor() && c > 0 && (p as usize) < s.steps;
-                return if at_boundary {
-                    (i, [c - 1, c], [0.5, 0.5])
-                } else {
-                    (i, [c, c], [1.0, 0.0])
-                };
+                let q = (p - 0.5).clamp(0.0, (s.steps - 1) as f64);
+                let c0 = (q.floor() as usize).min(s.steps - 1);
+                let c1 = (c0 + 1).min(s.steps - 1);
+                let t = q - c0 as f64;
+                return (i, [c0, c1], [1.0 - t, t]);
             }
             x0 += s.length;
         }
