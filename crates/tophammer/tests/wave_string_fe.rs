@@ -1,12 +1,13 @@
 //! The FE string converges to the wave string as its mesh is refined (issue 20): every axial
 //! mode kept, rod and bit lengths whole numbers of `c dt` (so the wave string rounds
-//! nothing), the default impact pulse (20 us ramps) on the paper's boundary, undamped. The
+//! nothing), a smooth pulse and the default impact pulse (20 us ramps) on the paper's
+//! boundary, undamped and with Table I's damping. The
 //! difference at the gauge and at the bit falls at second order in the element length (the
 //! FE's dispersion error, `docs/model/dispersion.md`).
 
 use tophammer::drill_string::{
-    BoundaryParams, DrillStringModel, DrillStringParams, ModeSelection, ModesParams, SegmentParams,
-    StringInputs, StringModel, WaveString,
+    BoundaryParams, DrillStringModel, DrillStringParams, ModeSelection, ModesParams,
+    RayleighParams, SegmentParams, StringInputs, StringModel, WaveString,
 };
 use tophammer::impact::PulseSpec;
 #[path = "wave_support.rs"]
@@ -18,8 +19,8 @@ const ROD_STEPS: f64 = 599.0;
 const BIT_STEPS: f64 = 29.0;
 
 /// The paper's string with lengths on the wave grid, `n_rod` rod elements (the bit's in
-/// proportion, 4 per 90), every axial mode, the paper's boundary, no damping.
-fn params(n_rod: usize) -> DrillStringParams {
+/// proportion, 4 per 90), every axial mode, the paper's boundary, Table I's damping or none.
+fn params(n_rod: usize, damped: bool) -> DrillStringParams {
     let rod = SegmentParams::paper_rod();
     let cdt = rod.wave_speed() * 1e-6;
     let n_bit = n_rod * 4 / 90;
@@ -35,7 +36,11 @@ fn params(n_rod: usize) -> DrillStringParams {
             ..SegmentParams::paper_bit()
         },
         boundary: BoundaryParams::default(),
-        rayleigh: no_damping(),
+        rayleigh: if damped {
+            RayleighParams::default()
+        } else {
+            no_damping()
+        },
         static_axial_force_n: 0.0,
         modes: ModesParams {
             selection: ModeSelection::PerFamily,
@@ -90,8 +95,13 @@ fn rms_rel(a: &[f64], b: &[f64]) -> f64 {
 const CHANNELS: [&str; 2] = ["string.gauge_0.stress", "string.bit.displacement"];
 
 /// The FE string's difference from the wave string on each channel, for `n_rod` elements.
-fn difference(n_rod: usize, pulses: &[(PulseSpec, Vec<Vec<f64>>)], n: usize) -> Vec<[f64; 2]> {
-    let fe = DrillStringModel::new(&params(n_rod)).unwrap();
+fn difference(
+    n_rod: usize,
+    damped: bool,
+    pulses: &[(PulseSpec, Vec<Vec<f64>>)],
+    n: usize,
+) -> Vec<[f64; 2]> {
+    let fe = DrillStringModel::new(&params(n_rod, damped)).unwrap();
     pulses
         .iter()
         .map(|(p, wave)| {
@@ -102,30 +112,35 @@ fn difference(n_rod: usize, pulses: &[(PulseSpec, Vec<Vec<f64>>)], n: usize) -> 
 }
 
 /// The differences of the FE string from the wave string at `levels` (rod elements), for
-/// the smooth pulse and the default trapezoid: `[pulse][level][channel]`, printed with rates.
-fn convergence(levels: &[usize]) -> Vec<Vec<[f64; 2]>> {
+/// `pulses` (damped or not): `[pulse][level][channel]`, printed.
+fn convergence(levels: &[usize], damped: bool, pulses: &[(&str, PulseSpec)]) -> Vec<Vec<[f64; 2]>> {
     // one round trip and a half (the reflection from the bit back at the gauge)
     let n = 1000;
-    let wave = WaveString::new(&params(90)).unwrap();
-    let pulses: Vec<(PulseSpec, Vec<Vec<f64>>)> = [smooth_pulse(), PulseSpec::default()]
-        .into_iter()
+    let wave = WaveString::new(&params(90, damped)).unwrap();
+    let names: Vec<&str> = pulses.iter().map(|p| p.0).collect();
+    let pulses: Vec<(PulseSpec, Vec<Vec<f64>>)> = pulses
+        .iter()
+        .map(|p| p.1.clone())
         .map(|p| {
             let w = response(&wave, &p, n, &CHANNELS);
             (p, w)
         })
         .collect();
-    let by_level: Vec<Vec<[f64; 2]>> = levels.iter().map(|&m| difference(m, &pulses, n)).collect();
+    let by_level: Vec<Vec<[f64; 2]>> = levels
+        .iter()
+        .map(|&m| difference(m, damped, &pulses, n))
+        .collect();
     let d: Vec<Vec<[f64; 2]>> = (0..pulses.len())
         .map(|p| by_level.iter().map(|l| l[p]).collect())
         .collect();
-    for (pulse, dp) in ["smooth", "trapezoid"].iter().zip(&d) {
+    for (pulse, dp) in names.iter().zip(&d) {
         for (c, name) in CHANNELS.iter().enumerate() {
             let row: Vec<String> = levels
                 .iter()
                 .zip(dp)
                 .map(|(m, e)| format!("{m}: {:.3e}", e[c]))
                 .collect();
-            println!("{pulse} {name}: {}", row.join(", "));
+            println!("{pulse} (damped: {damped}) {name}: {}", row.join(", "));
         }
     }
     d
@@ -138,7 +153,11 @@ fn rate(d: &[[f64; 2]], i: usize, c: usize) -> f64 {
 
 #[test]
 fn the_fe_string_converges_to_the_wave_string_at_second_order() {
-    let d = convergence(&[90, 180, 360]);
+    let pulses = [
+        ("smooth", smooth_pulse()),
+        ("trapezoid", PulseSpec::default()),
+    ];
+    let d = convergence(&[90, 180, 360], false, &pulses);
     let (smooth, trapezoid) = (&d[0], &d[1]);
     for (c, name) in CHANNELS.iter().enumerate() {
         // a smooth pulse: the FE's dispersion error is second order in h (measured 1.99 and
@@ -172,12 +191,26 @@ fn the_fe_string_converges_to_the_wave_string_at_second_order() {
 #[test]
 #[ignore]
 fn the_finest_mesh_continues_the_second_order() {
-    let d = convergence(&[360, 720]);
+    let d = convergence(&[360, 720], false, &[("smooth", smooth_pulse())]);
     for (c, name) in CHANNELS.iter().enumerate() {
         let r = rate(&d[0], 1, c);
         assert!(
             r >= 1.8,
             "smooth pulse, {name}: rate 360 -> 720 elements {r:.2}, expected 2 (at least 1.8)"
+        );
+    }
+}
+
+/// With Table I's Rayleigh damping (the wave string's loss filters against the FE string's
+/// `alpha M + beta K`), the smooth pulse: the difference falls at second order too.
+#[test]
+fn the_damped_fe_string_converges_to_the_damped_wave_string() {
+    let d = convergence(&[90, 180, 360], true, &[("smooth", smooth_pulse())]);
+    for (c, name) in CHANNELS.iter().enumerate() {
+        let r = rate(&d[0], 2, c);
+        assert!(
+            r >= 1.8,
+            "damped, smooth pulse, {name}: rate 180 -> 360 elements {r:.2}, expected 2 (at least 1.8)"
         );
     }
 }

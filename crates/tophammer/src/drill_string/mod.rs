@@ -31,6 +31,7 @@ pub mod model;
 pub mod params;
 pub mod reduced;
 pub mod wave;
+pub mod wave_loss;
 
 pub use assembly::{AssembledString, FamilyMatrices, Mesh};
 pub use dense::{DenseReducedString, DenseState};

@@ -68,18 +68,22 @@
 //! Everything is linear in the state and the inputs, so states superpose
 //! ([`WaveString::add_scaled`], aligning the rings by the step counts).
 //!
-//! Rayleigh damping and the torsional family are not modelled here (docs/model/wave.md): the
-//! rod is lossless between its ends.
+//! Rayleigh damping (eq. 21) is the continuous rod's, applied by a loss filter
+//! ([`LossKernel`], `wave_loss.rs`) where a wave is read: at each segment end over the
+//! segment's length, at a gauge over its distance from either end; the cells hold the waves
+//! as they entered. Undamped, the filters are the identity. The torsional family is not
+//! modelled (docs/model/wave.md).
 
 use serde::{Deserialize, Serialize};
 
 use super::model::{NoHeld, SpanVisitor, StringModel};
-use super::params::{BoundaryParams, DrillStringParams, SegmentParams};
+use super::params::{BoundaryParams, DrillStringParams, RayleighParams, SegmentParams};
 use super::reduced::StringInputs;
-use crate::error::{check_param, ModelError};
+use super::wave_loss::LossKernel;
+use crate::error::ModelError;
 
 /// One uniform segment on the grid: its transit in steps and its wave constants.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct WaveSegment {
     /// n: transit time in steps (the rounded length over `c dt`).
     pub steps: usize,
@@ -93,26 +97,51 @@ pub struct WaveSegment {
     pub grid_length: f64,
     /// The length given \[m\].
     pub length: f64,
+    /// The loss filter over the segment's length (Rayleigh damping; the identity without).
+    pub exit: LossKernel,
     /// First slot of the right-going ring in the state (the left-going ring follows).
     offset: usize,
+    /// Length of each ring: the transit, one, and the history the filters read behind it.
+    ring: usize,
 }
 
 impl WaveSegment {
-    fn new(p: &SegmentParams, dt: f64, offset: usize) -> Self {
+    fn new(p: &SegmentParams, r: &RayleighParams, dt: f64) -> Self {
         let c = p.wave_speed();
         let steps = ((p.length_m / (c * dt)).round() as usize).max(1);
+        let grid_length = steps as f64 * c * dt;
+        let exit = LossKernel::fit(
+            r.alpha_per_s,
+            r.beta_s,
+            c,
+            (grid_length, false),
+            dt,
+            steps - 1,
+        );
         Self {
             steps,
             impedance: p.impedance(),
             axial_stiffness: p.youngs_modulus_pa * p.area_m2,
             area: p.area_m2,
-            grid_length: steps as f64 * c * dt,
+            grid_length,
             length: p.length_m,
-            offset,
+            ring: steps + 1 + exit.behind(),
+            exit,
+            offset: 0,
         }
     }
     fn ring(&self) -> usize {
-        self.steps + 1
+        self.ring
+    }
+    /// The right-going wave at cell age `age` through `kernel` (its ages within the ring).
+    #[inline]
+    fn right_through(&self, w: &[f64], k: u64, age: usize, kernel: &LossKernel) -> f64 {
+        kernel.apply(age, |a| w[self.right(k, a)])
+    }
+    /// The left-going wave at cell age `age` through `kernel`.
+    #[inline]
+    fn left_through(&self, w: &[f64], k: u64, age: usize, kernel: &LossKernel) -> f64 {
+        kernel.apply(age, |a| w[self.left(k, a)])
     }
     /// Slot of the right-going wave of age `age` (emitted `age` steps before step `k`).
     #[inline]
@@ -175,15 +204,69 @@ fn phi12(x: f64) -> (f64, f64) {
     }
 }
 
+/// The segment, cells and weights a gauge at `x` (from the drill end, on the given
+/// lengths) reads: its place in the segment scaled to the grid length, the linear
+/// interpolation between the two nearest cell centres (a cell holds its wave's mean over
+/// a step: the value at its centre to second order), the nearest cell within half a cell
+/// of an end.
+fn gauge_cells(segments: &[WaveSegment], x: f64) -> (usize, [usize; 2], [f64; 2]) {
+    let mut x0 = 0.0;
+    let last = segments.len() - 1;
+    for (i, s) in segments.iter().enumerate() {
+        if x <= x0 + s.length || i == last {
+            let p = ((x - x0) / s.length).clamp(0.0, 1.0) * s.steps as f64;
+            let q = (p - 0.5).clamp(0.0, (s.steps - 1) as f64);
+            let c0 = (q.floor() as usize).min(s.steps - 1);
+            let c1 = (c0 + 1).min(s.steps - 1);
+            let t = q - c0 as f64;
+            return (i, [c0, c1], [1.0 - t, t]);
+        }
+        x0 += s.length;
+    }
+    unreachable!("the last segment takes every x")
+}
+
+/// The loss filters from a segment's two ends to a gauge on cells `cells` (weights `w`) of
+/// segment `s` (parameters `p`): over the gauge's distance from each end on the grid, ahead of
+/// the delay by at most the cells' ages, times `1/(1 + i beta w)`: the gauge reads the elastic
+/// strain, the force's part `E A eps` of `N = E A (eps + beta eps_t)` (as the FE string's
+/// gauge does).
+fn gauge_filters(
+    s: &WaveSegment,
+    p: &SegmentParams,
+    r: &RayleighParams,
+    cells: [usize; 2],
+    w: [f64; 2],
+    dt: f64,
+) -> [LossKernel; 2] {
+    let cdt = p.wave_speed() * dt;
+    let centre = (cells[0] as f64 + 0.5) * w[0] + (cells[1] as f64 + 0.5) * w[1];
+    let (from_start, from_end) = (centre * cdt, (s.steps as f64 - centre) * cdt);
+    let c = p.wave_speed();
+    [
+        LossKernel::fit(r.alpha_per_s, r.beta_s, c, (from_start, true), dt, cells[0]),
+        LossKernel::fit(
+            r.alpha_per_s,
+            r.beta_s,
+            c,
+            (from_end, true),
+            dt,
+            s.steps - 1 - cells[1],
+        ),
+    ]
+}
+
 /// What an output reads.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Reading {
-    /// The force in segment `seg` over cells `cells` (weights `w`), times `scale`.
+    /// The force in segment `seg` over cells `cells` (weights `w`), times `scale`, the waves
+    /// through the loss filters of gauge `gauge` (right-going, left-going).
     Force {
         seg: usize,
         cells: [usize; 2],
         w: [f64; 2],
         scale: f64,
+        gauge: usize,
     },
     BitDisplacement,
     BitVelocity,
@@ -213,6 +296,9 @@ pub struct WaveState {
     u_bit: f64,
     /// u_0: drill-end displacement \[m\].
     u_drill: f64,
+    /// The waves that arrived in the last step at the bit end (right-going) and at the drill
+    /// end (left-going) \[N\].
+    arrived: [f64; 2],
 }
 
 /// The axial drill string as travelling waves in uniform segments (rod, bit).
@@ -225,35 +311,21 @@ pub struct WaveString {
     junctions: Vec<[f64; 4]>,
     bit: BitCoefficients,
     outputs: Vec<WaveOutput>,
+    /// Per gauge: the loss filters from the segment's ends to it (right-going, left-going).
+    gauge_filters: Vec<[LossKernel; 2]>,
     n_slots: usize,
 }
 
 impl WaveString {
-    /// The wave string of `params`: its rod and bit (lengths rounded to whole steps), its
-    /// bit-rock boundary and gauges; Rayleigh damping must be zero (not modelled yet).
+    /// The wave string of `params`: its rod and bit (lengths rounded to whole steps), their
+    /// Rayleigh damping as loss filters, its bit-rock boundary and gauges.
     pub fn new(params: &DrillStringParams) -> Result<Self, ModelError> {
         params.validate()?;
-        let r = params.rayleigh;
-        check_param(
-            "rayleigh.alpha_per_s",
-            r.alpha_per_s,
-            r.alpha_per_s == 0.0,
-            "must be 0 with drill_string.model = \"wave\" (Rayleigh damping is not modelled by the wave string yet)",
-        )?;
-        check_param(
-            "rayleigh.beta_s",
-            r.beta_s,
-            r.beta_s == 0.0,
-            "must be 0 with drill_string.model = \"wave\" (Rayleigh damping is not modelled by the wave string yet)",
-        )?;
         let dt = params.time_step_s;
-        let mut segments = Vec::new();
-        let mut offset = 0;
-        for p in [&params.rod, &params.bit] {
-            let s = WaveSegment::new(p, dt, offset);
-            offset += 2 * s.ring();
-            segments.push(s);
-        }
+        let mut segments: Vec<WaveSegment> = [&params.rod, &params.bit]
+            .into_iter()
+            .map(|p| WaveSegment::new(p, &params.rayleigh, dt))
+            .collect();
         let junctions = segments
             .windows(2)
             .map(|w| {
@@ -264,6 +336,28 @@ impl WaveString {
             .collect();
         let last = segments.last().expect("rod and bit");
         let bit = BitCoefficients::new(&params.boundary, last.impedance, dt);
+        let gauges: Vec<_> = params
+            .gauge_positions_m
+            .iter()
+            .map(|&x| gauge_cells(&segments, x))
+            .collect();
+        let segs = [&params.rod, &params.bit];
+        let gauge_filters: Vec<[LossKernel; 2]> = gauges
+            .iter()
+            .map(|&(i, cells, w)| {
+                gauge_filters(&segments[i], segs[i], &params.rayleigh, cells, w, dt)
+            })
+            .collect();
+        // each ring keeps the history its gauges' filters read too
+        for (&(i, _, _), f) in gauges.iter().zip(&gauge_filters) {
+            let s = &mut segments[i];
+            s.ring = s.ring.max(s.steps + 1 + f[0].behind().max(f[1].behind()));
+        }
+        let mut offset = 0;
+        for s in &mut segments {
+            s.offset = offset;
+            offset += 2 * s.ring;
+        }
         let mut model = Self {
             dt,
             params: params.clone(),
@@ -271,9 +365,10 @@ impl WaveString {
             junctions,
             bit,
             outputs: Vec::new(),
+            gauge_filters,
             n_slots: offset,
         };
-        model.outputs = model.standard_outputs();
+        model.outputs = model.standard_outputs(&gauges);
         Ok(model)
     }
 
@@ -289,10 +384,9 @@ impl WaveString {
 
     /// The gauges' strain and stress, bit and drill-end motion, the boundary force: the FE
     /// model's standard outputs, by the same names.
-    fn standard_outputs(&self) -> Vec<WaveOutput> {
+    fn standard_outputs(&self, gauges: &[(usize, [usize; 2], [f64; 2])]) -> Vec<WaveOutput> {
         let mut out = Vec::new();
-        for (gi, &x) in self.params.gauge_positions_m.iter().enumerate() {
-            let (seg, cells, w) = self.gauge_cells(x);
+        for (gi, &(seg, cells, w)) in gauges.iter().enumerate() {
             let s = &self.segments[seg];
             for (q, unit, scale) in [
                 ("strain", "-", 1.0 / s.axial_stiffness),
@@ -306,6 +400,7 @@ impl WaveString {
                         cells,
                         w,
                         scale,
+                        gauge: gi,
                     },
                 });
             }
@@ -329,28 +424,6 @@ impl WaveString {
         out
     }
 
-    /// The segment, cells and weights a gauge at `x` (from the drill end, on the given
-    /// lengths) reads: its place in the segment scaled to the grid length, the linear
-    /// interpolation between the two nearest cell centres (a cell holds its wave's mean over
-    /// a step: the value at its centre to second order), the nearest cell within half a cell
-    /// of an end.
-    fn gauge_cells(&self, x: f64) -> (usize, [usize; 2], [f64; 2]) {
-        let mut x0 = 0.0;
-        let last = self.segments.len() - 1;
-        for (i, s) in self.segments.iter().enumerate() {
-            if x <= x0 + s.length || i == last {
-                let p = ((x - x0) / s.length).clamp(0.0, 1.0) * s.steps as f64;
-                let q = (p - 0.5).clamp(0.0, (s.steps - 1) as f64);
-                let c0 = (q.floor() as usize).min(s.steps - 1);
-                let c1 = (c0 + 1).min(s.steps - 1);
-                let t = q - c0 as f64;
-                return (i, [c0, c1], [1.0 - t, t]);
-            }
-            x0 += s.length;
-        }
-        unreachable!("the last segment takes every x")
-    }
-
     /// The time step \[s\].
     pub fn dt(&self) -> f64 {
         self.dt
@@ -363,6 +436,7 @@ impl WaveString {
             waves: vec![0.0; self.n_slots],
             u_bit: 0.0,
             u_drill: 0.0,
+            arrived: [0.0; 2],
         }
     }
 
@@ -374,18 +448,6 @@ impl WaveString {
     /// Index of an output by name.
     pub fn output_index(&self, name: &str) -> Option<usize> {
         self.outputs.iter().position(|o| o.name == name)
-    }
-
-    /// The waves arriving at the bit end (right-going) and at the drill end (left-going) in
-    /// the last step of `state`.
-    #[inline]
-    fn last_arrivals(&self, state: &WaveState) -> (f64, f64) {
-        let k = state.step;
-        let (first, last) = (&self.segments[0], &self.segments[self.segments.len() - 1]);
-        (
-            state.waves[last.right(k, last.steps)],
-            state.waves[first.left(k, first.steps)],
-        )
     }
 
     /// Output `i` of `state` with the inputs of its last step.
@@ -400,22 +462,22 @@ impl WaveString {
                 cells,
                 w,
                 scale,
+                gauge,
             } => {
                 let s = &self.segments[seg];
-                let k = state.step;
-                let n = s.steps - 1;
-                let cell = |c: usize| state.waves[s.right(k, c)] + state.waves[s.left(k, n - c)];
+                let [fr, fl] = &self.gauge_filters[gauge];
+                let (k, n, x) = (state.step, s.steps - 1, &state.waves);
+                let cell =
+                    |c: usize| s.right_through(x, k, c, fr) + s.left_through(x, k, n - c, fl);
                 scale * (w[0] * cell(cells[0]) + w[1] * cell(cells[1]))
             }
             Reading::BitDisplacement => state.u_bit,
-            Reading::BitVelocity => bit_velocity(self.last_arrivals(state).0),
-            Reading::BoundaryForce => {
-                b.k * state.u_bit + b.d * bit_velocity(self.last_arrivals(state).0)
-            }
+            Reading::BitVelocity => bit_velocity(state.arrived[0]),
+            Reading::BoundaryForce => b.k * state.u_bit + b.d * bit_velocity(state.arrived[0]),
             Reading::DrillDisplacement => state.u_drill,
             Reading::DrillVelocity => {
                 let z = self.segments[0].impedance;
-                (inputs.drill_axial_force_n + 2.0 * self.last_arrivals(state).1) / z
+                (inputs.drill_axial_force_n + 2.0 * state.arrived[1]) / z
             }
         }
     }
@@ -436,11 +498,12 @@ impl WaveString {
         let w = &mut state.waves;
         let segs = &self.segments;
         // arrivals in this step: emitted n - 1 steps before the step started
-        let arrive_right = |w: &[f64], s: &WaveSegment| w[s.right(k, s.steps - 1)];
-        let arrive_left = |w: &[f64], s: &WaveSegment| w[s.left(k, s.steps - 1)];
+        let arrive_right = |w: &[f64], s: &WaveSegment| s.right_through(w, k, s.steps - 1, &s.exit);
+        let arrive_left = |w: &[f64], s: &WaveSegment| s.left_through(w, k, s.steps - 1, &s.exit);
         // drill end
         let s0 = &segs[0];
         let b_in = arrive_left(w, s0);
+        state.arrived[1] = b_in;
         let f = inputs.drill_axial_force_n;
         w[s0.right(next, 0)] = -f - b_in;
         state.u_drill += self.dt * (f + 2.0 * b_in) / s0.impedance;
@@ -455,6 +518,7 @@ impl WaveString {
         // bit end: the local equation solved exactly over the step
         let sb = &segs[segs.len() - 1];
         let a_in = arrive_right(w, sb);
+        state.arrived[0] = a_in;
         let b = &self.bit;
         let (z, fx) = (sb.impedance, inputs.bit_axial_force_n);
         let r = (fx - 2.0 * a_in - b.k * state.u_bit) * b.inv_zd;
@@ -477,6 +541,9 @@ impl WaveString {
         }
         state.u_bit += delta * other.u_bit;
         state.u_drill += delta * other.u_drill;
+        for (a, b) in state.arrived.iter_mut().zip(other.arrived) {
+            *a += delta * b;
+        }
     }
 
     /// Kinetic and strain energy in the string, the rock spring's included \[J\]: per cell of
