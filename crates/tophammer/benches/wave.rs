@@ -2,8 +2,8 @@
 //! for rods of 3.1 m and 31 m (the wave string's cost must not grow with the length), and the
 //! coupled paper scenario on either model in the same run, the gauge at 1 MHz.
 //!
-//! Run: `cargo bench -p tophammer --bench wave`. Both models undamped (the wave string has no
-//! Rayleigh damping yet), so that they run the same physics. For the coupled runs divan's
+//! Run: `cargo bench -p tophammer --bench wave`. Both models with Table I's damping (the wave
+//! string's loss filters: about 600 taps read at each rod end per step). For the coupled runs divan's
 //! throughput in `Mitem/s` (one item per simulated microsecond) is the real-time factor; one
 //! core.
 
@@ -25,13 +25,11 @@ fn main() {
 const RODS: [f64; 2] = [3.1, 31.0];
 
 /// The paper's string with a rod of `rod_m` (elements in proportion for the FE string: 90 per
-/// 3.1 m), undamped.
+/// 3.1 m), Table I's damping.
 fn params(rod_m: f64) -> DrillStringParams {
     let mut p = DrillStringParams::default();
     p.rod.length_m = rod_m;
     p.rod.n_elements = (90.0 * rod_m / 3.1).round() as usize;
-    p.rayleigh.alpha_per_s = 0.0;
-    p.rayleigh.beta_s = 0.0;
     p
 }
 
@@ -98,8 +96,6 @@ fn paper(model: &str) -> Scenario {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml");
     let sets = [
         format!("drill_string.model=\"{model}\""),
-        "drill_string.rayleigh.alpha_per_s=0".into(),
-        "drill_string.rayleigh.beta_s=0".into(),
         "drilling.strain_period_s=1e-6".into(),
         format!("drilling.duration_s={SIMULATED_S}"),
     ];

@@ -10,8 +10,10 @@ use tophammer::drill_string::WaveString;
 use tophammer::scenario::Scenario;
 use tophammer::simulator::{Drill, DrillState, Stepper};
 
-/// The layered scenario shortened, undamped (the wave string has no Rayleigh damping yet):
-/// a soft first layer of 3 mm crossed at about 0.1 s, so the string is re-projected.
+/// The layered scenario shortened: a soft first layer of 3 mm crossed at about 0.1 s, so the
+/// string is re-projected. Undamped: the loss filters (about 600 taps per rod end) make a
+/// damped run 15 times slower in the test profile (6 s), and they are part of the model, not
+/// of the state that is split.
 fn layered(model: &str) -> Scenario {
     scenario(
         "layered.toml",

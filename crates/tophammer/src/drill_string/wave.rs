@@ -133,16 +133,6 @@ impl WaveSegment {
     fn ring(&self) -> usize {
         self.ring
     }
-    /// The right-going wave at cell age `age` through `kernel` (its ages within the ring).
-    #[inline]
-    fn right_through(&self, w: &[f64], k: u64, age: usize, kernel: &LossKernel) -> f64 {
-        kernel.apply(age, |a| w[self.right(k, a)])
-    }
-    /// The left-going wave at cell age `age` through `kernel`.
-    #[inline]
-    fn left_through(&self, w: &[f64], k: u64, age: usize, kernel: &LossKernel) -> f64 {
-        kernel.apply(age, |a| w[self.left(k, a)])
-    }
     /// Slot of the right-going wave of age `age` (emitted `age` steps before step `k`).
     #[inline]
     fn right(&self, k: u64, age: usize) -> usize {
@@ -152,6 +142,20 @@ impl WaveSegment {
     #[inline]
     fn left(&self, k: u64, age: usize) -> usize {
         self.offset + self.ring() + slot(k, age, self.ring())
+    }
+    /// The right-going wave at cell age `age` through `kernel` (its ages within the ring).
+    #[inline]
+    fn right_through(&self, w: &[f64], k: u64, age: usize, kernel: &LossKernel) -> f64 {
+        let a0 = (age as isize + kernel.first) as usize;
+        let ring = &w[self.offset..self.offset + self.ring];
+        kernel.apply_ring(ring, slot(k, a0, self.ring))
+    }
+    /// The left-going wave at cell age `age` through `kernel`.
+    #[inline]
+    fn left_through(&self, w: &[f64], k: u64, age: usize, kernel: &LossKernel) -> f64 {
+        let a0 = (age as isize + kernel.first) as usize;
+        let start = self.offset + self.ring;
+        kernel.apply_ring(&w[start..start + self.ring], slot(k, a0, self.ring))
     }
 }
 

@@ -137,13 +137,19 @@ impl LossKernel {
         (self.first + self.taps.len() as isize - 1).max(0) as usize
     }
 
-    /// `sum_j h_j x(age + j)`.
+    /// `sum_j h_j x(age + j)` on a ring whose value of age `age + first` is at `s0` and whose
+    /// older values precede it (wrapping at the start): two contiguous runs, no index
+    /// arithmetic per tap.
     #[inline]
-    pub fn apply(&self, age: usize, x: impl Fn(usize) -> f64) -> f64 {
-        let a0 = age as isize + self.first;
+    pub fn apply_ring(&self, ring: &[f64], s0: usize) -> f64 {
+        let n1 = (s0 + 1).min(self.taps.len());
+        let (a, b) = self.taps.split_at(n1);
         let mut s = 0.0;
-        for (i, h) in self.taps.iter().enumerate() {
-            s += h * x((a0 + i as isize) as usize);
+        for (h, x) in a.iter().zip(ring[..=s0].iter().rev()) {
+            s += h * x;
+        }
+        for (h, x) in b.iter().zip(ring.iter().rev()) {
+            s += h * x;
         }
         s
     }
