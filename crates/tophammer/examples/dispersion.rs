@@ -85,6 +85,7 @@ fn model(n: usize) -> DrillStringModel {
             static_correction: false,
         },
         lateral: Default::default(),
+        model: Default::default(),
         time_step_s: 1e-6,
         gauge_positions_m: vec![1.55],
     };

@@ -80,9 +80,6 @@ impl Observer for EstimatorObserver {
     fn string_row_due(&self, _: f64) -> bool {
         true
     }
-    fn string_rows_every_step(&self) -> bool {
-        true
-    }
     fn string_row(&mut self, _: f64, row: &[f64]) -> Result<(), SimError> {
         // row[0]: gauge 0's strain (strain_channels)
         if self.rows == 0 {
@@ -163,7 +160,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if closed { "closed" } else { "open" },
             sum.final_depth_m * 1e3,
             sum.blows,
-            sum.reflected_wave_fraction
+            sum.window_energy_ratio
         );
         for b in log.iter().step_by(10) {
             let e = &b.estimate;

@@ -76,9 +76,9 @@ impl Scenario {
     /// when the run was interrupted; `read` gets the recorded columns before they are closed
     /// (e.g. to copy them into memory).
     #[allow(clippy::too_many_arguments)]
-    pub fn run_into_folder(
+    pub fn run_into_folder<S: crate::drill_string::StringModel>(
         &self,
-        drill: &Drill,
+        drill: &Drill<S>,
         mut dir: ResultsDir,
         (name, plots): (&str, bool),
         stop: Option<&StopFlag>,

@@ -30,6 +30,8 @@ pub mod modal;
 pub mod model;
 pub mod params;
 pub mod reduced;
+pub mod wave;
+pub mod wave_loss;
 
 pub use assembly::{AssembledString, FamilyMatrices, Mesh};
 pub use dense::{DenseReducedString, DenseState};
@@ -37,9 +39,10 @@ pub use modal::{ModeInfo, StringModes};
 pub use model::{SpanVisitor, StringModel};
 pub use params::{
     BoundaryParams, DrillEndSupport, DrillStringParams, Family, LateralElement, LateralParams,
-    ModeSelection, ModesParams, RayleighParams, SegmentParams,
+    ModeSelection, ModesParams, RayleighParams, SegmentParams, StringModelKind,
 };
 pub use reduced::{EnergyTerms, HeldSteps, OutputDef, ReducedString, StringInputs, StringState};
+pub use wave::{WaveSegment, WaveState, WaveString};
 
 use crate::error::ModelError;
 
