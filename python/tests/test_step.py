@@ -23,10 +23,8 @@ def test_stepping_with_the_schedules_commands_equals_the_full_run(short_paper):
     _, blows = _step_to(drill, SHORT["drilling.duration_s"])
     stepped = drill.summary()
     # the same intervals with the same (constant) commands: every figure equal, bit for bit,
-    # but the peak gauge stress, which the library takes from the recorded strain rows only
-    # (a step records none: 0 there; simulator/stepper.rs, record_string_row)
-    assert stepped.pop("peak_gauge_stress_pa") == 0.0
-    assert full.summary.pop("peak_gauge_stress_pa") < -1e8, "a blow's compression recorded"
+    # the peak gauge stress too (taken from every string step, recorded or not)
+    assert full.summary["peak_gauge_stress_pa"] < -1e8, "a blow's compression recorded"
     assert stepped == full.summary
     # the per-blow wave analysis of the steps is the run's `blows` group, blow for blow
     for ch, _unit in tophammer.BLOW_CHANNELS:

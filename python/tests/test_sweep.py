@@ -7,7 +7,7 @@ from conftest import PAPER, SHORT, set_args
 
 BASE = {**SHORT, "drilling.duration_s": 0.03}
 VARY = {
-    "rock_profile.layers[0].d_axial_n_s_per_m": ["4e6", "5e6"],
+    "drill_string.boundary.d_axial_n_s_per_m": ["4e6", "5e6"],
     "drilling.commands.rotation_valve": ["0.6", "0.8"],
 }
 
