@@ -16,9 +16,7 @@ use numpy::PyArray1;
 
 use tophammer::control::{CommandValues, COMMAND_CHANNELS, COMMAND_COUNT, MEASUREMENT_CHANNELS};
 use tophammer::record::StopFlag;
-use tophammer::simulator::{
-    BlowRow, Drill, DrillState, IntervalView, Observer, Stepper, StopReason,
-};
+use tophammer::simulator::{BlowRow, Drill, DrillState, Observer, Stepper, StopReason};
 use tophammer::stress_wave::BlowEnergies;
 use tophammer::SimError;
 
@@ -74,15 +72,6 @@ impl PyDrillState {
 struct BlowLog(Vec<BlowRow>);
 
 impl Observer for BlowLog {
-    fn interval(&mut self, _: &IntervalView<'_>) -> Result<(), SimError> {
-        Ok(())
-    }
-    fn string_row_due(&self, _: f64) -> bool {
-        false
-    }
-    fn string_row(&mut self, _: f64, _: &[f64]) -> Result<(), SimError> {
-        Ok(())
-    }
     fn blow(&mut self, _: f64, e: &BlowEnergies) -> Result<(), SimError> {
         self.0.push(BlowRow::from(e));
         Ok(())

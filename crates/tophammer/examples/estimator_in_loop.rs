@@ -20,7 +20,6 @@ use tophammer::error::SimError;
 use tophammer::estimator::{BlowEstimate, Estimator, EstimatorParams, GaussianNoise};
 use tophammer::scenario::Scenario;
 use tophammer::simulator::{DrillSummary, IntervalView, Observer, Stepper, StopReason};
-use tophammer::stress_wave::BlowEnergies;
 
 /// Table I's damping, where the law keeps the scenario's feed pressure \[N s/m\].
 pub const D_REF: f64 = 4.63e6;
@@ -96,9 +95,6 @@ impl Observer for EstimatorObserver {
             let truth = self.truth;
             self.log.push(LoggedBlow { estimate, truth });
         }
-        Ok(())
-    }
-    fn blow(&mut self, _: f64, _: &BlowEnergies) -> Result<(), SimError> {
         Ok(())
     }
 }

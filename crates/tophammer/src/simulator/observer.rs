@@ -202,33 +202,29 @@ impl From<&IntervalView<'_>> for DrillRow {
     }
 }
 
-/// What a coupled run reports as it goes.
+/// What a coupled run reports as it goes. Every method does nothing by default: an observer
+/// implements what it wants (`()` wants nothing).
 pub trait Observer {
     /// At each exchange-interval start, once the interval's commands and rock loads are known.
-    fn interval(&mut self, view: &IntervalView<'_>) -> Result<(), SimError>;
+    fn interval(&mut self, _view: &IntervalView<'_>) -> Result<(), SimError> {
+        Ok(())
+    }
     /// Whether the string row of the state at time `t` \[s\] is wanted.
-    fn string_row_due(&self, t: f64) -> bool;
+    fn string_row_due(&self, _t: f64) -> bool {
+        false
+    }
     /// The string row at `t` \[s\]: [`strain_channels`]' values.
-    fn string_row(&mut self, t: f64, row: &[f64]) -> Result<(), SimError>;
+    fn string_row(&mut self, _t: f64, _row: &[f64]) -> Result<(), SimError> {
+        Ok(())
+    }
     /// A blow analysed at gauge 0, its reflected window closing at `t` \[s\].
-    fn blow(&mut self, t: f64, energies: &BlowEnergies) -> Result<(), SimError>;
+    fn blow(&mut self, _t: f64, _energies: &BlowEnergies) -> Result<(), SimError> {
+        Ok(())
+    }
 }
 
 /// No observer: nothing recorded.
-impl Observer for () {
-    fn interval(&mut self, _: &IntervalView<'_>) -> Result<(), SimError> {
-        Ok(())
-    }
-    fn string_row_due(&self, _: f64) -> bool {
-        false
-    }
-    fn string_row(&mut self, _: f64, _: &[f64]) -> Result<(), SimError> {
-        Ok(())
-    }
-    fn blow(&mut self, _: f64, _: &BlowEnergies) -> Result<(), SimError> {
-        Ok(())
-    }
-}
+impl Observer for () {}
 
 /// Records a coupled run into a [`Recorder`]: the `strain` group at its period, the `drill`
 /// group at its own, and (with a gauge on the rod) the `blows` group.
