@@ -17,8 +17,9 @@ use clap::Args;
 
 use tophammer::estimator::{BlowEstimate, BoundaryEstimate, Estimator, EstimatorParams};
 use tophammer::plot::{line_plot, Figure, Panel, Series};
-use tophammer::record::{Recorder, ResultsDir};
+use tophammer::record::Recorder;
 use tophammer::scenario::Scenario;
+use tophammer::scenario_use::ScenarioUse;
 use tophammer::SimError;
 
 /// Arguments of `tophammer estimate`.
@@ -230,7 +231,8 @@ pub fn estimate(a: &EstimateArgs) -> Result<()> {
     };
     let mut est = Estimator::new(&sc.drill_string, dt, &p)
         .with_context(|| format!("{}: building the estimator", a.scenario.display()))?;
-    let mut dir = ResultsDir::create_with(&a.out, a.overwrite, sc.output.clone())?;
+    let name = sc.display_name(&a.scenario);
+    let mut dir = sc.create_results_dir(&a.out, a.overwrite, ScenarioUse::Estimate, &name)?;
     let clock = std::time::Instant::now();
     let blows = match record_estimates(&mut est, &input, dt, dir.recorder()) {
         Ok(blows) => blows,

@@ -17,6 +17,7 @@ use tophammer::impact::{run_impact_on, ImpactString, ImpactSummary, IMPACT_GROUP
 use tophammer::plot::{column_series, line_plot_streamed, StreamedPanel};
 use tophammer::record::{Columns, Recorder, ResultsDir};
 use tophammer::scenario::Scenario;
+use tophammer::scenario_use::ScenarioUse;
 use tophammer::simulator::Drill;
 use tophammer::SimError;
 
@@ -333,11 +334,11 @@ fn fail_folder(dir: ResultsDir, e: SimError) -> anyhow::Error {
 /// The results folder of `impact` and the blow on the string model `s`.
 fn impact_on<S: ImpactString>(
     s: &S,
-    sc: &Scenario,
+    (sc, name): (&Scenario, &str),
     o: &OutArgs,
 ) -> Result<(ResultsDir, Result<ImpactSummary, SimError>)> {
     interrupt::stoppable();
-    let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
+    let mut dir = sc.create_results_dir(&o.out, o.overwrite, ScenarioUse::Impact, name)?;
     let stop = interrupt::stop_flag();
     let result = run_impact_on(s, &sc.impact, dir.recorder(), Some(stop));
     Ok((dir, result))
@@ -350,11 +351,11 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     let result = match sc.drill_string.model {
         StringModelKind::FeModal => {
             let model = DrillStringModel::new(&sc.drill_string).with_context(building)?;
-            impact_on(&model.reduced, &sc, o)?
+            impact_on(&model.reduced, (&sc, &name), o)?
         }
         StringModelKind::Wave => {
             let model = WaveString::new(&sc.drill_string).with_context(building)?;
-            impact_on(&model, &sc, o)?
+            impact_on(&model, (&sc, &name), o)?
         }
     };
     let (dir, result) = result;
@@ -413,7 +414,7 @@ fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     let name = sc.display_name(&a.scenario);
     let c = &sc.circuits;
     interrupt::stoppable();
-    let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
+    let mut dir = sc.create_results_dir(&o.out, o.overwrite, ScenarioUse::Circuits, &name)?;
     let result = record_circuits(c, dir.recorder());
     let out = o.out.clone();
     let t = finish_run(
@@ -521,7 +522,7 @@ fn drill_on<S: StringModel>(
 ) -> Result<()> {
     let name = sc.display_name(&a.scenario);
     interrupt::stoppable();
-    let dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
+    let dir = sc.create_results_dir(&o.out, o.overwrite, ScenarioUse::Run, &name)?;
     let stop = interrupt::stop_flag();
     let duration = sc.drilling.duration_s;
     let bar = if quiet {

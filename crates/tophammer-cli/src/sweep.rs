@@ -5,8 +5,9 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
-use tophammer::record::{is_results_folder, remove_results, ResultsDir};
+use tophammer::record::{is_results_folder, remove_results};
 use tophammer::scenario::Scenario;
+use tophammer::scenario_use::ScenarioUse;
 use tophammer::simulator::Drill;
 use tophammer::sweep::{
     combinations, overrides, run_name, split_values, write_table, Axes, Counts, Outcome, TABLE,
@@ -185,7 +186,7 @@ fn run_one(out: &Path, i: usize, sc: &Scenario, drill: &Drill) -> Outcome {
         return Outcome::NotStarted;
     }
     let go = || -> Result<serde_json::Value> {
-        let dir = ResultsDir::create_with(out.join(run_name(i)), false, sc.output.clone())?;
+        let dir = sc.create_results_dir(out.join(run_name(i)), false, ScenarioUse::Run, "")?;
         let summary = sc.run_into_folder(
             drill,
             dir,

@@ -17,6 +17,7 @@ use numpy::PyArray1;
 
 use tophammer::record::{Columns, GroupLayout, Recorder, ResultsDir, StopFlag};
 use tophammer::scenario::Scenario;
+use tophammer::scenario_use::ScenarioUse;
 use tophammer::simulator::DrillSummary;
 use tophammer::sweep::{combinations, write_table, Axes, Outcome};
 use tophammer::SimError;
@@ -122,7 +123,7 @@ fn run_work(
         let (sum, _) = s.run_on(&drill, &mut rec, None, Some(stop), |_| {})?;
         return Ok((sum, memory_columns(&rec)));
     };
-    let dir = ResultsDir::create_with(out, overwrite, s.output.clone())?;
+    let dir = s.create_results_dir(out, overwrite, ScenarioUse::Run, &sc.display_name())?;
     let mut groups = Vec::new();
     let sum = s.run_into_folder(
         &drill,

@@ -10,6 +10,7 @@ use crate::error::SimError;
 use crate::plot::{column_series, line_plot_streamed, StreamedPanel};
 use crate::record::{Columns, ResultsDir, RunStatus, StopFlag};
 use crate::scenario::Scenario;
+use crate::scenario_use::ScenarioUse;
 use crate::simulator::{
     drill_channel, gauge_channel, strain_channel, Drill, DrillSummary, DRILL_GROUP, STRAIN_GROUP,
 };
@@ -70,6 +71,24 @@ pub fn fail_folder(dir: ResultsDir, e: SimError) -> SimError {
 }
 
 impl Scenario {
+    /// Creates the results folder `path` of `command` ([`ResultsDir::create_with`], with this
+    /// scenario's output formats) and writes into it, first, `scenario.toml`: the resolved
+    /// scenario named `name` ([`Scenario::resolved_toml_for`]) from which the command writes
+    /// the same files again. A folder whose scenario cannot be written is left `failed`.
+    pub fn create_results_dir(
+        &self,
+        path: impl AsRef<std::path::Path>,
+        overwrite: bool,
+        command: ScenarioUse,
+        name: &str,
+    ) -> Result<ResultsDir, SimError> {
+        let mut dir = ResultsDir::create_with(path, overwrite, self.output.clone())?;
+        match dir.write_scenario(&self.resolved_toml_for(command, name)) {
+            Ok(()) => Ok(dir),
+            Err(e) => Err(fail_folder(dir, e)),
+        }
+    }
+
     /// The coupled run of [`Scenario::run_on`] recorded into `dir`, which it finishes
     /// ([`finish_run`]): `summary.json`, the plots titled with `name` (when `plots`; the
     /// sweep's runs have none) and `status.json`. `interrupted_by()` names what raised `stop`

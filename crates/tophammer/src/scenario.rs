@@ -39,6 +39,7 @@ use crate::record::OutputFormats;
 use crate::record::{Recorder, StopFlag};
 use crate::rock::RockModel;
 use crate::rock::{RockModelParams, RockProfile};
+use crate::scenario_use::ScenarioUse;
 use crate::simulator::{Drill, DrillState, DrillSummary, DrillingParams, StateOf};
 
 /// Name and description of a scenario.
@@ -810,6 +811,35 @@ impl Scenario {
     /// anywhere (`tests/scenario_resolved.rs`) and a results folder carrying it can be
     /// reproduced from it alone.
     pub fn resolved_toml(&self) -> String {
+        toml::to_string_pretty(&self.resolved_doc()).expect("a TOML table serialises")
+    }
+
+    /// The resolved scenario that a results folder of `command` carries (`scenario.toml`):
+    /// [`Scenario::resolved_toml`] cut to the keys the command reads
+    /// ([`crate::scenario_use::retain_read`]), with `scenario.name` set to `name`, the name its
+    /// console line and plot titles show (so that a run of the file titles its plots the
+    /// same), under a comment that says which version wrote it and how to rerun it.
+    pub fn resolved_toml_for(&self, command: ScenarioUse, name: &str) -> String {
+        let mut doc = self.resolved_doc();
+        crate::scenario_use::retain_read(&mut doc, self, command);
+        if let Some(t) = doc.get_mut("scenario").and_then(toml::Value::as_table_mut) {
+            if !name.is_empty() {
+                t.insert("name".into(), toml::Value::String(name.to_string()));
+            }
+        }
+        let cmd = command.name();
+        format!(
+            "# The scenario of this results folder, resolved by tophammer {}: every key that\n\
+             # `tophammer {cmd}` reads, defaults and overrides included, CSV inputs inlined.\n\
+             # `tophammer {cmd} scenario.toml --out OTHER_FOLDER` (with the command's other\n\
+             # arguments as before) writes the same files again.\n\n{}",
+            env!("CARGO_PKG_VERSION"),
+            toml::to_string_pretty(&doc).expect("a TOML table serialises")
+        )
+    }
+
+    /// Every key of the scenario as a TOML table (see [`Scenario::resolved_toml`]).
+    fn resolved_doc(&self) -> toml::Table {
         let mut doc = toml::Table::try_from(self).expect("a scenario serialises to TOML");
         // a boundary value a layer gives is not also written for the string: the scenario
         // could not give both (it would be refused), so the string's is its default
@@ -823,7 +853,7 @@ impl Scenario {
                 b.remove(&leaf);
             }
         }
-        toml::to_string_pretty(&doc).expect("a TOML table serialises")
+        doc
     }
 
     /// The scenario's name, or the file stem.

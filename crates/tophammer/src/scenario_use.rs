@@ -22,6 +22,9 @@ pub enum ScenarioUse {
     Circuits,
     /// `tophammer modes`: the string's natural frequencies.
     Modes,
+    /// `tophammer estimate`: the boundary estimator on a measured strain (the string's
+    /// geometry and material).
+    Estimate,
 }
 
 impl ScenarioUse {
@@ -32,6 +35,7 @@ impl ScenarioUse {
             Self::Impact => "impact",
             Self::Circuits => "circuits",
             Self::Modes => "modes",
+            Self::Estimate => "estimate",
         }
     }
 
@@ -52,6 +56,7 @@ impl ScenarioUse {
             Self::Impact => &["scenario", "drill_string", "impact", "output"],
             Self::Circuits => &["scenario", "circuits", "output"],
             Self::Modes => &["scenario", "drill_string"],
+            Self::Estimate => &["scenario", "drill_string", "output"],
         }
     }
 }
@@ -99,30 +104,68 @@ pub fn given_keys(text: &str, overrides: &[String]) -> Result<Vec<String>, Confi
     Ok(out)
 }
 
-/// Of `keys` (given by the scenario `sc`'s file and overrides, [`given_keys`]), those that
-/// `command` does not read.
-pub fn unread_keys(sc: &Scenario, command: ScenarioUse, keys: &[String]) -> Vec<String> {
+/// The parameter sections of the controller laws that `sc` does not choose (read by no
+/// command).
+fn other_laws(sc: &Scenario) -> Vec<&'static str> {
     let chosen = match sc.controller.kind {
         ControllerKind::FeedPressure => Some("controller.feed_pressure"),
         ControllerKind::AntiJamming => Some("controller.anti_jamming"),
         ControllerKind::StressWave => Some("controller.stress_wave"),
         ControllerKind::None | ControllerKind::OpenLoop => None,
     };
-    let law_sections = [
+    [
         "controller.feed_pressure",
         "controller.anti_jamming",
         "controller.stress_wave",
-    ];
+    ]
+    .into_iter()
+    .filter(|s| Some(*s) != chosen)
+    .collect()
+}
+
+/// Of `keys` (given by the scenario `sc`'s file and overrides, [`given_keys`]), those that
+/// `command` does not read.
+pub fn unread_keys(sc: &Scenario, command: ScenarioUse, keys: &[String]) -> Vec<String> {
+    let other = other_laws(sc);
     keys.iter()
         .filter(|k| {
             let read = command.sections().iter().any(|s| within(k, s));
-            let other_law = law_sections
-                .iter()
-                .any(|s| within(k, s) && Some(*s) != chosen);
-            !read || other_law
+            !read || other.iter().any(|s| within(k, s))
         })
         .cloned()
         .collect()
+}
+
+/// `doc`, a scenario `sc` as a TOML table, cut to the keys `command` reads: the sections it
+/// does not read and the parameters of the controller laws not chosen are removed (what
+/// [`unread_keys`] would warn of), so that the text gives no key without effect.
+pub fn retain_read(doc: &mut toml::Table, sc: &Scenario, command: ScenarioUse) {
+    fn prune(t: &mut toml::Table, prefix: &str, sections: &[&str], other: &[&str]) {
+        let keys: Vec<String> = t.keys().cloned().collect();
+        for k in keys {
+            let path = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            let excluded = other.iter().any(|s| within(&path, s));
+            let holds_excluded = other.iter().any(|s| within(s, &path));
+            let read = sections.iter().any(|s| within(&path, s));
+            let holds_read = sections.iter().any(|s| within(s, &path));
+            if read && !excluded && !holds_excluded {
+                continue;
+            }
+            match t.get_mut(&k) {
+                Some(toml::Value::Table(sub)) if !excluded && (holds_read || read) => {
+                    prune(sub, &path, sections, other)
+                }
+                _ => {
+                    t.remove(&k);
+                }
+            }
+        }
+    }
+    prune(doc, "", command.sections(), &other_laws(sc));
 }
 
 #[cfg(test)]
@@ -160,6 +203,47 @@ mod tests {
                 "rock_profile.layers[0].to_m"
             ]
         );
+    }
+
+    #[test]
+    fn a_folders_scenario_gives_only_keys_its_command_reads() {
+        let sets: Vec<String> = [
+            "controller.kind=\"anti_jamming\"",
+            "controller.stress_wave.feed_setpoint_max_pa=1.7e7",
+            "impact.duration_s=1e-3",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let sc = Scenario::from_toml_str("", "s.toml".as_ref(), &sets).unwrap();
+        for command in [
+            ScenarioUse::Run,
+            ScenarioUse::Impact,
+            ScenarioUse::Circuits,
+            ScenarioUse::Modes,
+            ScenarioUse::Estimate,
+        ] {
+            let text = sc.resolved_toml_for(command, "named");
+            let back = Scenario::from_toml_str(&text, "s.toml".as_ref(), &[]).unwrap();
+            let keys = given_keys(&text, &[]).unwrap();
+            let unread = unread_keys(&back, command, &keys);
+            assert!(unread.is_empty(), "{}: {unread:?}", command.name());
+            assert_eq!(back.scenario.name, "named", "{}", command.name());
+            // what the command reads is all there: the sections it reads are unchanged
+            let read = |sc: &Scenario| {
+                let mut d = toml::Table::try_from(sc).unwrap();
+                retain_read(&mut d, sc, command);
+                d.remove("scenario");
+                d
+            };
+            assert_eq!(read(&back), read(&sc), "{}", command.name());
+        }
+        let run = sc.resolved_toml_for(ScenarioUse::Run, "");
+        assert!(run.contains("[controller.anti_jamming]"), "{run}");
+        assert!(!run.contains("stress_wave"), "{run}");
+        assert!(run.contains("[circuits.params.feed]"), "{run}");
+        assert!(!run.contains("[circuits.commands"), "{run}");
+        assert!(!run.contains("[impact]"), "{run}");
     }
 
     #[test]

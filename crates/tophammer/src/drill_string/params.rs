@@ -517,6 +517,35 @@ impl DrillStringParams {
         self.rod.length_m + self.bit.length_m
     }
 
+    /// The segment a gauge at `x` \[m\] from the drill end measures: the rod up to its end
+    /// (`x <= rod.length_m`), the bit beyond.
+    pub fn segment_at(&self, x: f64) -> &SegmentParams {
+        if x <= self.rod.length_m {
+            &self.rod
+        } else {
+            &self.bit
+        }
+    }
+
+    /// What gauge `i` measures, as the recording describes its channels: its position from
+    /// the drill end and the section there (modulus, area, density, bar-wave speed
+    /// `c = sqrt(E / rho)`), so that strain can be turned into force (`E A eps`) and wave
+    /// energy (`E A c sum eps^2 dt`) without looking the string up. `None` for no such gauge.
+    pub fn gauge_properties(&self, i: usize) -> Option<[(&'static str, f64); 5]> {
+        let x = *self.gauge_positions_m.get(i)?;
+        let s = self.segment_at(x);
+        Some([
+            ("position_m", x),
+            ("youngs_modulus_pa", s.youngs_modulus_pa),
+            ("area_m2", s.area_m2),
+            ("density_kg_per_m3", s.density_kg_per_m3),
+            (
+                "bar_wave_speed_m_per_s",
+                (s.youngs_modulus_pa / s.density_kg_per_m3).sqrt(),
+            ),
+        ])
+    }
+
     /// Degrees of freedom of each family (axial, lateral, roll) of the mesh these parameters
     /// make, without building it: `n_rod + n_bit + 1` nodes, roll fixed at the drill end
     /// (Fig. 4), axial free, lateral as [`LateralParams::dof_count`].

@@ -12,7 +12,7 @@
 //! removal       =   exactly those entries; the folder itself stays
 //! ```
 
-use super::results_dir::{StatusFile, FORMAT_VERSION, STATUS_FILE, SUMMARY_FILE};
+use super::results_dir::{StatusFile, FORMAT_VERSION, SCENARIO_FILE, STATUS_FILE, SUMMARY_FILE};
 use super::stream::{io_err, RAW_DIR};
 use crate::error::SimError;
 use crate::noise::SplitMix64;
@@ -141,12 +141,18 @@ fn run_entries(path: &Path) -> Result<Vec<PathBuf>, String> {
             status.format_version
         ));
     }
-    let mut known: Vec<String> = [STATUS_FILE, SUMMARY_FILE, RAW_DIR, RESERVE_FILE]
-        .iter()
-        .map(|s| s.to_string())
-        .chain([STATUS_FILE, SUMMARY_FILE].map(|n| format!(".{n}.tmp")))
-        .chain(status.manifest.files.iter().cloned())
-        .collect();
+    let mut known: Vec<String> = [
+        STATUS_FILE,
+        SUMMARY_FILE,
+        SCENARIO_FILE,
+        RAW_DIR,
+        RESERVE_FILE,
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([STATUS_FILE, SUMMARY_FILE, SCENARIO_FILE].map(|n| format!(".{n}.tmp")))
+    .chain(status.manifest.files.iter().cloned())
+    .collect();
     for g in &status.manifest.groups {
         known.extend(["csv", "npz", "mat"].map(|ext| format!("{}.{ext}", g.name)));
     }

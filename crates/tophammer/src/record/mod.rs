@@ -46,7 +46,7 @@ mod stream;
 pub use folder::{is_results_folder, remove_results};
 pub use results_dir::{
     ChannelManifest, Columns, GroupManifest, Manifest, OutputFormats, ResultsDir, RunStatus,
-    StatusFile, StatusState,
+    StatusFile, StatusState, SCENARIO_FILE, STATUS_FILE, SUMMARY_FILE,
 };
 pub use stop::StopFlag;
 
@@ -80,12 +80,14 @@ pub struct GroupLayout {
     pub channels: Vec<(String, String)>,
 }
 
-/// Name, unit and derived MATLAB variable name of one channel.
+/// Name, unit and derived MATLAB variable name of one channel, and the properties of what it
+/// measures (e.g. a gauge's position and section: [`Recorder::describe_channel`]).
 #[derive(Debug, Clone)]
 pub(crate) struct ChannelMeta {
     pub(crate) name: String,
     pub(crate) unit: String,
     pub(crate) mat_name: String,
+    pub(crate) properties: std::collections::BTreeMap<String, f64>,
 }
 
 /// One group of channels sharing a sampling period.
@@ -296,12 +298,40 @@ impl Recorder {
             name: name.to_string(),
             unit: unit.to_string(),
             mat_name,
+            properties: Default::default(),
         });
         g.memory.push(Vec::new());
         Ok(ChannelId {
             group,
             index: g.channels.len() - 1,
         })
+    }
+
+    /// Records `properties` of what channel `id` measures, as `(name, value)` pairs whose
+    /// names end in their unit (`position_m`, `area_m2`): they are written with the channel in
+    /// the manifest of `status.json`, so that a user analysing the channel does not have to
+    /// look them up. Before the first row, as [`Recorder::add_channel`].
+    pub fn describe_channel(
+        &mut self,
+        id: ChannelId,
+        properties: &[(&str, f64)],
+    ) -> Result<(), SimError> {
+        if self.frozen {
+            return Err(self.layout_error(
+                "channel properties given after recording started; describe every channel before the first record()".to_string(),
+            ));
+        }
+        let Some(c) = self
+            .groups
+            .get_mut(id.group.0)
+            .and_then(|g| g.channels.get_mut(id.index))
+        else {
+            return Err(self.layout_error(format!("unknown channel id {id:?}")));
+        };
+        for &(k, v) in properties {
+            c.properties.insert(k.to_string(), v);
+        }
+        Ok(())
     }
 
     /// Every group's name, period and channels (name, unit), in creation order: what a

@@ -12,6 +12,9 @@ use std::path::{Path, PathBuf};
 pub const STATUS_FILE: &str = "status.json";
 /// Name of the summary file inside a results folder.
 pub const SUMMARY_FILE: &str = "summary.json";
+/// Name of the file inside a results folder holding the resolved scenario that produced it
+/// ([`ResultsDir::write_scenario`]).
+pub const SCENARIO_FILE: &str = "scenario.toml";
 /// Version of the results-folder layout written in `status.json`.
 pub const FORMAT_VERSION: u32 = 1;
 
@@ -154,6 +157,12 @@ pub struct ChannelManifest {
     pub unit: String,
     /// Variable name in the `.mat` file, e.g. `string_strain_gauge_0`.
     pub mat_name: String,
+    /// What the channel measures, where the recording says it
+    /// ([`Recorder::describe_channel`]): e.g. a gauge's `position_m` from the drill end and
+    /// the section there (`youngs_modulus_pa`, `area_m2`, `density_kg_per_m3`,
+    /// `bar_wave_speed_m_per_s`). Absent when nothing is said.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub properties: std::collections::BTreeMap<String, f64>,
 }
 
 /// A results folder being written. Create it, record through [`ResultsDir::recorder`], then
@@ -165,8 +174,9 @@ pub struct ResultsDir {
     recorder: Recorder,
     started_unix_s: f64,
     summary: bool,
-    /// Files written by the `before` callback of [`ResultsDir::finish_with`] (plots), listed
-    /// in the manifest.
+    /// Files written besides the groups' and the summary: the scenario
+    /// ([`ResultsDir::write_scenario`]) and those of the `before` callback of
+    /// [`ResultsDir::finish_with`] (plots), listed in the manifest.
     extra: Vec<String>,
 }
 
@@ -251,6 +261,7 @@ fn manifest(rec: &Recorder, finished: bool, summary: bool, extra: &[String]) -> 
                     name: c.name.clone(),
                     unit: c.unit.clone(),
                     mat_name: c.mat_name.clone(),
+                    properties: c.properties.clone(),
                 })
                 .collect(),
         };
@@ -397,6 +408,23 @@ impl ResultsDir {
         &mut self.recorder
     }
 
+    /// Writes `text`, the scenario that produced the folder, to `scenario.toml` (atomically),
+    /// and lists it in the manifest at once, so that even a folder whose run fails or is killed
+    /// says what produced it.
+    pub fn write_scenario(&mut self, text: &str) -> Result<(), SimError> {
+        write_atomic(&self.path, SCENARIO_FILE, text.as_bytes())?;
+        if !self.extra.iter().any(|f| f == SCENARIO_FILE) {
+            self.extra.push(SCENARIO_FILE.to_string());
+        }
+        write_status(
+            &self.path,
+            StatusState::Running,
+            self.started_unix_s,
+            manifest(&self.recorder, false, self.summary, &self.extra),
+        )?;
+        Ok(())
+    }
+
     /// Writes `summary` as pretty JSON to `summary.json` (atomically; a later call replaces it).
     pub fn write_summary(&mut self, summary: &impl Serialize) -> Result<(), SimError> {
         let mut text = serde_json::to_string_pretty(summary).map_err(|e| {
@@ -501,10 +529,10 @@ impl ResultsDir {
             }
             return Err(e);
         }
-        self.extra = entries(&self.path)?
+        let drawn = entries(&self.path)?
             .into_iter()
-            .filter(|e| !listed.contains(e))
-            .collect();
+            .filter(|e| !listed.contains(e));
+        self.extra.extend(drawn);
         let raw = self.path.join(RAW_DIR);
         if raw.exists() {
             std::fs::remove_dir_all(&raw).map_err(|e| io_err(&raw, e))?;

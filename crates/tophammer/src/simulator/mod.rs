@@ -744,6 +744,7 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
         let dt = self.string.dt();
         let periods = (plan.strain_period_s, plan.drill_period_s, dt);
         let mut obs = Recording::new(rec, self.gauge_count(), self.analyses_blows(), periods)?;
+        obs.describe_gauges(self.string_params())?;
         let mut stepper = Stepper::new(self)?;
         stepper.sync(self, state)?;
         stepper.end_at(plan.duration_s);

@@ -10,6 +10,7 @@
 //! [`BlowRow`], [`strain_channels`]): the recording, the plots and the docs take them from
 //! there.
 
+use crate::drill_string::DrillStringParams;
 use crate::error::SimError;
 use crate::hydraulics::circuits::{FeedOutputs, RotationOutputs};
 use crate::record::{GroupId, Recorder};
@@ -269,6 +270,25 @@ impl<'r> Recording<'r> {
             drill,
             blows,
         })
+    }
+}
+
+impl Recording<'_> {
+    /// Writes with each gauge's channels (strain and stress) what the gauge measures
+    /// ([`DrillStringParams::gauge_properties`]: position and section), into the manifest of
+    /// the results folder.
+    pub fn describe_gauges(&mut self, string: &DrillStringParams) -> Result<(), SimError> {
+        for i in 0.. {
+            let Some(props) = string.gauge_properties(i) else {
+                break;
+            };
+            for q in ["strain", "stress"] {
+                if let Some(id) = self.rec.channel_id(STRAIN_GROUP, &gauge_channel(i, q)) {
+                    self.rec.describe_channel(id, &props)?;
+                }
+            }
+        }
+        Ok(())
     }
 }
 
