@@ -557,13 +557,13 @@ fn drill_on<S: StringModel>(
     bar.finish_and_clear();
     let summary = summary?;
     println!(
-        "{name}: {:.3} s drilled to {:.4} m, {:.2} m/min, {:.0} rpm, {} blows of {:.0} J, {:.1} % of the work on the string into the rock, {:.1} % dissipated in the string{}",
+        "{name}: {:.3} s drilled to {:.4} m, {:.2} m/min, {:.0} rpm, {} blows, {:.0} J of percussion work per blow, {:.1} % of the work on the string into the rock, {:.1} % dissipated in the string{}",
         summary.simulated_s,
         summary.final_depth_m,
         summary.penetration_rate_m_per_min,
         summary.mean_rotation_speed_rpm,
         summary.blows,
-        summary.energy_per_blow_j,
+        summary.percussion_work_per_blow_j,
         100.0 * summary.rock_work_fraction,
         100.0 * summary.rayleigh_dissipation_fraction,
         if summary.interrupted { " (interrupted: results marked partial)" } else { "" }

@@ -394,19 +394,19 @@ fn percussion_work_per_blow_in_the_drill_is_near_the_incident_energy() {
     let e = perc.incident_energy_j(q, pp, sc.drill_string.rod.impedance());
     let (s, _) = run(&sc);
     assert!(s.blows >= 5, "blows {}", s.blows);
-    let ratio = s.energy_per_blow_j / e;
+    let ratio = s.percussion_work_per_blow_j / e;
     assert!(
         (0.7..=1.1).contains(&ratio),
         "work per blow {:.1} J, incident energy of the pulse {e:.1} J (ratio {ratio:.3})",
-        s.energy_per_blow_j
+        s.percussion_work_per_blow_j
     );
     sc.drilling.duration_s = 1.0 / perc.frequency_hz(q) * 0.9;
     let (first, _) = run(&sc);
     assert_eq!(first.blows, 1);
     assert!(
-        ((first.energy_per_blow_j - e) / e).abs() < 0.02,
+        ((first.percussion_work_per_blow_j - e) / e).abs() < 0.02,
         "first blow {:.1} J vs {e:.1} J",
-        first.energy_per_blow_j
+        first.percussion_work_per_blow_j
     );
 }
 

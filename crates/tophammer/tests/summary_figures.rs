@@ -22,7 +22,7 @@ fn energy_per_blow_counts_completed_blows_only() {
                 ],
             );
             let (s, _) = run(&sc);
-            (s.energy_per_blow_j, s.blows)
+            (s.percussion_work_per_blow_j, s.blows)
         })
         .collect();
     let (e0, _) = per_blow[0];

@@ -359,14 +359,14 @@ impl Percussion {
 
     /// W = A_F² ∫φ² dτ / Z: incident energy \[J\] of a blow of amplitude `amplitude_n` \[N\]
     /// applied at the free end of a bar of impedance `impedance_n_s_per_m` (`E A / c`).
-    pub fn energy_per_blow_j(&self, amplitude_n: f64, impedance_n_s_per_m: f64) -> f64 {
+    pub fn free_end_energy_j(&self, amplitude_n: f64, impedance_n_s_per_m: f64) -> f64 {
         amplitude_n * amplitude_n * self.square_integral / impedance_n_s_per_m
     }
 
     /// Incident energy \[J\] of a blow struck at `q_perc`, `p_perc` into a bar of impedance
     /// `impedance_n_s_per_m`.
     pub fn incident_energy_j(&self, q_perc: f64, p_perc: f64, impedance_n_s_per_m: f64) -> f64 {
-        self.energy_per_blow_j(self.amplitude_n(q_perc, p_perc), impedance_n_s_per_m)
+        self.free_end_energy_j(self.amplitude_n(q_perc, p_perc), impedance_n_s_per_m)
     }
 
     /// ∫_0^τ φ, for τ clamped to \[0, T_p\] \[s\].

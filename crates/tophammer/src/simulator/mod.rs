@@ -256,7 +256,7 @@ pub struct DrillSummary {
     pub blows: u64,
     /// Mean work of the percussion force per completed blow (one whose force has ended; a blow
     /// still under way at the end of the run does not count) \[J\].
-    pub energy_per_blow_j: f64,
+    pub percussion_work_per_blow_j: f64,
     /// W_perc: work of the percussion force on the drill end \[J\].
     pub percussion_energy_j: f64,
     /// `W_perc / Σ p_perc Q_perc H`: the percussion's mechanical work against the hydraulic
@@ -835,7 +835,7 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
             sum.rotation_speed_std_rpm = sd * RPM;
         }
         // over the blows whose force has ended: a blow just begun does not count
-        sum.energy_per_blow_j = if tot.completed_blows > 0 {
+        sum.percussion_work_per_blow_j = if tot.completed_blows > 0 {
             tot.completed_blow_work_j / tot.completed_blows as f64
         } else {
             0.0
