@@ -3,8 +3,17 @@ compared by their returns.
 
 The PID holds the rotation pressure at a set point below the jamming limit of the reward
 (115 bar) by backing the feed off (anti-jamming: a rising rotation pressure means the bit
-bites too hard); the rotation supply and the percussion flow stay fixed. The random policy
-samples the action space uniformly. Same scenario, same seeds.
+bites too hard); the rotation supply stays at its nominal 190 bar and the percussion runs at
+the top of the action space (120 L/min), as an operator runs it once the hole is collared. The
+random policy samples the action space uniformly. Same scenario, same seeds.
+
+On the paper scenario the return is dominated by the penetration rate, which eq. (29) ties to
+the percussion (its flow times its pressure); the feed pressure moves it little (1.34 to 1.55
+m/min from 60 to 160 bar over 0.3 s; above the feed supply's 160 bar nothing changes) and the
+rotation supply not at all. So the PID wins by its percussion command (a mean return of 77.9
+against 37.3 over three episodes of 1 s), not by its feed loop, which stays at the feed's upper
+bound: the feed gets authority over what the rock receives with
+the hammer and rock models of issue 21.
 
     python python/examples/pid_vs_random.py                 # 3 episodes of 1 s each
     python python/examples/pid_vs_random.py --time-limit 0.05 --episodes 1   # (the test)
@@ -58,7 +67,8 @@ def main(argv=None):
     ap.add_argument("--time-limit", type=float, default=1.0, help="episode length [s]")
     args = ap.parse_args(argv)
     env = gym.make("tophammer/Drill-v0", scenario=args.scenario, time_limit_s=args.time_limit).unwrapped
-    fixed = (None, 190 * BAR, 100 * LPM)  # the PID's feed; rotation supply, percussion flow
+    # the PID's feed; rotation supply (nominal), percussion flow (full: the action's upper bound)
+    fixed = (None, 190 * BAR, float(env.action_space.high[2]))
 
     def pid_policy():
         pid = Pid(env.control_period_s)
