@@ -25,7 +25,12 @@ def test_ctrl_c_ends_a_run_between_intervals_and_marks_its_folder_partial(tmp_pa
         [sys.executable, "-c", SCRIPT, str(PAPER), str(out)], stdout=subprocess.PIPE, text=True
     )
     assert p.stdout.readline().strip() == "started"
-    time.sleep(1.5)  # the model is built and the run under way (30 s simulated: far from done)
+    # the run is under way once its folder exists (30 s simulated: far from done); a fixed
+    # sleep could fall before that on a loaded machine
+    deadline = time.monotonic() + 60
+    while not (out / "status.json").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)
     p.send_signal(signal.SIGINT)
     stdout, _ = p.communicate(timeout=60)
     assert p.returncode == 0 and "interrupted" in stdout, stdout
