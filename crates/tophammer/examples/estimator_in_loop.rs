@@ -109,19 +109,23 @@ pub struct LoopRun {
     pub commanded: Vec<f64>,
 }
 
-/// Drills `scenario` for `duration_s` \[s\] in 1 ms steps, closed loop (`closed`) or open.
+/// Gauge noise of 1 % of the paper's incident strain (200 MPa / 210 GPa) \[-\].
+pub const GAUGE_NOISE: f64 = 0.01 * 0.95e-3;
+
+/// Drills `scenario` for `duration_s` \[s\] in 1 ms steps, closed loop (`closed`) or open,
+/// with gauge noise `sigma` \[-\] on the strain the estimator reads.
 pub fn drill_with_estimator(
     scenario: &Scenario,
     duration_s: f64,
     closed: bool,
+    sigma: f64,
 ) -> Result<LoopRun, Box<dyn std::error::Error>> {
     let drill = scenario.drill()?;
     let mut stepper = Stepper::new(&drill)?;
     let mut state = drill.initial_state()?;
     let mut cmds: CommandValues = scenario.drilling.commands.values_at(0.0);
     let p_open = cmds.feed_supply_pressure_pa;
-    // 1 % of the paper's incident strain (200 MPa / 210 GPa)
-    let mut obs = EstimatorObserver::new(scenario, 0.01 * 0.95e-3)?;
+    let mut obs = EstimatorObserver::new(scenario, sigma)?;
     let mut commanded = Vec::new();
     let period = 1e-3;
     while state.t < duration_s - 1e-9 {
@@ -150,7 +154,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for closed in [false, true] {
         let LoopRun {
             summary: sum, log, ..
-        } = drill_with_estimator(&sc, duration, closed)?;
+        } = drill_with_estimator(&sc, duration, closed, GAUGE_NOISE)?;
         println!(
             "{} loop, {duration} s: {:.2} mm deep, {} blows, reflected wave fraction {:.3}",
             if closed { "closed" } else { "open" },

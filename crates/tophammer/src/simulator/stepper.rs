@@ -578,9 +578,11 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         let rock = loads.rock;
         let dt = self.string.dt();
         let ts = S::steps_taken(&state.string) as f64 * dt;
-        if obs.string_row_due(ts) {
-            // the row of the current state (the start of the run): the steps below record
-            // the states they reach
+        if S::steps_taken(&state.string) == 0 && obs.string_row_due(ts) {
+            // the row of the initial state, once: the steps below record the states they
+            // reach, so at a later interval's start this state's row is already out (a
+            // second copy fed an every-row observer one sample twice per interval: the
+            // estimator in the loop read a signal stretched by dt/H, docs/model/estimator.md)
             let n = self.rows.gauges.len();
             let (st, inp) = (&state.string, &state.string_inputs);
             self.string
