@@ -17,9 +17,14 @@ fn first_blow_reflection_at_gauges_along_the_rod_matches_the_transmission_line_v
     // string's dispersion and the windows' rounding to steps leave 0.01 (measured 0.929,
     // 0.930, 0.931 at 1.0, 1.55, 2.0 m). At 0.6 m the window, W = 2 x/c = 232 us (the
     // reflected wave's own echo from the free drill end comes back then), is shorter than the
-    // reflected wave (the 200 us pulse spread by the bit's reverberations): it cuts the
-    // wave's tail, measured 0.907, so 0.025 there (one gauge cannot separate the waves any
-    // further; two gauges can, issue 16).
+    // reflected wave (the 200 us pulse spread by the bit's reverberations). Transmission-line
+    // theory with this run's pulse (200 steps, the rod, bit and Table I boundary) keeps 0.868
+    // in that window (0.920 at 0.8 m, 0.926 at 1.0 m, 0.927 at 1.55 m); the FE string reads
+    // 0.907: more of its reflection falls in the window than of the continuous rod's (+0.039,
+    // not separated further: the bit's 4 elements or the mesh's dispersion), so 0.025 there. Removing the echo (u = e + u(t - 2x/c), windows up to
+    // 4x/c) was tried and read 0.942 at 0.6 m and 0.938 at 0.8 m: not within 0.01 either
+    // (the echo's 1.2 m round trip on the mesh is not the inverted copy it assumes); two
+    // gauges separate the waves (issue 16).
     for (x, tol) in [(1.0, 0.01), (1.55, 0.01), (2.0, 0.01), (0.6, 0.025)] {
         let sc = scenario(
             "paper.toml",
