@@ -385,26 +385,45 @@ fn plot_impact(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
         .collect();
     let ms =
         |label: &str, y: &'static str, s: f64| column_series(cols, g, label, y, (1e3, s), None);
+    let mut panels = vec![
+        StreamedPanel {
+            y_label: "gauge stress [MPa]".into(),
+            series: stresses
+                .iter()
+                .map(|(l, c)| column_series(cols, g, l, c, (1e3, 1e-6), None))
+                .collect(),
+        },
+        StreamedPanel {
+            y_label: "force [kN]".into(),
+            series: vec![
+                ms("impact force (drill end)", "string.drill_end.force", 1e-3),
+                ms("bit-rock boundary force", "string.bit.boundary_force", 1e-3),
+            ],
+        },
+    ];
+    if cols.has(g, "piston.velocity") {
+        // the piston's blow (impact.piston): its motion against the drill end's
+        panels.push(StreamedPanel {
+            y_label: "velocity [m/s]".into(),
+            series: vec![
+                ms("piston (centre of mass)", "piston.velocity", 1.0),
+                ms("piston impact face", "piston.face_velocity", 1.0),
+                ms("drill end (shank)", "string.drill_end.velocity", 1.0),
+            ],
+        });
+        panels.push(StreamedPanel {
+            y_label: "displacement [mm]".into(),
+            series: vec![
+                ms("piston impact face", "piston.face_displacement", 1e3),
+                ms("drill end (shank)", "string.drill_end.displacement", 1e3),
+            ],
+        });
+    }
     line_plot_streamed(
         out.join("stress_wave.png"),
         &format!("{name}: stress wave of one blow"),
         "t [ms]",
-        vec![
-            StreamedPanel {
-                y_label: "gauge stress [MPa]".into(),
-                series: stresses
-                    .iter()
-                    .map(|(l, c)| column_series(cols, g, l, c, (1e3, 1e-6), None))
-                    .collect(),
-            },
-            StreamedPanel {
-                y_label: "force [kN]".into(),
-                series: vec![
-                    ms("impact force (drill end)", "string.drill_end.force", 1e-3),
-                    ms("bit-rock boundary force", "string.bit.boundary_force", 1e-3),
-                ],
-            },
-        ],
+        panels,
     )
 }
 

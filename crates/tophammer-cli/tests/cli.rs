@@ -103,6 +103,46 @@ fn impact_writes_a_complete_results_folder() {
     std::fs::remove_dir_all(&out).ok();
 }
 
+/// The height of a PNG image \[px\] (its IHDR chunk).
+fn png_height(path: &Path) -> u32 {
+    let b = std::fs::read(path).unwrap();
+    assert_eq!(&b[1..4], b"PNG", "{} is not a PNG", path.display());
+    u32::from_be_bytes([b[20], b[21], b[22], b[23]])
+}
+
+#[test]
+fn impact_with_the_piston_plots_the_piston_and_drill_end_motion_with_units() {
+    let out = tmp("impact-piston");
+    let text = run_ok(
+        bin()
+            .arg("impact")
+            .arg(repo().join("scenarios/hammer.toml"))
+            .args(["--set", "impact.duration_s=5e-4", "--out"])
+            .arg(&out),
+    );
+    assert!(text.contains("blow energy"), "{text}");
+    let csv = std::fs::read_to_string(out.join("string.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for c in [
+        "piston.face_displacement [m]",
+        "piston.face_velocity [m/s]",
+        "piston.velocity [m/s]",
+        "piston.energy [J]",
+        "string.drill_end.velocity [m/s]",
+    ] {
+        assert!(header.contains(c), "channel `{c}` missing from {header}");
+    }
+    // four panels of 300 px: stress, force, velocities, displacements
+    let h = png_height(&out.join("stress_wave.png"));
+    assert_eq!(
+        h, 1200,
+        "stress_wave.png height {h} px, expected 4 panels of 300 px"
+    );
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"kinetic_energy_in_j\""), "{summary}");
+    std::fs::remove_dir_all(&out).ok();
+}
+
 #[test]
 fn plots_are_drawn_from_the_recorded_columns_without_csv() {
     // The same impact with CSV on and off gives the same plot, byte for byte; a run with CSV off

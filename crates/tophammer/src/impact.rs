@@ -22,6 +22,7 @@ use crate::drill_string::{
 };
 use crate::error::{all_of, check_param, check_positive, ConfigError, ModelError, SimError};
 use crate::files::resolve_path;
+use crate::hammer::{contact_step, DrillEnd, Piston, PistonParams, PistonState};
 use crate::record::{Recorder, StopFlag};
 
 /// The force pulse at the drill end.
@@ -175,6 +176,12 @@ pub struct ImpactParams {
     pub duration_s: f64,
     /// Recording period \[s\] (at least the string's time step).
     pub sample_period_s: f64,
+    /// The piston that strikes the drill end instead of the prescribed `pulse` (none: the
+    /// pulse), docs/model/hammer.md.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub piston: Option<PistonParams>,
+    /// v0: the piston's impact velocity \[m/s\] (with `impact.piston`).
+    pub impact_velocity_m_per_s: f64,
 }
 
 impl Default for ImpactParams {
@@ -184,6 +191,9 @@ impl Default for ImpactParams {
             // about 2.4 round trips of the 3.25 m string (2 L / c = 1.26 ms at c = 5172 m/s)
             duration_s: 3e-3,
             sample_period_s: 1e-6,
+            piston: None,
+            // a hydraulic top hammer's 8-12 m/s (docs/sources.md)
+            impact_velocity_m_per_s: 10.0,
         }
     }
 }
@@ -210,6 +220,15 @@ impl ImpactParams {
                 "must be in (0, 10] s",
             ),
             check_positive("sample_period_s", self.sample_period_s),
+            check_param(
+                "impact_velocity_m_per_s",
+                self.impact_velocity_m_per_s,
+                (0.0..=100.0).contains(&self.impact_velocity_m_per_s),
+                "must be in [0, 100] m/s",
+            ),
+            self.piston
+                .as_ref()
+                .map_or(Ok(()), |p| p.validate("impact.piston")),
         ])
     }
 }
@@ -270,6 +289,105 @@ pub struct ImpactSummary {
     pub steps: u64,
     /// Whether the run was stopped before its end.
     pub interrupted: bool,
+    /// The piston's figures (with `impact.piston`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub piston: Option<PistonSummary>,
+}
+
+/// The piston's energy split of one blow: `kinetic_in = blow_energy + contact_loss + end`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PistonSummary {
+    /// m v0^2 / 2: the piston's kinetic energy at impact \[J\].
+    pub kinetic_energy_in_j: f64,
+    /// The piston's energy (kinetic plus strain) at the end: returned to it \[J\].
+    pub energy_end_j: f64,
+    /// The work of closing a gap within a step (docs/model/hammer.md) \[J\].
+    pub contact_loss_j: f64,
+    /// The piston's mean velocity at the end \[m/s\] (its rebound, if negative).
+    pub velocity_end_m_per_s: f64,
+    /// The contact force's peak \[N\].
+    pub peak_force_n: f64,
+}
+
+/// The piston of an impact run: the model, the drill end's response, its state and figures.
+struct PistonRun<St> {
+    piston: Piston,
+    end: DrillEnd<St>,
+    state: PistonState,
+    force: f64,
+    summary: PistonSummary,
+}
+
+/// The piston's channels after the string's, name and unit.
+const PISTON_CHANNELS: [(&str, &str); 4] = [
+    ("piston.face_displacement", "m"),
+    ("piston.face_velocity", "m/s"),
+    ("piston.velocity", "m/s"),
+    ("piston.energy", "J"),
+];
+
+impl<St: Clone> PistonRun<St> {
+    fn new<S: StringModel<State = St>>(
+        p: &PistonParams,
+        s: &S,
+        v0: f64,
+    ) -> Result<Self, ModelError> {
+        let piston = Piston::new(p.clone(), s.dt(), "impact.piston")?;
+        let mut state = piston.initial_state();
+        let e0 = piston.strike(&mut state, v0, 0.0);
+        Ok(Self {
+            end: DrillEnd::new(s),
+            piston,
+            state,
+            force: 0.0,
+            summary: PistonSummary {
+                kinetic_energy_in_j: e0,
+                ..Default::default()
+            },
+        })
+    }
+
+    /// After the step taken with the last force, from the drill end at `x_prev` \[m\]: the
+    /// contact solved, the step corrected (`outputs` refills `y`, the string's outputs, if
+    /// it moved), the piston's figures and its channels into `extra`. Returns the force.
+    fn after_step<S: StringModel<State = St>>(
+        &mut self,
+        (s, st, inputs): (&S, &mut St, &mut StringInputs),
+        (y, extra): (&mut [f64], &mut [f64]),
+        (rows, x_prev): ([usize; 3], f64),
+        outputs: impl Fn(&St, &StringInputs, &mut [f64]),
+    ) -> f64 {
+        let x_u_v = rows.map(|i| y[i]);
+        let h = contact_step(
+            (&self.piston, &self.end),
+            s,
+            st,
+            inputs,
+            &mut self.state,
+            self.force,
+            x_u_v,
+        );
+        if h.force_n != self.force {
+            outputs(st, inputs, y);
+        }
+        self.force = h.force_n;
+        let sum = &mut self.summary;
+        sum.peak_force_n = sum.peak_force_n.max(h.force_n);
+        // the piston gives up F v_p dt, the string receives F dx_d
+        sum.contact_loss_j += h.piston.work_out_j - h.force_n * (y[rows[0]] - x_prev);
+        extra[0] = self.state.face_m;
+        extra[1] = h.piston.face_velocity_m_per_s;
+        extra[2] = self.piston.mean_velocity(&self.state);
+        extra[3] = self.piston.energy_j(&self.state);
+        h.force_n
+    }
+
+    /// The figures at the end of the run.
+    fn finish(mut self) -> PistonSummary {
+        self.summary.energy_end_j = self.piston.energy_j(&self.state);
+        self.summary.velocity_end_m_per_s = self.piston.mean_velocity(&self.state);
+        self.summary
+    }
 }
 
 /// The name of the recording group of [`run_impact`].
@@ -316,9 +434,10 @@ pub fn run_impact(
     run_impact_on(&model.reduced, params, recorder, stop)
 }
 
-/// Simulates one pulse on the string model `s` and records every string output plus the
-/// drill-end force in group [`IMPACT_GROUP`]. Stops early (and says so in the summary) when
-/// `stop` is raised.
+/// Simulates one pulse (or the piston's blow, `impact.piston`) on the string model `s` and
+/// records every string output plus the drill-end force in group [`IMPACT_GROUP`] (and the
+/// piston's channels after them). Stops early (and says so in the summary) when `stop` is
+/// raised.
 pub fn run_impact_on<S: ImpactString>(
     s: &S,
     params: &ImpactParams,
@@ -326,20 +445,29 @@ pub fn run_impact_on<S: ImpactString>(
     stop: Option<&StopFlag>,
 ) -> Result<ImpactSummary, SimError> {
     let dt = s.dt();
+    let mut hammer = params
+        .piston
+        .as_ref()
+        .map(|p| PistonRun::new(p, s, params.impact_velocity_m_per_s))
+        .transpose()?;
     let group = recorder.add_group(IMPACT_GROUP, params.sample_period_s)?;
     recorder.add_channel(group, "string.drill_end.force", "N")?;
-    let channels = s.channels();
+    let mut channels = s.channels();
+    let n_out = channels.len();
+    if hammer.is_some() {
+        channels.extend(PISTON_CHANNELS.map(|(n, u)| (n.to_string(), u.to_string())));
+    }
     for (name, unit) in &channels {
         recorder.add_channel(group, name, unit)?;
     }
-    let n_out = channels.len();
-    let mut values = vec![0.0; n_out + 1];
+    let mut values = vec![0.0; channels.len() + 1];
     let idx = |name: &str| {
         s.output_index(name)
             .unwrap_or_else(|| panic!("standard output {name} missing"))
     };
-    let (i_x, i_v, i_fb) = (
+    let (i_x, i_u, i_v, i_fb) = (
         idx("string.drill_end.displacement"),
+        idx("string.bit.displacement"),
         idx("string.bit.velocity"),
         idx("string.bit.boundary_force"),
     );
@@ -357,21 +485,35 @@ pub fn run_impact_on<S: ImpactString>(
     let mut p_rock_prev = 0.0;
     let mut inputs = StringInputs::default();
     // record the initial state
-    values[0] = 0.0;
-    outputs_into(&st, &inputs, &mut values[1..]);
+    outputs_into(&st, &inputs, &mut values[1..=n_out]);
+    if let Some(h) = &hammer {
+        let (v0, e0) = (
+            h.piston.mean_velocity(&h.state),
+            h.summary.kinetic_energy_in_j,
+        );
+        values[n_out + 1..].copy_from_slice(&[0.0, 0.0, v0, e0]);
+    }
     recorder.record_if_due(group, 0.0, &values)?;
     for k in 0..n_steps {
         if stop.is_some_and(StopFlag::is_stop_requested) {
             sum.interrupted = true;
             break;
         }
-        let f = params.pulse.force((k as f64 + 0.5) * dt);
+        let mut f = match &hammer {
+            Some(h) => h.force,
+            None => params.pulse.force((k as f64 + 0.5) * dt),
+        };
         inputs.drill_axial_force_n = f;
         s.step(&mut st, &inputs);
         let t = time(&st);
-        outputs_into(&st, &inputs, &mut values[1..]);
+        let (y, extra) = values[1..].split_at_mut(n_out);
+        outputs_into(&st, &inputs, y);
+        if let Some(h) = hammer.as_mut() {
+            let at = ([i_x, i_u, i_v], x_prev);
+            f = h.after_step((s, &mut st, &mut inputs), (y, extra), at, outputs_into);
+        }
         values[0] = f;
-        let y = &values[1..];
+        let y = &values[1..=n_out];
         if let Some((i, v)) = y.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(SimError::NonFinite {
                 subsystem: "drill_string".into(),
@@ -399,6 +541,7 @@ pub fn run_impact_on<S: ImpactString>(
         0.0
     };
     sum.simulated_s = time(&st);
+    sum.piston = hammer.map(PistonRun::finish);
     Ok(sum)
 }
 

@@ -61,6 +61,7 @@ pub mod drill_string;
 pub mod error;
 pub mod estimator;
 pub mod files;
+pub mod hammer;
 pub mod hydraulics;
 pub mod impact;
 pub mod linalg;

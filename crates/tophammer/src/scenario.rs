@@ -918,7 +918,11 @@ pub fn unknown_keys(doc: &toml::Table) -> Vec<String> {
             }
         }
     }
-    let schema = match toml::Value::try_from(Scenario::default()) {
+    // the optional sections whose default is none, with their keys
+    let mut with_optional = Scenario::default();
+    with_optional.impact.piston = Some(Default::default());
+    with_optional.percussion.piston = Some(Default::default());
+    let schema = match toml::Value::try_from(with_optional) {
         Ok(toml::Value::Table(t)) => t,
         _ => return Vec::new(),
     };

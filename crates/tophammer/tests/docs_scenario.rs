@@ -103,6 +103,8 @@ fn default_with_optional_keys() -> Scenario {
     }
     let b = sc.drill_string.boundary;
     sc.rock_profile = sc.rock_profile.resolved(&b);
+    sc.impact.piston = Some(Default::default());
+    sc.percussion.piston = Some(Default::default());
     sc
 }
 

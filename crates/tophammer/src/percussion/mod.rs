@@ -51,6 +51,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{
     all_of, check_non_negative, check_param, check_positive, ConfigError, ModelError, Problems,
 };
+use crate::hammer::PistonParams;
 use crate::units::{BAR, LPM, MPA};
 use table::{Interp, TableRules};
 
@@ -84,6 +85,12 @@ pub struct PercussionParams {
     /// n: exponent of the amplitude's pressure scaling `(p_perc/p_nom)^n` \[-\]; 1/2 = the
     /// fixed-stroke piston (default), 0 = the amplitude follows the flow only.
     pub amplitude_pressure_exponent: f64,
+    /// The piston that strikes the drill end at each blow instead of the prescribed pulse
+    /// (none: the pulse, the paper's default), docs/model/hammer.md: it strikes at
+    /// `v0 = 2 σ / (ρ_p c_p)`, the velocity at which a piston of the rod's material gives the
+    /// blow's stress amplitude `σ`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub piston: Option<PistonParams>,
 }
 
 /// The default pulse: about 200 us long, rising to 97 % in 27 us, a slowly sagging plateau
@@ -157,6 +164,7 @@ impl Default for PercussionParams {
             // the fixed-stroke piston: impact energy ∝ p, so σ ∝ v ∝ √p (issue 25: with 0 the
             // blows did not depend on the pressure, 12.9 kW of percussion at 0 bar)
             amplitude_pressure_exponent: 0.5,
+            piston: None,
         }
     }
 }
@@ -282,6 +290,10 @@ impl Percussion {
                 "percussion.amplitude_pressure_exponent",
                 params.amplitude_pressure_exponent,
             ),
+            params
+                .piston
+                .as_ref()
+                .map_or(Ok(()), |pp| pp.validate("percussion.piston")),
         ]));
         let (mut profile, frequency, stress) = p.build(|| Some((profile?, frequency?, stress?)))?;
         let peak = profile.max_y();
@@ -350,6 +362,13 @@ impl Percussion {
             (p_perc.max(0.0) / self.params.nominal_pressure_pa).powf(n)
         };
         self.stress.eval(q_perc) * scale
+    }
+
+    /// v0 = 2 σ / (ρ_p c_p): the impact velocity \[m/s\] of a piston of density `rho_p`
+    /// \[kg/m^3\] and wave speed `c_p` \[m/s\] for a blow of force amplitude `amplitude_n`
+    /// \[N\] (`σ A_rod`): an equal-impedance piston's pulse `ρ_p c_p v0 / 2` is then `σ`.
+    pub fn impact_velocity_m_per_s(&self, amplitude_n: f64, rho_p: f64, c_p: f64) -> f64 {
+        2.0 * amplitude_n / (self.params.rod_area_m2 * rho_p * c_p)
     }
 
     /// A_F = σ A_rod: force amplitude \[N\] of a blow struck at `q_perc`, `p_perc`.

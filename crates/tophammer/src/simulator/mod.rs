@@ -100,6 +100,7 @@ use crate::control::{CommandValues, Measurements, SensorParams, SensorState};
 pub use crate::control::{Controller, DrillCommands};
 use crate::drill_string::{DrillStringModel, DrillStringParams, ReducedString, StringModel};
 use crate::error::{check_param, check_positive, ModelError, Problems, SimError};
+use crate::hammer::Piston;
 use crate::hydraulics::circuits::{FeedCircuit, RotationCircuit};
 use crate::hydraulics::runner::CircuitsParams;
 use crate::percussion::{Percussion, PercussionParams};
@@ -112,7 +113,8 @@ pub use observer::{
     IntervalView, Observer, Recording, BLOWS_GROUP, DRILL_GROUP, STRAIN_GROUP,
 };
 pub use state::{
-    ControllerClock, DrillState, EnergyBalance, Projection, ProjectionKey, RunTotals, SteadyTotals,
+    ControllerClock, DrillState, EnergyBalance, HammerState, Projection, ProjectionKey, RunTotals,
+    SteadyTotals,
 };
 
 /// The state of a run of a [`Drill`] on string model `S` under contact law `L`.
@@ -327,6 +329,25 @@ pub struct DrillSummary {
     pub held_steps: u64,
     /// Whether the run was stopped before its end.
     pub interrupted: bool,
+    /// The piston's figures (with `percussion.piston`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hammer: Option<HammerSummary>,
+}
+
+/// The piston's figures of a coupled run (`percussion.piston`, docs/model/hammer.md).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct HammerSummary {
+    /// Blows the piston struck.
+    pub strikes: u64,
+    /// Mean kinetic energy of the piston at impact, `m v0^2 / 2` per blow \[J\].
+    pub piston_energy_per_blow_j: f64,
+    /// `W_rock / Σ m v0^2 / 2`: the transfer efficiency from the piston to the rock per
+    /// blow \[-\].
+    pub rock_transfer_efficiency: f64,
+    /// The piston's energy when the return stroke took it, summed \[J\].
+    pub returned_to_piston_j: f64,
+    /// The work of closing gaps within a step, summed (docs/model/hammer.md) \[J\].
+    pub contact_loss_j: f64,
 }
 
 /// What the coupled drill keeps of [`DrillingParams`]: how its parts are coupled.
@@ -397,6 +418,8 @@ pub struct Drill<S: StringModel = ReducedString, L: ContactLaw = BitContact> {
     axial_modes: (usize, usize),
     /// Whether quiet spans of the string are evaluated from tables ([`Drill::with_held_steps`]).
     held_steps: bool,
+    /// The piston striking the drill end (`percussion.piston`; none: the prescribed pulse).
+    piston: Option<Piston>,
 }
 
 impl Drill {
@@ -444,7 +467,13 @@ impl<S: StringModel> Drill<S, BitContact> {
         let axial_modes = crate::rock::contact::axial_modes(string_model);
         crate::rock::contact::check_modes(&rock.bit_contact, axial_modes)?;
         percussion.rod_area_m2 = string_model.params.rod.area_m2;
+        let piston = percussion
+            .piston
+            .clone()
+            .map(|p| Piston::new(p, string.dt(), "percussion.piston"))
+            .transpose()?;
         let drill = Self {
+            piston,
             contact: rock.bit_contact,
             axial_modes,
             string: Arc::new(string),
@@ -491,6 +520,7 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
             contact: law,
             axial_modes: self.axial_modes,
             held_steps: self.held_steps,
+            piston: self.piston,
         })
     }
 
@@ -659,6 +689,10 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
             sensors: SensorState::new(s),
             controller: ControllerClock::default(),
             totals: RunTotals::default(),
+            piston: self.piston.as_ref().map(|p| HammerState {
+                piston: p.initial_state(),
+                ..Default::default()
+            }),
             hole_depth_m: self.coupling.initial_depth_m,
         })
     }
@@ -854,6 +888,17 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
         }
         sum.energy_balance(tot);
         sum.steady_state(tot, state.t, self.coupling.steady_state_from_s);
+        sum.hammer = state.piston.as_ref().map(|h| HammerSummary {
+            strikes: h.strikes,
+            piston_energy_per_blow_j: h.kinetic_in_j / (h.strikes.max(1) as f64),
+            rock_transfer_efficiency: if h.kinetic_in_j > 0.0 {
+                tot.rock_work_j / h.kinetic_in_j
+            } else {
+                0.0
+            },
+            returned_to_piston_j: h.returned_j,
+            contact_loss_j: h.contact_loss_j,
+        });
         Ok(sum)
     }
 }

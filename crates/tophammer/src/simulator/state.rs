@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::control::{CommandValues, Commands, SensorState};
 use crate::drill_string::{BoundaryParams, StringInputs, StringState};
 use crate::error::SimError;
+use crate::hammer::PistonState;
 use crate::hydraulics::circuits::{FeedInputs, FeedState, RotationInputs, RotationState};
 use crate::percussion::PercussionState;
 use crate::rock::{BitContact, BitState, ContactLaw};
@@ -196,9 +197,27 @@ pub struct DrillState<St = StringState, M = <BitContact as ContactLaw>::Memory> 
     pub controller: ControllerClock,
     /// The summary's accumulators.
     pub totals: RunTotals,
+    /// The piston and its energy accounts (with `percussion.piston`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub piston: Option<HammerState>,
     /// The hole depth: the deepest point the bit has reached \[m\] (it never decreases; the
     /// bit is off the hole bottom while the feed is above it).
     pub hole_depth_m: f64,
+}
+
+/// The piston of a run (`percussion.piston`) and its energy accounts.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct HammerState {
+    /// The piston.
+    pub piston: PistonState,
+    /// Blows the piston struck.
+    pub strikes: u64,
+    /// Σ m v0^2 / 2: the piston's kinetic energy at its impacts \[J\].
+    pub kinetic_in_j: f64,
+    /// The piston's energy when the return stroke took it (or the next blow came) \[J\].
+    pub returned_j: f64,
+    /// Σ (F v_p dt - F Δx_d): the work of closing gaps within a step \[J\].
+    pub contact_loss_j: f64,
 }
 
 /// Identifies [`DrillState::to_bytes`]' format.

@@ -26,6 +26,7 @@ use super::{Drill, StateOf};
 use crate::control::{CommandValues, Measurements};
 use crate::drill_string::{SpanVisitor, StringInputs, StringModel};
 use crate::error::SimError;
+use crate::hammer::{contact_step, DrillEnd, Piston};
 use crate::hydraulics::circuits::{
     FeedCircuit, FeedInputs, FeedOutputs, RotationCircuit, RotationInputs, RotationOutputs,
 };
@@ -130,6 +131,8 @@ pub struct Stepper<S: StringModel, L: ContactLaw = BitContact> {
     /// `R`: the static flexibility of the truncated modes of the model in force, drill-end
     /// and bit-end displacements per unit drill-end and bit-end force \[m/N\].
     static_flex: [[f64; 2]; 2],
+    /// The drill end's unit response of the model in force (with a piston).
+    drill_end: Option<DrillEnd<S::State>>,
 }
 
 impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
@@ -171,6 +174,7 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             end_step: u64::MAX,
             zero: base.zero_state(),
             static_flex: [[0.0; 2]; 2],
+            drill_end: drill.piston.as_ref().map(|_| DrillEnd::new(base.as_ref())),
         })
         .map(|mut s| {
             s.static_flex = s.static_flexibility();
@@ -239,6 +243,9 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         self.string = model;
         self.projection = key;
         self.bit.set_model(self.string.as_ref());
+        if let Some(e) = self.drill_end.as_mut() {
+            e.set_model(self.string.as_ref());
+        }
         self.held = None;
         self.static_flex = self.static_flexibility();
     }
@@ -630,6 +637,13 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         let Some(held) = self.held.as_mut() else {
             return Ok(None);
         };
+        if state
+            .piston
+            .as_ref()
+            .is_some_and(|h| Piston::in_play(&h.piston))
+        {
+            return Ok(None);
+        }
         // on the model's own rock the bit force is zero (BitEnd::input)
         let model_rock = self.bit.on_model_rock(rock);
         // a span with the boundary's remainder costs a product per earlier step of the span
@@ -716,6 +730,53 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         Ok(Some(m))
     }
 
+    /// The piston's force to step with (its contact is solved after the step): it strikes
+    /// when the percussion started a blow in this step (its count passed `blows`), at the
+    /// velocity of the blow's amplitude `amplitude_n` \[N\], from the drill end where it is
+    /// (the last play, if still on, ends: its energy counts as returned); the guess is the
+    /// last step's force (0 at a strike).
+    fn piston_guess(
+        &self,
+        drill: &Drill<S, L>,
+        p: &Piston,
+        state: &mut StateOf<S, L>,
+        blows: u64,
+        amplitude_n: f64,
+    ) -> f64 {
+        let in_play = state
+            .piston
+            .as_ref()
+            .is_some_and(|h| Piston::in_play(&h.piston));
+        if state.percussion.blows == blows {
+            return if in_play {
+                state.percussion_force_n
+            } else {
+                0.0
+            };
+        }
+        let x = self
+            .string
+            .output(&state.string, &state.string_inputs, self.rows.xd);
+        let Some(h) = state.piston.as_mut() else {
+            return 0.0;
+        };
+        if Piston::in_play(&h.piston) {
+            h.returned_j += p.energy_j(&h.piston);
+            if state.blow_drill_end_m.take().is_some() {
+                state.totals.end_blow();
+            }
+        }
+        let pp = &p.params;
+        let v0 = drill.percussion.impact_velocity_m_per_s(
+            amplitude_n,
+            pp.density_kg_per_m3,
+            pp.wave_speed(),
+        );
+        h.kinetic_in_j += p.strike(&mut h.piston, v0, x);
+        h.strikes += 1;
+        0.0
+    }
+
     /// One string step with the percussion, the contact law, the wave analysis, the energy
     /// accounting and the row `obs` wants.
     fn stepped_step(
@@ -729,10 +790,19 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         let dt = self.string.dt();
         let step = S::steps_taken(&state.string);
         let ts = step as f64 * dt;
-        let f_perc = drill
+        let blows = state.percussion.blows;
+        let f_table = drill
             .percussion
             .force_held(&mut state.percussion, ts, dt, &hold);
-        let blow = f_perc != 0.0;
+        // with a piston: the force is its contact's, solved after the step from this guess
+        let mut f_perc = match drill.piston.as_ref() {
+            Some(p) => self.piston_guess(drill, p, state, blows, hold.amplitude_n),
+            None => f_table,
+        };
+        let blow = match state.piston.as_ref() {
+            Some(h) => Piston::in_play(&h.piston),
+            None => f_perc != 0.0,
+        };
         state.percussion_force_n = f_perc;
         let rows = &self.rows;
         if blow && state.blow_drill_end_m.is_none() {
@@ -770,6 +840,35 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         let (obs_rows, out) = (&self.obs_rows[..n_obs], &mut self.obs[..n_obs]);
         self.string
             .step_observe(&mut state.string, inputs, obs_rows, out);
+        let mut piston_work = 0.0;
+        let mut moved = false;
+        if let (Some(p), Some(end), Some(h), true) = (
+            drill.piston.as_ref(),
+            self.drill_end.as_ref(),
+            state.piston.as_mut(),
+            blow,
+        ) {
+            let x_u_v = [out[2], out[0], out[1]];
+            let s = self.string.as_ref();
+            let hs = contact_step(
+                (p, end),
+                s,
+                &mut state.string,
+                inputs,
+                &mut h.piston,
+                f_perc,
+                x_u_v,
+            );
+            [out[2], out[0], out[1]] = hs.x_u_v;
+            moved = hs.force_n != f_perc;
+            f_perc = hs.force_n;
+            state.percussion_force_n = f_perc;
+            piston_work = hs.piston.work_out_j;
+            if !Piston::in_play(&h.piston) {
+                // the return stroke takes the piston
+                h.returned_j += p.energy_j(&h.piston);
+            }
+        }
         let (cf, corrected) = self.bit.after_step(
             self.string.as_ref(),
             &mut state.string,
@@ -779,7 +878,7 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             (out[0], out[1]),
         );
         state.totals.static_correction_loss_j += static_loss(&self.static_flex, &old, inputs);
-        if corrected {
+        if corrected || moved {
             // the contact law moved the state: the other outputs anew
             self.string
                 .outputs_of(&state.string, inputs, &obs_rows[2..], &mut out[2..]);
@@ -797,6 +896,10 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         if blow {
             let xd = out[2];
             let x_prev = state.blow_drill_end_m.unwrap_or(xd);
+            if let Some(h) = state.piston.as_mut() {
+                // the piston gives up F v_p dt, the string receives F dx_d
+                h.contact_loss_j += piston_work - f_perc * (xd - x_prev);
+            }
             state.totals.blow_step(f_perc * (xd - x_prev));
             state.blow_drill_end_m = Some(xd);
         } else if state.blow_drill_end_m.take().is_some() {
