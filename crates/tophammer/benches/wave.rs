@@ -3,7 +3,7 @@
 //! coupled paper scenario on either model in the same run, the gauge at 1 MHz.
 //!
 //! Run: `cargo bench -p tophammer --bench wave`. Both models with Table I's damping (the wave
-//! string's loss filters: about 600 taps read at each rod end per step). For the coupled runs divan's
+//! string's recursive loss filters: order 14 at each rod end). For the coupled runs divan's
 //! throughput in `Mitem/s` (one item per simulated microsecond) is the real-time factor; one
 //! core.
 

@@ -68,18 +68,18 @@
 //! Everything is linear in the state and the inputs, so states superpose
 //! ([`WaveString::add_scaled`], aligning the rings by the step counts).
 //!
-//! Rayleigh damping (eq. 21) is the continuous rod's, applied by a loss filter
-//! ([`LossKernel`], `wave_loss.rs`) where a wave is read: at each segment end over the
+//! Rayleigh damping (eq. 21) is the continuous rod's, applied by a recursive loss filter
+//! ([`LossFilter`], `wave_loss.rs`) where a wave is read: at each segment end over the
 //! segment's length, at a gauge over its distance from either end; the cells hold the waves
-//! as they entered. Undamped, the filters are the identity. The torsional family is not
-//! modelled (docs/model/wave.md).
+//! as they entered, each filter its own state. Undamped, the filters are the identity. The
+//! torsional family is not modelled (docs/model/wave.md).
 
 use serde::{Deserialize, Serialize};
 
 use super::model::{NoHeld, SpanVisitor, StringModel};
 use super::params::{BoundaryParams, DrillStringParams, RayleighParams, SegmentParams};
 use super::reduced::StringInputs;
-use super::wave_loss::LossKernel;
+use super::wave_loss::{LossFilter, LossKernel};
 use crate::error::ModelError;
 
 /// One uniform segment on the grid: its transit in steps and its wave constants.
@@ -98,19 +98,19 @@ pub struct WaveSegment {
     /// The length given \[m\].
     pub length: f64,
     /// The loss filter over the segment's length (Rayleigh damping; the identity without).
-    pub exit: LossKernel,
+    pub exit: LossFilter,
     /// First slot of the right-going ring in the state (the left-going ring follows).
     offset: usize,
-    /// Length of each ring: the transit, one, and the history the filters read behind it.
-    ring: usize,
+    /// First slots of the exit filter's states for the right-going and left-going wave.
+    exit_state: [usize; 2],
 }
 
 impl WaveSegment {
-    fn new(p: &SegmentParams, r: &RayleighParams, dt: f64) -> Self {
+    fn new(p: &SegmentParams, r: &RayleighParams, dt: f64) -> Result<Self, ModelError> {
         let c = p.wave_speed();
         let steps = ((p.length_m / (c * dt)).round() as usize).max(1);
         let grid_length = steps as f64 * c * dt;
-        let exit = LossKernel::fit(
+        let kernel = LossKernel::fit(
             r.alpha_per_s,
             r.beta_s,
             c,
@@ -118,20 +118,21 @@ impl WaveSegment {
             dt,
             steps - 1,
         );
-        Self {
+        Ok(Self {
             steps,
             impedance: p.impedance(),
             axial_stiffness: p.youngs_modulus_pa * p.area_m2,
             area: p.area_m2,
             grid_length,
             length: p.length_m,
-            ring: steps + 1 + exit.behind(),
-            exit,
+            exit: LossFilter::fit(&kernel, dt)?,
             offset: 0,
-        }
+            exit_state: [0; 2],
+        })
     }
+    /// Length of each ring: the transit and one (every age read is below the transit).
     fn ring(&self) -> usize {
-        self.ring
+        self.steps + 1
     }
     /// Slot of the right-going wave of age `age` (emitted `age` steps before step `k`).
     #[inline]
@@ -143,19 +144,26 @@ impl WaveSegment {
     fn left(&self, k: u64, age: usize) -> usize {
         self.offset + self.ring() + slot(k, age, self.ring())
     }
-    /// The right-going wave at cell age `age` through `kernel` (its ages within the ring).
+    /// The wave of direction `dir` (0: right-going, 1: left-going) of age `age` at step `k`.
     #[inline]
-    fn right_through(&self, w: &[f64], k: u64, age: usize, kernel: &LossKernel) -> f64 {
-        let a0 = (age as isize + kernel.first) as usize;
-        let ring = &w[self.offset..self.offset + self.ring];
-        kernel.apply_ring(ring, slot(k, a0, self.ring))
+    fn read(&self, w: &[f64], k: u64, dir: usize, age: usize) -> f64 {
+        w[self.offset + dir * self.ring() + slot(k, age, self.ring())]
     }
-    /// The left-going wave at cell age `age` through `kernel`.
+    /// The wave of direction `dir` arriving at its exit in step `k` (emitted `n - 1` steps
+    /// before the step started) through the exit filter, whose state `f` advances.
     #[inline]
-    fn left_through(&self, w: &[f64], k: u64, age: usize, kernel: &LossKernel) -> f64 {
-        let a0 = (age as isize + kernel.first) as usize;
-        let start = self.offset + self.ring;
-        kernel.apply_ring(&w[start..start + self.ring], slot(k, a0, self.ring))
+    fn arrive(&self, w: &[f64], f: &mut [f64], k: u64, dir: usize) -> f64 {
+        let z = self.read(
+            w,
+            k,
+            dir,
+            (self.steps as isize - 1 + self.exit.first) as usize,
+        );
+        let n = self.exit.state_len();
+        let s = &mut f[self.exit_state[dir]..self.exit_state[dir] + n];
+        let y = self.exit.output(z, s);
+        self.exit.advance(z, s);
+        y
     }
 }
 
@@ -242,33 +250,38 @@ fn gauge_filters(
     cells: [usize; 2],
     w: [f64; 2],
     dt: f64,
-) -> [LossKernel; 2] {
+) -> Result<[LossFilter; 2], ModelError> {
     let cdt = p.wave_speed() * dt;
     let centre = (cells[0] as f64 + 0.5) * w[0] + (cells[1] as f64 + 0.5) * w[1];
     let (from_start, from_end) = (centre * cdt, (s.steps as f64 - centre) * cdt);
     let c = p.wave_speed();
-    [
-        LossKernel::fit(r.alpha_per_s, r.beta_s, c, (from_start, true), dt, cells[0]),
-        LossKernel::fit(
-            r.alpha_per_s,
-            r.beta_s,
-            c,
-            (from_end, true),
-            dt,
-            s.steps - 1 - cells[1],
-        ),
-    ]
+    let fit = |l: f64, ahead: usize| {
+        let kernel = LossKernel::fit(r.alpha_per_s, r.beta_s, c, (l, true), dt, ahead);
+        LossFilter::fit(&kernel, dt)
+    };
+    Ok([
+        fit(from_start, cells[0])?,
+        fit(from_end, s.steps - 1 - cells[1])?,
+    ])
+}
+
+/// A gauge: its segment, cells and weights, its loss filters (right-going, left-going wave)
+/// and the first slots of their states.
+#[derive(Debug, Clone, PartialEq)]
+struct Gauge {
+    seg: usize,
+    cells: [usize; 2],
+    w: [f64; 2],
+    filters: [LossFilter; 2],
+    state: [usize; 2],
 }
 
 /// What an output reads.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Reading {
-    /// The force in segment `seg` over cells `cells` (weights `w`), times `scale`, the waves
-    /// through the loss filters of gauge `gauge` (right-going, left-going).
+    /// The force at gauge `gauge`, times `scale`: the waves on its cells through its loss
+    /// filters (right-going, left-going).
     Force {
-        seg: usize,
-        cells: [usize; 2],
-        w: [f64; 2],
         scale: f64,
         gauge: usize,
     },
@@ -303,6 +316,8 @@ pub struct WaveState {
     /// The waves that arrived in the last step at the bit end (right-going) and at the drill
     /// end (left-going) \[N\].
     arrived: [f64; 2],
+    /// The loss filters' states: per segment its exit filters', then per gauge its two.
+    filters: Vec<f64>,
 }
 
 /// The axial drill string as travelling waves in uniform segments (rod, bit).
@@ -315,9 +330,10 @@ pub struct WaveString {
     junctions: Vec<[f64; 4]>,
     bit: BitCoefficients,
     outputs: Vec<WaveOutput>,
-    /// Per gauge: the loss filters from the segment's ends to it (right-going, left-going).
-    gauge_filters: Vec<[LossKernel; 2]>,
+    /// The gauges, with the loss filters from the segment's ends to them.
+    gauges: Vec<Gauge>,
     n_slots: usize,
+    n_filter_slots: usize,
 }
 
 impl WaveString {
@@ -326,10 +342,11 @@ impl WaveString {
     pub fn new(params: &DrillStringParams) -> Result<Self, ModelError> {
         params.validate()?;
         let dt = params.time_step_s;
-        let mut segments: Vec<WaveSegment> = [&params.rod, &params.bit]
+        let mut segments = [&params.rod, &params.bit]
             .into_iter()
             .map(|p| WaveSegment::new(p, &params.rayleigh, dt))
-            .collect();
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| e.within("drill_string"))?;
         let junctions = segments
             .windows(2)
             .map(|w| {
@@ -346,21 +363,30 @@ impl WaveString {
             .map(|&x| gauge_cells(&segments, x))
             .collect();
         let segs = [&params.rod, &params.bit];
-        let gauge_filters: Vec<[LossKernel; 2]> = gauges
-            .iter()
-            .map(|&(i, cells, w)| {
-                gauge_filters(&segments[i], segs[i], &params.rayleigh, cells, w, dt)
-            })
-            .collect();
-        // each ring keeps the history its gauges' filters read too
-        for (&(i, _, _), f) in gauges.iter().zip(&gauge_filters) {
-            let s = &mut segments[i];
-            s.ring = s.ring.max(s.steps + 1 + f[0].behind().max(f[1].behind()));
-        }
+        let mut f_offset = 0;
+        let mut take = |f: &LossFilter| {
+            f_offset += f.state_len();
+            f_offset - f.state_len()
+        };
         let mut offset = 0;
         for s in &mut segments {
             s.offset = offset;
-            offset += 2 * s.ring;
+            offset += 2 * s.ring();
+            s.exit_state = [take(&s.exit), take(&s.exit)];
+        }
+        let mut gauge_list = Vec::with_capacity(gauges.len());
+        for &(seg, cells, w) in &gauges {
+            let s = &segments[seg];
+            let filters = gauge_filters(s, segs[seg], &params.rayleigh, cells, w, dt)
+                .map_err(|e| e.within("drill_string"))?;
+            let state = [take(&filters[0]), take(&filters[1])];
+            gauge_list.push(Gauge {
+                seg,
+                cells,
+                w,
+                filters,
+                state,
+            });
         }
         let mut model = Self {
             dt,
@@ -369,10 +395,11 @@ impl WaveString {
             junctions,
             bit,
             outputs: Vec::new(),
-            gauge_filters,
+            gauges: gauge_list,
             n_slots: offset,
+            n_filter_slots: f_offset,
         };
-        model.outputs = model.standard_outputs(&gauges);
+        model.outputs = model.standard_outputs();
         Ok(model)
     }
 
@@ -388,10 +415,10 @@ impl WaveString {
 
     /// The gauges' strain and stress, bit and drill-end motion, the boundary force: the FE
     /// model's standard outputs, by the same names.
-    fn standard_outputs(&self, gauges: &[(usize, [usize; 2], [f64; 2])]) -> Vec<WaveOutput> {
+    fn standard_outputs(&self) -> Vec<WaveOutput> {
         let mut out = Vec::new();
-        for (gi, &(seg, cells, w)) in gauges.iter().enumerate() {
-            let s = &self.segments[seg];
+        for (gi, g) in self.gauges.iter().enumerate() {
+            let s = &self.segments[g.seg];
             for (q, unit, scale) in [
                 ("strain", "-", 1.0 / s.axial_stiffness),
                 ("stress", "Pa", 1.0 / s.area),
@@ -399,13 +426,7 @@ impl WaveString {
                 out.push(WaveOutput {
                     name: format!("string.gauge_{gi}.{q}"),
                     unit: unit.into(),
-                    reading: Reading::Force {
-                        seg,
-                        cells,
-                        w,
-                        scale,
-                        gauge: gi,
-                    },
+                    reading: Reading::Force { scale, gauge: gi },
                 });
             }
         }
@@ -441,6 +462,7 @@ impl WaveString {
             u_bit: 0.0,
             u_drill: 0.0,
             arrived: [0.0; 2],
+            filters: vec![0.0; self.n_filter_slots],
         }
     }
 
@@ -461,19 +483,14 @@ impl WaveString {
         let bit_velocity =
             |a: f64| (inputs.bit_axial_force_n - 2.0 * a - b.k * state.u_bit) * b.inv_zd;
         match self.outputs[i].reading {
-            Reading::Force {
-                seg,
-                cells,
-                w,
-                scale,
-                gauge,
-            } => {
-                let s = &self.segments[seg];
-                let [fr, fl] = &self.gauge_filters[gauge];
-                let (k, n, x) = (state.step, s.steps - 1, &state.waves);
-                let cell =
-                    |c: usize| s.right_through(x, k, c, fr) + s.left_through(x, k, n - c, fl);
-                scale * (w[0] * cell(cells[0]) + w[1] * cell(cells[1]))
+            Reading::Force { scale, gauge } => {
+                let g = &self.gauges[gauge];
+                let z = self.gauge_inputs(state, g);
+                let y = |d: usize| {
+                    let f = &g.filters[d];
+                    f.output(z[d], &state.filters[g.state[d]..g.state[d] + f.state_len()])
+                };
+                scale * (y(0) + y(1))
             }
             Reading::BitDisplacement => state.u_bit,
             Reading::BitVelocity => bit_velocity(state.arrived[0]),
@@ -484,6 +501,20 @@ impl WaveString {
                 (inputs.drill_axial_force_n + 2.0 * state.arrived[1]) / z
             }
         }
+    }
+
+    /// The inputs of a gauge's filters (right-going, left-going) at the state's step: the
+    /// waves on its two cells, weighted, read ahead of their ages by the filters' precursors.
+    #[inline]
+    fn gauge_inputs(&self, state: &WaveState, g: &Gauge) -> [f64; 2] {
+        let (s, cells, w) = (&self.segments[g.seg], g.cells, g.w);
+        let (k, n, x) = (state.step, s.steps - 1, &state.waves);
+        let at =
+            |d: usize, age: usize| s.read(x, k, d, (age as isize + g.filters[d].first) as usize);
+        [
+            w[0] * at(0, cells[0]) + w[1] * at(0, cells[1]),
+            w[0] * at(1, n - cells[0]) + w[1] * at(1, n - cells[1]),
+        ]
     }
 
     /// Every output into `out`. Allocation-free.
@@ -497,16 +528,24 @@ impl WaveString {
     /// and writes the wave it emits. Allocation-free; `O(segments)`.
     #[inline]
     pub fn step(&self, state: &mut WaveState, inputs: &StringInputs) {
+        // the gauges' filters take this step's input (before the waves move)
+        for g in &self.gauges {
+            let z = self.gauge_inputs(state, g);
+            for (d, f) in g.filters.iter().enumerate() {
+                let n = f.state_len();
+                f.advance(z[d], &mut state.filters[g.state[d]..g.state[d] + n]);
+            }
+        }
         let k = state.step;
         let next = k + 1;
-        let w = &mut state.waves;
+        let (w, fs) = (&mut state.waves, &mut state.filters);
         let segs = &self.segments;
         // arrivals in this step: emitted n - 1 steps before the step started
-        let arrive_right = |w: &[f64], s: &WaveSegment| s.right_through(w, k, s.steps - 1, &s.exit);
-        let arrive_left = |w: &[f64], s: &WaveSegment| s.left_through(w, k, s.steps - 1, &s.exit);
+        let arrive_right = |w: &[f64], fs: &mut [f64], s: &WaveSegment| s.arrive(w, fs, k, 0);
+        let arrive_left = |w: &[f64], fs: &mut [f64], s: &WaveSegment| s.arrive(w, fs, k, 1);
         // drill end
         let s0 = &segs[0];
-        let b_in = arrive_left(w, s0);
+        let b_in = arrive_left(w, fs, s0);
         state.arrived[1] = b_in;
         let f = inputs.drill_axial_force_n;
         w[s0.right(next, 0)] = -f - b_in;
@@ -514,14 +553,14 @@ impl WaveString {
         // junctions (each ring's read slot differs from its write slot: the ring has n + 1)
         for (i, j) in self.junctions.iter().enumerate() {
             let (s1, s2) = (&segs[i], &segs[i + 1]);
-            let a1 = arrive_right(w, s1);
-            let b2 = arrive_left(w, s2);
+            let a1 = arrive_right(w, fs, s1);
+            let b2 = arrive_left(w, fs, s2);
             w[s2.right(next, 0)] = j[0] * a1 + j[1] * b2;
             w[s1.left(next, 0)] = j[2] * a1 + j[3] * b2;
         }
         // bit end: the local equation solved exactly over the step
         let sb = &segs[segs.len() - 1];
-        let a_in = arrive_right(w, sb);
+        let a_in = arrive_right(w, fs, sb);
         state.arrived[0] = a_in;
         let b = &self.bit;
         let (z, fx) = (sb.impedance, inputs.bit_axial_force_n);
@@ -546,6 +585,9 @@ impl WaveString {
         state.u_bit += delta * other.u_bit;
         state.u_drill += delta * other.u_drill;
         for (a, b) in state.arrived.iter_mut().zip(other.arrived) {
+            *a += delta * b;
+        }
+        for (a, b) in state.filters.iter_mut().zip(&other.filters) {
             *a += delta * b;
         }
     }

@@ -1,5 +1,5 @@
 //! The wave string's loss filter: Rayleigh damping of the continuous rod over a length, as a
-//! short FIR filter on the stored waves (docs/model/wave.md, "Damping").
+//! low-order recursive (IIR) filter on the stored waves (docs/model/wave.md, "Damping").
 //!
 //! # Theory
 //!
@@ -18,21 +18,50 @@
 //!
 //! # Numerical form
 //!
-//! `H_l` is sampled at `N = 4096` frequencies of the step's grid and transformed back:
-//! `h_j = (1/N) sum_m H_l(w_m) e^(i w_m j dt)`, `j` the delay in steps beyond `l/c` (negative:
-//! ahead of it, the Kelvin-Voigt precursor). The taps within ten spreads `sqrt(beta l / c)` of the delay are computed, and those
-//! beyond `1e-9` of the sum of their magnitudes at either end dropped. The filtered wave at distance `l` is
-//! `sum_j h_j x[age + j]`, `x` the wave as it entered. Its response
+//! First the FIR filter ([`LossKernel`]): `H_l` sampled at `N = 4096` frequencies of the
+//! step's grid and transformed back, `h_j = (1/N) sum_m H_l(w_m) e^(i w_m j dt)`, `j` the
+//! delay in steps beyond `l/c` (negative: ahead of it, the Kelvin-Voigt precursor). The taps
+//! within ten spreads `sqrt(beta l / c)` of the delay are computed, and those beyond `1e-9` of
+//! the sum of their magnitudes at either end dropped. Its response
 //! `sum_j h_j e^(-i w j dt)` equals `H_l` at the sampled frequencies up to the dropped taps and
 //! the aliasing of `H_l` beyond the Nyquist frequency (500 kHz at 1 us, where
 //! `|H_l|` is below 1e-30 over a metre of the paper's rod).
+//!
+//! Then the recursive filter ([`LossFilter`]) of the same response, read `m = -first` steps
+//! ahead of the delay (the precursor: `z[k] = x[k - delay + m]`, `g_j = h_(j - m)` causal), by
+//! the eigensystem realisation (Kung's method, a balanced truncation of the FIR): the Hankel
+//! matrix `G_ij = g_(i+j+1)` and its SVD `U S V^T`, truncated to order `r`,
+//!
+//! ```text
+//! A = S^(-1/2) U^T G' V S^(-1/2),  b = S^(1/2) V^T e_1,  c = e_1^T U S^(1/2)     (G'_ij = g_(i+j+2))
+//! A = W diag(lambda) W^-1,  rho_i = (c W)_i (W^-1 b)_i
+//! y[k] = g_0 z[k] + sum_i rho_i s_i[k],   s_i[k+1] = lambda_i s_i[k] + z[k]
+//! ```
+//!
+//! one complex state per conjugate pair of poles (its real part taken twice), a real one per
+//! real pole. The order is the lowest (up to [`MAX_ORDER`]) whose response is within
+//! [`FIT_TOL`] of the FIR's from 0 to [`FIT_BAND_HZ`] and within ten times that to the Nyquist
+//! frequency, with every pole inside the unit circle. A step then costs about `3 r`
+//! multiply-adds whatever the length (the paper's rod: `r` about 16).
 
-use faer::c64;
+use faer::{c64, Mat};
+
+use crate::error::ModelError;
+use crate::linalg::complex_eigen;
 
 /// Frequencies sampled for the inverse transform.
 const N_FREQ: usize = 4096;
 /// Taps at either end below this fraction of the sum of magnitudes are dropped.
 const TAP_CUT: f64 = 1e-9;
+/// Largest order of a recursive filter.
+pub const MAX_ORDER: usize = 40;
+/// Largest `|H_iir - H_fir|` accepted up to [`FIT_BAND_HZ`] (ten times it above).
+pub const FIT_TOL: f64 = 1e-6;
+/// The bound accepted where no order reaches [`FIT_TOL`] (the filters over a few centimetres:
+/// gauges near a segment end), the best order taken.
+pub const FIT_TOL_SHORT: f64 = 1e-3;
+/// The band the recursive filter is fitted over \[Hz\]: the pulse's (issue 20: to 50 kHz).
+pub const FIT_BAND_HZ: f64 = 50e3;
 
 /// An FIR filter on a wave's history: `sum_j taps[j - first] x[age + j]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -131,27 +160,263 @@ impl LossKernel {
                 s + c64::new(0.0, -w * j * dt).exp() * *h
             })
     }
+}
 
-    /// Taps behind the pure delay (the history the ring must keep beyond it).
-    pub fn behind(&self) -> usize {
-        (self.first + self.taps.len() as isize - 1).max(0) as usize
+/// A recursive loss filter (module doc): `y = g_0 z + sum_i Re(rho_i s_i)` with
+/// `s_i <- lambda_i s_i + z`, `z` the wave read `-first` steps ahead of the pure delay. Its
+/// state is `2 r` numbers (the real parts of the states, then the imaginary ones), kept by
+/// the caller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LossFilter {
+    /// Delay of `z` beyond the pure delay in steps (negative: ahead of it), as the FIR's.
+    pub first: isize,
+    /// g_0: the direct term.
+    direct: f64,
+    /// Re and Im of the poles lambda_i (one per conjugate pair).
+    pole_re: Vec<f64>,
+    pole_im: Vec<f64>,
+    /// Re and Im of the gains (rho_i, doubled for a pair; Im(rho) taken with a minus sign).
+    gain_re: Vec<f64>,
+    gain_im: Vec<f64>,
+}
+
+impl LossFilter {
+    /// The identity (no damping): `y = z`, no state.
+    pub fn identity() -> Self {
+        Self::direct_only(0, 1.0)
     }
 
-    /// `sum_j h_j x(age + j)` on a ring whose value of age `age + first` is at `s0` and whose
-    /// older values precede it (wrapping at the start): two contiguous runs, no index
-    /// arithmetic per tap.
+    fn direct_only(first: isize, direct: f64) -> Self {
+        Self {
+            first,
+            direct,
+            pole_re: Vec::new(),
+            pole_im: Vec::new(),
+            gain_re: Vec::new(),
+            gain_im: Vec::new(),
+        }
+    }
+
+    /// The recursive filter of `kernel`'s response (module doc), on steps of `dt` \[s\]:
+    /// the lowest order within [`FIT_TOL`], else the best order if within [`FIT_TOL_SHORT`].
+    /// Errors if no order up to [`MAX_ORDER`] is.
+    pub fn fit(kernel: &LossKernel, dt: f64) -> Result<Self, ModelError> {
+        let g = &kernel.taps;
+        if g.len() == 1 {
+            return Ok(Self::direct_only(kernel.first, g[0]));
+        }
+        let era = Realisation::new(g)?;
+        let mut best: Option<(f64, LossFilter)> = None;
+        for r in 1..=era.max_order() {
+            let Some(f) = era.filter(kernel.first, g[0], r) else {
+                continue;
+            };
+            let e = f.error_against(kernel, dt);
+            if e <= FIT_TOL {
+                return Ok(f);
+            }
+            if best.as_ref().is_none_or(|b| e < b.0) {
+                best = Some((e, f));
+            }
+        }
+        // a short length (a gauge within centimetres of an end): the best order, if within
+        // the looser bound
+        let worst = best.as_ref().map_or(f64::INFINITY, |b| b.0);
+        if let Some((e, f)) = best {
+            if e <= FIT_TOL_SHORT {
+                return Ok(f);
+            }
+        }
+        Err(ModelError::Numerical {
+            what: "recursive loss filter of the Rayleigh damping (drill_string.rayleigh)".into(),
+            detail: format!(
+                "no order up to {MAX_ORDER} fits the {} taps of the FIR within {FIT_TOL_SHORT:e} \
+                 (best {worst:e}): damping too strong for the time step",
+                g.len()
+            ),
+        })
+    }
+
+    /// The worst `|H_iir - H_fir|` up to [`FIT_BAND_HZ`] (500 Hz apart), and a tenth of the
+    /// worst above it to the Nyquist frequency (5 kHz apart); infinite if a pole is not
+    /// inside the unit circle.
+    pub fn error_against(&self, kernel: &LossKernel, dt: f64) -> f64 {
+        let stable = self.pole_re.iter().zip(&self.pole_im);
+        if stable.into_iter().any(|(a, b)| a * a + b * b >= 1.0) {
+            return f64::INFINITY;
+        }
+        let nyquist = 0.5 / dt;
+        let band = (0..=(FIT_BAND_HZ / 500.0) as usize).map(|i| (i as f64 * 500.0, 1.0));
+        let above = (0..=((nyquist - FIT_BAND_HZ) / 5e3) as usize)
+            .map(|i| (FIT_BAND_HZ + i as f64 * 5e3, 0.1));
+        band.chain(above)
+            .map(|(f, weight)| {
+                let w = 2.0 * std::f64::consts::PI * f;
+                weight * (self.response(w, dt) - kernel.response(w, dt)).norm()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The order `r`: the number of poles, a conjugate pair counting two.
+    pub fn order(&self) -> usize {
+        self.pole_im
+            .iter()
+            .map(|&b| if b == 0.0 { 1 } else { 2 })
+            .sum()
+    }
+
+    /// Length of the filter's state (`2` per stored pole).
+    pub fn state_len(&self) -> usize {
+        2 * self.pole_re.len()
+    }
+
+    /// The filter's response at `w` \[rad/s\], less the pure delay.
+    pub fn response(&self, w: f64, dt: f64) -> c64 {
+        let zi = c64::new(0.0, -w * dt).exp(); // z^-1
+        let mut h = c64::new(self.direct, 0.0);
+        for i in 0..self.pole_re.len() {
+            let lambda = c64::new(self.pole_re[i], self.pole_im[i]);
+            // sum_j>=1 lambda^(j-1) z^-j = z^-1/(1 - lambda z^-1); Re(rho s) from the gains
+            let t = zi / (c64::new(1.0, 0.0) - lambda * zi);
+            let rho = c64::new(self.gain_re[i], -self.gain_im[i]);
+            h += if self.pole_im[i] == 0.0 {
+                t * rho.re
+            } else {
+                // a pair: (rho t + conj(rho) conj-pole term) / 2 each, the gain doubled
+                let tc = zi / (c64::new(1.0, 0.0) - lambda.conj() * zi);
+                (rho * t + rho.conj() * tc) * 0.5
+            };
+        }
+        h * c64::new(0.0, w * dt * self.first as f64).exp().conj()
+    }
+
+    /// The output for the input `z` of this step on the state `s`.
     #[inline]
-    pub fn apply_ring(&self, ring: &[f64], s0: usize) -> f64 {
-        let n1 = (s0 + 1).min(self.taps.len());
-        let (a, b) = self.taps.split_at(n1);
-        let mut s = 0.0;
-        for (h, x) in a.iter().zip(ring[..=s0].iter().rev()) {
-            s += h * x;
+    pub fn output(&self, z: f64, s: &[f64]) -> f64 {
+        let n = self.pole_re.len();
+        let (re, im) = s.split_at(n);
+        let mut y = self.direct * z;
+        for i in 0..n {
+            y += self.gain_re[i] * re[i] + self.gain_im[i] * im[i];
         }
-        for (h, x) in b.iter().zip(ring.iter().rev()) {
-            s += h * x;
+        y
+    }
+
+    /// The state after the input `z` of this step.
+    #[inline]
+    pub fn advance(&self, z: f64, s: &mut [f64]) {
+        let n = self.pole_re.len();
+        let (re, im) = s.split_at_mut(n);
+        for i in 0..n {
+            let (a, b) = (self.pole_re[i], self.pole_im[i]);
+            let (x, y) = (re[i], im[i]);
+            re[i] = a * x - b * y + z;
+            im[i] = a * y + b * x;
         }
-        s
+    }
+}
+
+/// Singular values and the left and right singular vectors (columns).
+type SvdParts = (Vec<f64>, Mat<f64>, Mat<f64>);
+
+/// `A = U diag(s) V^T` by faer's bidiagonal QR path (its divide-and-conquer path, from
+/// n = 128, is the one that gave wrong vectors for the symmetric eigenproblem:
+/// `linalg::sym_eigen`, docs of the stack).
+fn svd_qr(a: faer::MatRef<f64>) -> Result<SvdParts, ModelError> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::svd::{self, ComputeSvdVectors, SvdParams};
+    let n = a.nrows().min(a.ncols());
+    let params: faer::Spec<SvdParams, f64> = faer::Spec::new(SvdParams {
+        recursion_threshold: usize::MAX,
+        ..faer::auto!(f64)
+    });
+    let (mut u, mut v) = (Mat::zeros(a.nrows(), n), Mat::zeros(a.ncols(), n));
+    let mut s = faer::diag::Diag::<f64>::zeros(n);
+    let thin = ComputeSvdVectors::Thin;
+    let scratch = svd::svd_scratch::<f64>(a.nrows(), a.ncols(), thin, thin, faer::Par::Seq, params);
+    let mut buf = MemBuffer::new(scratch);
+    svd::svd(
+        a,
+        s.as_mut(),
+        Some(u.as_mut()),
+        Some(v.as_mut()),
+        faer::Par::Seq,
+        MemStack::new(&mut buf),
+        params,
+    )
+    .map_err(|e| ModelError::Numerical {
+        what: "SVD of the loss filter's Hankel matrix".into(),
+        detail: format!("{e:?}"),
+    })?;
+    let s = (0..n).map(|i| s.column_vector()[i]).collect();
+    Ok((s, u, v))
+}
+
+/// The balanced realisation of a causal impulse response `g` (module doc): the Hankel
+/// matrix's SVD and `U^T G' V` to the largest order.
+struct Realisation {
+    /// sqrt of the singular values.
+    root_s: Vec<f64>,
+    /// `(U^T G' V)` on the leading `max_order` columns and rows.
+    shifted: Mat<f64>,
+    /// First row of `U` and of `V` (leading columns).
+    u0: Vec<f64>,
+    v0: Vec<f64>,
+}
+
+impl Realisation {
+    fn new(g: &[f64]) -> Result<Self, ModelError> {
+        // n = the response's length: every row holds the whole response (zero beyond it);
+        // half of it (every lag still in the square) gave 1e-2 at order 12 on the paper's
+        // rod where this gives 9e-6
+        let n = g.len();
+        let at = |i: usize| g.get(i).copied().unwrap_or(0.0);
+        let hankel = Mat::from_fn(n, n, |i, j| at(i + j + 1));
+        let (s, u, v) = svd_qr(hankel.as_ref())?;
+        let s0 = s[0].max(f64::MIN_POSITIVE);
+        let m = (0..n.min(MAX_ORDER))
+            .take_while(|&i| s[i] > 1e-15 * s0)
+            .count();
+        // G' V on the leading m columns, then U^T of it
+        let gv = Mat::from_fn(n, m, |i, j| {
+            (0..n).map(|l| at(i + l + 2) * v[(l, j)]).sum::<f64>()
+        });
+        let shifted = Mat::from_fn(m, m, |i, j| {
+            (0..n).map(|l| u[(l, i)] * gv[(l, j)]).sum::<f64>()
+        });
+        Ok(Self {
+            root_s: (0..m).map(|i| s[i].sqrt()).collect(),
+            shifted,
+            u0: (0..m).map(|j| u[(0, j)]).collect(),
+            v0: (0..m).map(|j| v[(0, j)]).collect(),
+        })
+    }
+
+    fn max_order(&self) -> usize {
+        self.root_s.len()
+    }
+
+    /// The filter of order `r` in diagonal form, or `None` if `A` does not diagonalise well.
+    fn filter(&self, first: isize, direct: f64, r: usize) -> Option<LossFilter> {
+        let q = &self.root_s;
+        let a = Mat::from_fn(r, r, |i, j| self.shifted[(i, j)] / (q[i] * q[j]));
+        let eig = complex_eigen(a.as_ref()).ok()?;
+        let (w, wi) = (&eig.vectors, &eig.inverse);
+        let mut f = LossFilter::direct_only(first, direct);
+        for (i, lambda) in eig.eigenvalues.iter().enumerate() {
+            if lambda.im < 0.0 {
+                continue; // the partner of a pair: its conjugate is kept
+            }
+            let cw: c64 = (0..r).map(|l| w[(l, i)] * (self.u0[l] * q[l])).sum();
+            let wb: c64 = (0..r).map(|l| wi[(i, l)] * (self.v0[l] * q[l])).sum();
+            let rho = cw * wb * if lambda.im > 0.0 { 2.0 } else { 1.0 };
+            f.pole_re.push(lambda.re);
+            f.pole_im.push(lambda.im);
+            // Re(rho s) = rho_re s_re - rho_im s_im
+            f.gain_re.push(rho.re);
+            f.gain_im.push(-rho.im);
+        }
+        Some(f)
     }
 }
 
@@ -159,27 +424,91 @@ impl LossKernel {
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_filter_matches_the_continuous_rod_to_50_khz() {
-        // Table I's Rayleigh damping over the paper's rod (3.1 m), the bit (0.15 m) and 5 cm,
-        // as a wave and as a gauge's strain: the filter's response within 1e-6 of H_l up to
-        // 50 kHz (dropped taps of 1e-9 of the sum; aliasing: |H_l| at 500 kHz is below 1e-30
-        // over 5 cm, but 0.2 over 1 mm: a gauge within 1 cm of a segment end reads a filter
-        // of larger error)
-        let (alpha, beta, c, dt) = (76.28e-8, 156.06e-8, 5172.19, 1e-6);
-        for (l, strain) in [(3.1, false), (0.15, false), (0.05, false), (1.55, true)] {
-            let k = LossKernel::fit(alpha, beta, c, (l, strain), dt, 10_000);
-            let mut worst: f64 = 0.0;
-            for i in 0..=100 {
+    /// Table I's Rayleigh damping and the paper's steel rod, 1 us steps.
+    const TABLE_I: (f64, f64, f64, f64) = (76.28e-8, 156.06e-8, 5172.19, 1e-6);
+
+    /// The worst `|H - H_l|` from 0 to 50 kHz (500 Hz apart) of a response `h`.
+    fn worst_to_50_khz(l: f64, strain: bool, h: impl Fn(f64) -> c64) -> f64 {
+        let (alpha, beta, c, _) = TABLE_I;
+        (0..=100)
+            .map(|i| {
                 let w = 2.0 * std::f64::consts::PI * 500.0 * i as f64;
-                let exact = LossKernel::continuous(alpha, beta, c, l, w, strain);
-                let e = (k.response(w, dt) - exact).norm();
-                worst = worst.max(e);
-            }
+                (h(w) - LossKernel::continuous(alpha, beta, c, l, w, strain)).norm()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The paper's rod (3.1 m), the bit (0.15 m), 5 cm, and a gauge's strain at 1.55 m.
+    const LENGTHS: [(f64, bool); 4] = [(3.1, false), (0.15, false), (0.05, false), (1.55, true)];
+
+    #[test]
+    fn the_filters_match_the_continuous_rod_to_50_khz() {
+        // the FIR within 1e-6 of H_l up to 50 kHz (dropped taps of 1e-9 of the sum; aliasing:
+        // |H_l| at 500 kHz is below 1e-30 over 5 cm, but 0.2 over 1 mm: a gauge within 1 cm
+        // of a segment end reads a filter of larger error); the recursive filter within
+        // FIT_TOL of the FIR, so within 2e-6 of H_l, of an order at most 24
+        let (alpha, beta, c, dt) = TABLE_I;
+        for (l, strain) in LENGTHS {
+            let k = LossKernel::fit(alpha, beta, c, (l, strain), dt, 10_000);
+            let fir = worst_to_50_khz(l, strain, |w| k.response(w, dt));
             assert!(
-                worst < 1e-6,
-                "loss filter over {l} m: worst |H_fir - H| to 50 kHz {worst:e}, tolerance 1e-6 ({} taps)",
+                fir < 1e-6,
+                "FIR loss filter over {l} m: worst |H_fir - H| to 50 kHz {fir:e}, tolerance 1e-6 ({} taps)",
                 k.taps.len()
+            );
+            let f = LossFilter::fit(&k, dt).expect("recursive fit");
+            let iir = worst_to_50_khz(l, strain, |w| f.response(w, dt));
+            eprintln!(
+                "{l} m (strain {strain}): {} FIR taps, FIR error {fir:.2e}; order {}, \
+                 {} ahead, IIR error {iir:.2e}",
+                k.taps.len(),
+                f.order(),
+                -f.first
+            );
+            // FIT_TOL of the FIR plus the FIR's 1e-6, at an order of at most 24; over 5 cm no
+            // order reaches FIT_TOL (the sharper kernel: measured 3.3e-5 at order 40 over the
+            // band, more above it): FIT_TOL_SHORT
+            let (tol, max_order) = if l < 0.1 {
+                (FIT_TOL_SHORT, MAX_ORDER)
+            } else {
+                (2e-6, 24)
+            };
+            assert!(
+                iir < tol && f.order() <= max_order,
+                "recursive loss filter over {l} m: worst |H_iir - H| to 50 kHz {iir:e}, \
+                 tolerance {tol:e}; order {} (at most {max_order})",
+                f.order()
+            );
+        }
+    }
+
+    #[test]
+    fn the_recursion_has_the_response_it_reports() {
+        // the impulse response of output/advance, transformed, equals response(): the hot
+        // path against the transfer function, independently; the rod's filter has poles
+        // within 0.97 of the unit circle, so 3000 steps leave 1e-39 of the response out
+        let (alpha, beta, c, dt) = TABLE_I;
+        let k = LossKernel::fit(alpha, beta, c, (3.1, false), dt, 10_000);
+        let f = LossFilter::fit(&k, dt).unwrap();
+        let mut s = vec![0.0; f.state_len()];
+        let y: Vec<f64> = (0..3000)
+            .map(|j| {
+                let z = if j == 0 { 1.0 } else { 0.0 };
+                let y = f.output(z, &s);
+                f.advance(z, &mut s);
+                y
+            })
+            .collect();
+        for hz in [0.0, 2e3, 1e4, 3e4, 2e5] {
+            let w = 2.0 * std::f64::consts::PI * hz;
+            let h = y.iter().enumerate().fold(c64::new(0.0, 0.0), |a, (j, y)| {
+                a + c64::new(0.0, -w * (j as isize + f.first) as f64 * dt).exp() * *y
+            });
+            let e = (h - f.response(w, dt)).norm();
+            assert!(
+                e < 1e-12,
+                "response at {hz} Hz: impulse {h} vs transfer {}, |diff| {e:e}, tolerance 1e-12",
+                f.response(w, dt)
             );
         }
     }
