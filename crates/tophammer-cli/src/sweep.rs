@@ -5,6 +5,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
+use tophammer::drill_string::{StringModel, StringModelKind, WaveString};
 use tophammer::record::{is_results_folder, remove_results, ResultsDir};
 use tophammer::scenario::Scenario;
 use tophammer::simulator::Drill;
@@ -179,8 +180,33 @@ fn clear_folder(out: &Path, entries: &[std::path::PathBuf]) -> Result<()> {
     Ok(())
 }
 
+/// A combination's drill on the string model its `drill_string.model` selects.
+enum AnyDrill {
+    FeModal(Drill),
+    Wave(Drill<WaveString>),
+}
+
+/// The drill of `sc` on its string model.
+fn any_drill(a: &ScenarioArgs, sc: &Scenario) -> Result<AnyDrill> {
+    Ok(match sc.drill_string.model {
+        StringModelKind::FeModal => AnyDrill::FeModal(build_drill(a, sc)?),
+        StringModelKind::Wave => AnyDrill::Wave(
+            sc.wave_drill()
+                .with_context(|| format!("{}: building the drill", a.scenario.display()))?,
+        ),
+    })
+}
+
+/// Runs combination `i` into `out/run_NNNN` (no plots) on its string model.
+fn run_any(out: &Path, i: usize, sc: &Scenario, drill: &AnyDrill) -> Outcome {
+    match drill {
+        AnyDrill::FeModal(d) => run_one(out, i, sc, d),
+        AnyDrill::Wave(d) => run_one(out, i, sc, d),
+    }
+}
+
 /// Runs combination `i` into `out/run_NNNN` (no plots), unless an interrupt came first.
-fn run_one(out: &Path, i: usize, sc: &Scenario, drill: &Drill) -> Outcome {
+fn run_one<S: StringModel>(out: &Path, i: usize, sc: &Scenario, drill: &Drill<S>) -> Outcome {
     if interrupt::stop_flag().is_stop_requested() {
         return Outcome::NotStarted;
     }
@@ -210,9 +236,9 @@ fn build_all(
     axes: &Axes,
     combos: &[Vec<String>],
     pool: &rayon::ThreadPool,
-) -> Result<Vec<(Scenario, Drill)>> {
+) -> Result<Vec<(Scenario, AnyDrill)>> {
     use rayon::prelude::*;
-    let built: Vec<Result<(Scenario, Drill)>> = pool.install(|| {
+    let built: Vec<Result<(Scenario, AnyDrill)>> = pool.install(|| {
         combos
             .par_iter()
             .map(|c| {
@@ -223,7 +249,7 @@ fn build_all(
                     set,
                 };
                 let sc = load(&sa)?;
-                let drill = build_drill(&sa, &sc)?;
+                let drill = any_drill(&sa, &sc)?;
                 Ok((sc, drill))
             })
             .collect()
@@ -269,7 +295,7 @@ pub fn sweep(
         scenarios
             .par_iter()
             .enumerate()
-            .map(|(i, (sc, drill))| run_one(out, i, sc, drill))
+            .map(|(i, (sc, drill))| run_any(out, i, sc, drill))
             .collect()
     });
     let counts = write_sweep_table(out, &axes, &combos, &results)

@@ -491,6 +491,51 @@ fn a_sweep_runs_every_combination_and_gives_the_same_table_for_any_number_of_job
     }
 }
 
+/// `drill_string.model` varied in a sweep: each run on its string model, the wave string's
+/// strain record byte for byte that of `tophammer run` on the same scenario.
+#[test]
+fn a_sweep_selects_the_wave_string_per_run_as_run_does() {
+    let sets = [
+        "--set",
+        "drilling.duration_s=0.01",
+        "--set",
+        "drilling.strain_period_s=1e-4",
+    ];
+    let out = tmp("sweep-wave");
+    run_ok(
+        bin()
+            .arg("sweep")
+            .arg(repo().join("scenarios/paper.toml"))
+            .args(sets)
+            .args(["--vary", "drill_string.model=fe_modal,wave", "--out"])
+            .arg(&out),
+    );
+    let single = tmp("sweep-wave-single");
+    run_ok(
+        bin()
+            .arg("run")
+            .arg(repo().join("scenarios/paper.toml"))
+            .arg("--quiet")
+            .args(sets)
+            .args(["--set", "drill_string.model=\"wave\"", "--out"])
+            .arg(&single),
+    );
+    let x = std::fs::read(single.join("strain.csv")).unwrap();
+    let wave = std::fs::read(out.join("run_0002/strain.csv")).unwrap();
+    let fe = std::fs::read(out.join("run_0001/strain.csv")).unwrap();
+    assert!(
+        x == wave,
+        "the sweep's wave run differs from `run` on the wave string"
+    );
+    assert!(
+        x != fe,
+        "the sweep's two runs are the same: the model key was not applied"
+    );
+    for d in [out, single] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
+
 #[test]
 fn run_uses_the_scenario_controller() {
     let out = tmp("controller");
