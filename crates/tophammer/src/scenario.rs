@@ -790,7 +790,7 @@ impl Scenario {
         user: Option<&mut dyn Controller>,
         stop: Option<&StopFlag>,
         progress: impl FnMut(f64),
-    ) -> Result<(DrillSummary, StateOf<S, crate::rock::BitContact>), SimError> {
+    ) -> Result<(DrillSummary, StateOf<S, crate::rock::RockContact>), SimError> {
         let mut state = drill.initial_state()?;
         let mut builtin = self.controller()?;
         let ctrl: Option<&mut dyn Controller> = match user {

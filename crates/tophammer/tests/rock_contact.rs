@@ -9,7 +9,7 @@ use support::{mean, trapezoid, uniform_rod};
 use tophammer::drill_string::{
     BoundaryParams, DrillStringModel, DrillStringParams, ModesParams, StringInputs,
 };
-use tophammer::rock::{BitContact, BitEnd, BitState};
+use tophammer::rock::{BitContact, BitEnd, BitState, RockContact};
 
 /// What a run returns: gauge strain, and whether the linear law was ever tensile.
 struct Run {
@@ -39,7 +39,7 @@ fn run(
         ..Default::default()
     };
     let mut st = s.static_state(&inp);
-    let bit = BitEnd::new(law, s);
+    let bit = BitEnd::new(RockContact::from(law), s);
     let mut bs = BitState::default();
     let mut r = Run {
         t: Vec::with_capacity(n),

@@ -14,11 +14,17 @@
 //!                                            is free: it has lifted off the rock)
 //! ```
 //!
-//! The rock surface is at `u_b = 0` in the string's frame, which advances with the feed: the
-//! penetration itself is eq. (29)'s (carried by the feed cylinder), so the string's static
+//! `indentation` (`rock/indentation.rs`) loads along `k_l`, unloads along `k_u`, never pulls,
+//! and leaves a permanent indentation after each blow.
+//!
+//! Under `rock.penetration = "rate_law"` the rock surface is at `u_b = 0` in the string's
+//! frame, which advances with the feed: the penetration itself is eq. (29)'s (carried by the
+//! feed cylinder), so the string's static
 //! position under a feed force `F` is `u_b = F/k` into the rock; a blow's rebound or the ringing
 //! of the string between blows lifts the bit off when its tension exceeds that preload, and the
-//! feed brings it back.
+//! feed brings it back. Under `"indentation"` the rock is fixed in the ground: the string's
+//! frame is at `r` (the feed's travel, [`BitState::frame_m`]) and the law sees the bit at
+//! `u_b + r`, its affine branches shifted by `α r`.
 //!
 //! # Numerical form
 //!
@@ -66,6 +72,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::drill_string::{DrillStringModel, Family, StringInputs, StringModel};
 use crate::error::{check_param, ModelError};
+use crate::rock::indentation::{Crater, IndentationParams};
 
 /// A bit-rock contact law (see the module docs): the force `f_c` of the rock on the bit
 /// (compression positive) from the bit's displacement and velocity `(u_b, v_b)` \[m, m/s\]
@@ -93,6 +100,13 @@ pub trait ContactLaw: Debug + Clone + Send + Sync + 'static {
     /// The law's memory after a step ended at `(u, v)` (nothing, for a law without memory).
     #[inline]
     fn remember(&self, _memory: &mut Self::Memory, _uv: (f64, f64), _rock: (f64, f64)) {}
+
+    /// The hole bottom in the law's coordinates and the craters made, for a law that indents
+    /// the rock (`None`: the law keeps no bottom; the rock surface is fixed in its frame).
+    #[inline]
+    fn crater(&self, _memory: &Self::Memory) -> Option<Crater> {
+        None
+    }
 }
 
 /// The bit-rock contact law (`rock.bit_contact`).
@@ -104,6 +118,9 @@ pub enum BitContact {
     Linear,
     /// Compression only: the bit end is free while the linear law would pull it.
     Unilateral,
+    /// Bilinear loading and unloading with a permanent indentation, no tension
+    /// (`rock/indentation.rs`, its parameters `rock.indentation`).
+    Indentation,
 }
 
 /// The forces of a contact law at one instant.
@@ -119,18 +136,19 @@ pub struct ContactForces {
 }
 
 impl ContactForces {
-    /// The forces of `law` at `(u, v)` with `(k_m, d_m)` the string model's built-in boundary:
-    /// `F_bit = k_m u + d_m v − f_c`.
+    /// The forces of `law` at `(u, v)` in the string's frame, the frame at `frame` \[m\] in the
+    /// law's (the law sees `u + frame`), with `(k_m, d_m)` the string model's built-in
+    /// boundary: `F_bit = k_m u + d_m v − f_c`.
     #[inline]
     pub fn of<L: ContactLaw>(
         law: &L,
         memory: &L::Memory,
-        (u, v): (f64, f64),
+        ((u, v), frame): ((f64, f64), f64),
         model: (f64, f64),
         rock: (f64, f64),
     ) -> Self {
         let f_model = model.0 * u + model.1 * v;
-        let (f_c, tensile) = law.force(memory, (u, v), rock);
+        let (f_c, tensile) = law.force(memory, (u + frame, v), rock);
         ContactForces {
             bit_input_n: f_model - f_c,
             rock_force_n: f_c,
@@ -139,17 +157,40 @@ impl ContactForces {
     }
 }
 
-impl ContactLaw for BitContact {
-    type Memory = ();
+/// The scenario's bit-rock contact law: `rock.bit_contact` with the indentation law's
+/// parameters (`rock.indentation`, read by `"indentation"` only). Its memory is the
+/// indentation law's ([`Crater`]; at rest under the other laws).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RockContact {
+    /// Which law.
+    pub kind: BitContact,
+    /// The indentation law's parameters.
+    pub indentation: IndentationParams,
+}
+
+impl From<BitContact> for RockContact {
+    fn from(kind: BitContact) -> Self {
+        Self {
+            kind,
+            indentation: IndentationParams::default(),
+        }
+    }
+}
+
+impl ContactLaw for RockContact {
+    type Memory = Crater;
 
     #[inline]
     fn is_linear(&self) -> bool {
-        *self == BitContact::Linear
+        self.kind == BitContact::Linear
     }
 
     #[inline]
-    fn branch(&self, _: &(), i: usize, (k, d): (f64, f64)) -> Option<[f64; 3]> {
-        match (self, i) {
+    fn branch(&self, m: &Crater, i: usize, (k, d): (f64, f64)) -> Option<[f64; 3]> {
+        match (self.kind, i) {
+            (BitContact::Indentation, _) => {
+                IndentationParams::branch_of(i).map(|b| self.indentation.coefficients(m, b))
+            }
             (_, 0) => Some([k, d, 0.0]),
             (BitContact::Unilateral, 1) => Some([0.0, 0.0, 0.0]),
             _ => None,
@@ -157,28 +198,46 @@ impl ContactLaw for BitContact {
     }
 
     #[inline]
-    fn holds(&self, _: &(), i: usize, (u, v): (f64, f64), (k, d): (f64, f64)) -> bool {
-        i > 0 || *self == BitContact::Linear || k * u + d * v >= 0.0
+    fn holds(&self, m: &Crater, i: usize, (u, v): (f64, f64), (k, d): (f64, f64)) -> bool {
+        match self.kind {
+            BitContact::Indentation => {
+                IndentationParams::branch_of(i).is_none_or(|b| self.indentation.holds(m, b, (u, v)))
+            }
+            BitContact::Linear => true,
+            BitContact::Unilateral => i > 0 || k * u + d * v >= 0.0,
+        }
     }
 
     #[inline]
-    fn force(&self, _: &(), (u, v): (f64, f64), (k, d): (f64, f64)) -> (f64, bool) {
+    fn force(&self, m: &Crater, (u, v): (f64, f64), (k, d): (f64, f64)) -> (f64, bool) {
         let f_lin = k * u + d * v;
-        let f_c = match self {
-            BitContact::Linear => f_lin,
-            BitContact::Unilateral => f_lin.max(0.0),
-        };
-        (f_c, f_lin < 0.0)
+        match self.kind {
+            BitContact::Linear => (f_lin, f_lin < 0.0),
+            BitContact::Unilateral => (f_lin.max(0.0), f_lin < 0.0),
+            BitContact::Indentation => self.indentation.force(m, (u, v)),
+        }
+    }
+
+    #[inline]
+    fn remember(&self, m: &mut Crater, (u, _): (f64, f64), _: (f64, f64)) {
+        if self.kind == BitContact::Indentation {
+            self.indentation.remember(m, u);
+        }
+    }
+
+    #[inline]
+    fn crater(&self, m: &Crater) -> Option<Crater> {
+        (self.kind == BitContact::Indentation).then_some(*m)
     }
 }
 
-impl BitContact {
+impl RockContact {
     /// The forces at bit displacement `u` \[m\] and velocity `v` \[m/s\] (positive into the rock),
     /// with `(k_m, d_m)` the string model's built-in boundary and `(k, d)` the rock's
-    /// \[N/m, N s/m\].
+    /// \[N/m, N s/m\], for a law without memory in use.
     #[inline]
     pub fn forces(self, u: f64, v: f64, model: (f64, f64), rock: (f64, f64)) -> ContactForces {
-        ContactForces::of(&self, &(), (u, v), model, rock)
+        ContactForces::of(&self, &Crater::default(), ((u, v), 0.0), model, rock)
     }
 }
 
@@ -193,8 +252,8 @@ pub fn check_modes<L: ContactLaw>(law: &L, (kept, all): (usize, usize)) -> Resul
         law.is_linear() || kept == all,
         &format!(
             "must be {all} (every axial mode) with a bit-rock law that lets the bit lift off \
-             (rock.bit_contact = \"unilateral\"): the kept modes of the stiff rock boundary \
-             cannot represent a free bit end"
+             (rock.bit_contact = \"unilateral\" or \"indentation\"): the kept modes of the \
+             stiff rock boundary cannot represent a free bit end"
         ),
     )
 }
@@ -220,6 +279,12 @@ pub struct BitState<M = ()> {
     pub v: f64,
     /// F_bit held over the next step under an implicit law \[N\].
     pub force: f64,
+    /// r: where the string's frame is in the law's (ground) coordinates at the end of the last
+    /// step \[m\]: the feed's travel under `rock.penetration = "indentation"` (the rock is
+    /// fixed in the ground), 0 under `"rate_law"` (the rock surface moves with the feed). The
+    /// law sees the bit at `u + r`.
+    #[serde(default)]
+    pub frame_m: f64,
     /// What the law remembers.
     #[serde(default)]
     pub memory: M,
@@ -229,7 +294,7 @@ pub struct BitState<M = ()> {
 /// boundary and (an implicit law) the unit response of the string model in force. It holds
 /// no state: the bit's ([`BitState`]) is passed in, as a run keeps it in its state.
 #[derive(Debug, Clone)]
-pub struct BitEnd<St, L: ContactLaw = BitContact> {
+pub struct BitEnd<St, L: ContactLaw = RockContact> {
     law: L,
     i_u: usize,
     i_v: usize,
@@ -287,8 +352,7 @@ impl<St: Clone, L: ContactLaw> BitEnd<St, L> {
             // same 0 as the subtraction below gives, without its arithmetic at every step)
             return 0.0;
         }
-        self.forces_at(&bit.memory, (bit.u, bit.v), rock)
-            .bit_input_n
+        self.forces_at(bit, (bit.u, bit.v), rock).bit_input_n
     }
 
     /// Whether the rock's `(k, d)` are the string model's own boundary, so that the linear law
@@ -318,7 +382,7 @@ impl<St: Clone, L: ContactLaw> BitEnd<St, L> {
         let (u, v) = match &self.unit {
             Some((z1, g_u, g_v)) => {
                 let f_g = inputs.bit_axial_force_n;
-                let delta = self.implicit_delta(&bit.memory, f_g, (u, v), (*g_u, *g_v), rock);
+                let delta = self.implicit_delta(bit, f_g, (u, v), (*g_u, *g_v), rock);
                 if delta != 0.0 {
                     string.add_scaled(state, z1, delta);
                     inputs.bit_axial_force_n = f_g + delta;
@@ -333,24 +397,27 @@ impl<St: Clone, L: ContactLaw> BitEnd<St, L> {
     }
 
     /// The correction δ of the held force `F_g` such that the law holds at the end of the
-    /// step: the first branch `(α, β, γ)` that holds at `(u + δ g_u, v + δ g_v)`, with
-    /// `F_g + δ = a (u + δ g_u) + b (v + δ g_v) − γ` for `(a, b) = (k_m − α, d_m − β)`.
+    /// step: the first branch `(α, β, γ)` that holds at `(u + δ g_u + r, v + δ g_v)` (`r` the
+    /// frame, [`BitState::frame_m`]), with `F_g + δ = a (u + δ g_u) + b (v + δ g_v) − γ'` for
+    /// `(a, b) = (k_m − α, d_m − β)` and `γ' = γ + α r`.
     #[inline]
     fn implicit_delta(
         &self,
-        memory: &L::Memory,
+        bit: &BitState<L::Memory>,
         f_g: f64,
         (u, v): (f64, f64),
         (g_u, g_v): (f64, f64),
         rock: (f64, f64),
     ) -> f64 {
         let (km, dm) = self.model_kd;
+        let (memory, r) = (&bit.memory, bit.frame_m);
         let mut delta = 0.0;
         let mut i = 0;
         while let Some([alpha, beta, gamma]) = self.law.branch(memory, i, rock) {
             let (a, b) = (km - alpha, dm - beta);
+            let gamma = gamma + alpha * r;
             delta = (a * u + b * v - f_g - gamma) / (1.0 - a * g_u - b * g_v);
-            let end = (u + delta * g_u, v + delta * g_v);
+            let end = (u + delta * g_u + r, v + delta * g_v);
             if self.law.holds(memory, i, end, rock) {
                 break;
             }
@@ -371,8 +438,9 @@ impl<St: Clone, L: ContactLaw> BitEnd<St, L> {
     ) -> ContactForces {
         bit.u = u;
         bit.v = v;
-        let f = self.forces_at(&bit.memory, (u, v), rock);
-        self.law.remember(&mut bit.memory, (u, v), rock);
+        let f = self.forces_at(bit, (u, v), rock);
+        self.law
+            .remember(&mut bit.memory, (u + bit.frame_m, v), rock);
         f
     }
 
@@ -381,16 +449,18 @@ impl<St: Clone, L: ContactLaw> BitEnd<St, L> {
         &self.law
     }
 
-    /// The forces at bit displacement and velocity `(u, v)` under the law with its memory
-    /// `memory`, with the string model in force (e.g. for a state not reached by a step).
+    /// The forces at bit displacement and velocity `(u, v)` under the law with the memory and
+    /// frame of `bit`, with the string model in force (e.g. for a state not reached by a
+    /// step).
     #[inline]
     pub fn forces_at(
         &self,
-        memory: &L::Memory,
+        bit: &BitState<L::Memory>,
         (u, v): (f64, f64),
         rock: (f64, f64),
     ) -> ContactForces {
-        ContactForces::of(&self.law, memory, (u, v), self.model_kd, rock)
+        let at = ((u, v), bit.frame_m);
+        ContactForces::of(&self.law, &bit.memory, at, self.model_kd, rock)
     }
 }
 
@@ -402,7 +472,7 @@ mod tests {
     fn the_laws_agree_in_compression_and_differ_only_in_tension() {
         let (m, r) = ((300e6, 4.63e6), (310e6, 4.6e6));
         // compression: identical, and the correction is the small difference -(dk u + dd v)
-        for c in [BitContact::Linear, BitContact::Unilateral] {
+        for c in [BitContact::Linear, BitContact::Unilateral].map(RockContact::from) {
             let f = c.forces(1e-4, 0.5, m, r);
             assert_eq!(f.rock_force_n, 310e6 * 1e-4 + 4.6e6 * 0.5);
             let expect = -(10e6 * 1e-4 + (-0.03e6) * 0.5);
@@ -410,8 +480,8 @@ mod tests {
             assert!(!f.tensile);
         }
         // tension: linear pulls, unilateral cancels the model's boundary exactly
-        let lin = BitContact::Linear.forces(-1e-4, -0.5, m, r);
-        let uni = BitContact::Unilateral.forces(-1e-4, -0.5, m, r);
+        let lin = RockContact::from(BitContact::Linear).forces(-1e-4, -0.5, m, r);
+        let uni = RockContact::from(BitContact::Unilateral).forces(-1e-4, -0.5, m, r);
         assert!(lin.tensile && uni.tensile && lin.rock_force_n < 0.0);
         assert_eq!(uni.rock_force_n, 0.0);
         assert_eq!(uni.bit_input_n, 300e6 * -1e-4 + 4.63e6 * -0.5);

@@ -63,9 +63,11 @@
 //! never drives the motor backwards.)
 
 pub mod contact;
+pub mod indentation;
 pub mod profile;
 
-pub use contact::{BitContact, BitEnd, BitState, ContactForces, ContactLaw};
+pub use contact::{BitContact, BitEnd, BitState, ContactForces, ContactLaw, RockContact};
+pub use indentation::{Crater, IndentationParams};
 pub use profile::{RockLayer, RockProfile, RockProperties};
 
 use serde::{Deserialize, Serialize};
@@ -120,8 +122,34 @@ pub struct RockModelParams {
     pub thrust_friction_coefficient: f64,
     /// The bit-rock contact law of the drill string's bit end (not in the paper).
     pub bit_contact: BitContact,
+    /// The indentation law's parameters (`bit_contact = "indentation"`; not in the paper).
+    pub indentation: IndentationParams,
+    /// Where the penetration comes from (not in the paper: eq. 29's rate by default).
+    pub penetration: Penetration,
+    /// τ: time constant of the percussion's mean force, the hammer's reaction the feed
+    /// carries under `penetration = "indentation"` \[s\].
+    pub feed_load_time_constant_s: f64,
+    /// k_t: stiffness tying the drill end to the feed under `penetration = "indentation"` (a
+    /// stand-in for the rock-drill body and damper, held over each exchange interval) \[N/m\].
+    pub feed_tie_stiffness_n_per_m: f64,
+    /// c_t: the tie's damping \[N s/m\].
+    pub feed_tie_damping_n_s_per_m: f64,
     /// The law of the rock's speed-independent torque at standstill (not in the paper).
     pub rotation_friction: RotationFriction,
+}
+
+/// Where the penetration comes from (`rock.penetration`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Penetration {
+    /// Eq. (29)'s rate: the rock resists the feed with the force that makes eq. (29)'s steady
+    /// rate equal the feed speed, and its surface moves with the feed (default: the paper).
+    #[default]
+    RateLaw,
+    /// From the wave: the rock is fixed in the ground, the hole deepens by each blow's
+    /// permanent indentation (`bit_contact = "indentation"`), and the feed's load is the bit's
+    /// contact force (`docs/model/rock.md`, "Penetration from the wave").
+    Indentation,
 }
 
 /// How the rock's speed-independent (Coulomb) torque `T_c = −a2 κ R` acts on the rotation at
@@ -187,6 +215,17 @@ impl Default for RockModelParams {
             thrust_friction_coefficient: 0.0,
             // the paper's linear boundary (docs/model/rock.md, "Bit-rock contact")
             bit_contact: BitContact::Linear,
+            // a law of Lundberg's kind for hard rock (rock/indentation.rs)
+            indentation: IndentationParams::default(),
+            // the paper's eq. (29)
+            penetration: Penetration::RateLaw,
+            // a few blow periods: the feed sees the blows' mean, not each blow
+            feed_load_time_constant_s: 0.02,
+            // 1 mm under 50 kN: of the order of a damper's stiffness
+            feed_tie_stiffness_n_per_m: 5.0e7,
+            // held over H explicitly on the drill end's c H = 0.5 m of rod (6.7 kg): c_t H / m
+            // = 0.3, inside the limit 2 (1e5 went unstable); 0.2 of critical for the string
+            feed_tie_damping_n_s_per_m: 2.0e4,
             // keeps the paper scenario's results; "stick_slip" lets the bit jam
             rotation_friction: RotationFriction::Regularised,
         }
@@ -312,6 +351,30 @@ impl RockModel {
                 p.thrust_friction_coefficient,
                 (0.0..=2.0).contains(&p.thrust_friction_coefficient),
                 "must be in [0, 2] (a friction coefficient)",
+            ),
+            p.indentation.validate(),
+            check_positive(
+                "rock_model.feed_load_time_constant_s",
+                p.feed_load_time_constant_s,
+            ),
+            check_positive(
+                "rock_model.feed_tie_stiffness_n_per_m",
+                p.feed_tie_stiffness_n_per_m,
+            ),
+            check_non_negative(
+                "rock_model.feed_tie_damping_n_s_per_m",
+                p.feed_tie_damping_n_s_per_m,
+            ),
+            check_param(
+                "rock_model.penetration (1: \"indentation\", 0: \"rate_law\")",
+                f64::from(u8::from(p.penetration == Penetration::Indentation)),
+                (p.penetration == Penetration::Indentation)
+                    == (p.bit_contact == BitContact::Indentation),
+                "\"indentation\" (penetration from the wave, the rock fixed in the ground) goes \
+                 with rock.bit_contact = \"indentation\" and \"rate_law\" with the other laws: \
+                 the hole deepens by the law's permanent indentation, which only that law \
+                 leaves, and that law's indentation in the feed's moving frame would add to \
+                 eq. (29)'s penetration",
             ),
         ])?;
         Ok(Self { params })

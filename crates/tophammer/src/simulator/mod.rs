@@ -61,6 +61,27 @@
 //! travel since the start (it never decreases). While the feed is retracted above it the bit
 //! is off the bottom and the rock neither resists the feed nor loads the rotation.
 //!
+//! # Penetration from the wave
+//!
+//! With `rock.penetration = "indentation"` the rock is fixed in the ground
+//! (`docs/model/rock.md`, "Penetration from the wave"):
+//!
+//! ```text
+//! r(t) = x_feed(t) − x_feed(0)      the string frame's rigid motion (linear over an interval
+//!                                    between the cylinder's positions at its ends)
+//! z = u_b + r                       the bit in the ground, what the contact law sees
+//! depth = initial_depth_m + h       h the law's hole bottom (the permanent indentations)
+//! F_tie = −k_t x_d − c_t ẋ_d        the drill end tied to the feed's frame (x_d its
+//!                                    displacement there), held over each interval
+//! F_drill_end = F_perc + F_tie,     F_feed = F_tie + LP[F_perc]
+//! ```
+//!
+//! The tie (`rock.feed_tie_*`) stands in for the rock-drill body and damper (not modelled);
+//! the feed carries it and the hammer's mean reaction, `LP` a first-order low-pass of the
+//! intervals' mean percussion force with `rock.feed_load_time_constant_s`. Eq. (29) is not
+//! used; eq. (30) loads the rotation while the bit touched the bottom in the last interval.
+//! The bit leaves the bottom when the feed retracts; the depth stays.
+//!
 //! # Controllers
 //!
 //! With a [`Controller`] (the scenario's `[controller]`, or any user type through
@@ -104,7 +125,7 @@ use crate::hydraulics::circuits::{FeedCircuit, RotationCircuit};
 use crate::hydraulics::runner::CircuitsParams;
 use crate::percussion::{Percussion, PercussionParams};
 use crate::record::{Recorder, StopFlag};
-use crate::rock::{BitContact, ContactLaw, RockModel, RockModelParams, RockProfile};
+use crate::rock::{ContactLaw, RockContact, RockModel, RockModelParams, RockProfile};
 use crate::stress_wave::{BlowAnalyser, BlowWindows};
 
 pub use observer::{
@@ -112,7 +133,8 @@ pub use observer::{
     IntervalView, Observer, Recording, BLOWS_GROUP, DRILL_GROUP, STRAIN_GROUP,
 };
 pub use state::{
-    ControllerClock, DrillState, EnergyBalance, Projection, ProjectionKey, RunTotals, SteadyTotals,
+    ControllerClock, DrillState, EnergyBalance, FeedLoad, Projection, ProjectionKey, RunTotals,
+    SteadyTotals,
 };
 
 /// The state of a run of a [`Drill`] on string model `S` under contact law `L`.
@@ -281,6 +303,10 @@ pub struct DrillSummary {
     /// string's inputs, `Δu^T R Δu / 2` (numerical, of order `dt`: 5e-4 of the percussion
     /// work at 1 us on the paper scenario, 0 with every axial mode kept) \[J\].
     pub static_correction_loss_j: f64,
+    /// The bound the energy balance's check allows an implicit contact law (unilateral,
+    /// indentation): `Σ dt/2 |ΔF_bit| (|v_b,n| + |v_b,n+1|)` over the steps, what the held bit
+    /// force's jumps can hide from the trapezoid of `W_rock` (0 under the linear law) \[J\].
+    pub contact_balance_bound_j: f64,
     /// `W_rock / (W_perc + W_feed)`: the fraction of the work done on the string that went
     /// into the rock \[-\].
     pub rock_work_fraction: f64,
@@ -308,6 +334,18 @@ pub struct DrillSummary {
     /// incident ones (ringing included, like [`DrillSummary::window_energy_ratio`]; tension
     /// means a bit off the rock only under `rock.bit_contact = "unilateral"`) \[-\].
     pub window_tension_ratio: f64,
+    /// Craters the indentation law completed: loadings that indented the rock and were left
+    /// (a blow's, and the string's landings after its rebound; `rock.bit_contact =
+    /// "indentation"`; 0 under the other laws).
+    pub craters: u64,
+    /// The depth drilled (the permanent indentations) per completed blow \[m\].
+    pub indentation_per_blow_m: f64,
+    /// The indentation law's loop work per completed blow, the energy the rock took for good
+    /// (`Σ k_l (z_m − h)^2 / 2 (1 − k_l/k_u)` over the craters) \[J\].
+    pub rock_work_per_blow_j: f64,
+    /// `rock_work_per_blow_j / energy_per_blow_j`: the fraction of a blow's percussion work
+    /// that the rock took for good \[-\].
+    pub blow_efficiency: f64,
     /// Most compressive stress at gauge 0 over every string step \[Pa\].
     pub peak_gauge_stress_pa: f64,
     /// Highest feed side-A pressure \[Pa\].
@@ -379,9 +417,9 @@ pub struct StepReport {
 
 /// The coupled drill: every model built once, immutable; `S` is the string model
 /// ([`ReducedString`] by default, or the dense baseline), `L` the bit-rock contact law
-/// ([`BitContact`], the scenario's `rock.bit_contact`, by default; any [`ContactLaw`] with
+/// ([`RockContact`], the scenario's `rock.bit_contact`, by default; any [`ContactLaw`] with
 /// [`Drill::with_contact_law`]).
-pub struct Drill<S: StringModel = ReducedString, L: ContactLaw = BitContact> {
+pub struct Drill<S: StringModel = ReducedString, L: ContactLaw = RockContact> {
     string: Arc<S>,
     string_params: DrillStringParams,
     hydraulics: CircuitsParams,
@@ -425,7 +463,7 @@ impl Drill {
     }
 }
 
-impl<S: StringModel> Drill<S, BitContact> {
+impl<S: StringModel> Drill<S, RockContact> {
     /// [`Drill::new`] on the string model `string` (built from `string_model`, e.g. its dense
     /// baseline).
     pub fn on_string(
@@ -442,10 +480,14 @@ impl<S: StringModel> Drill<S, BitContact> {
         let profile = profile.resolved(&string_model.params.boundary);
         profile.validate()?;
         let axial_modes = crate::rock::contact::axial_modes(string_model);
-        crate::rock::contact::check_modes(&rock.bit_contact, axial_modes)?;
+        let contact = RockContact {
+            kind: rock.bit_contact,
+            indentation: rock.indentation,
+        };
+        crate::rock::contact::check_modes(&contact, axial_modes)?;
         percussion.rod_area_m2 = string_model.params.rod.area_m2;
         let drill = Self {
-            contact: rock.bit_contact,
+            contact,
             axial_modes,
             string: Arc::new(string),
             string_params: string_model.params.clone(),
@@ -497,6 +539,12 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
     /// The bit-rock contact law.
     pub fn contact_law(&self) -> &L {
         &self.contact
+    }
+
+    /// Whether the rock is fixed in the ground and the penetration comes from the contact
+    /// law's indentation (`rock.penetration = "indentation"`).
+    pub fn ground_fixed(&self) -> bool {
+        self.rock.params.penetration == crate::rock::Penetration::Indentation
     }
 
     /// The drill with the sensors `sensors` (sample period, delay, noise): what
@@ -660,6 +708,7 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
             controller: ControllerClock::default(),
             totals: RunTotals::default(),
             hole_depth_m: self.coupling.initial_depth_m,
+            feed_load: Default::default(),
         })
     }
 
@@ -806,7 +855,11 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
         let elapsed = state.t - 0.0;
         let mut sum = DrillSummary {
             simulated_s: state.t,
-            final_depth_m: state.hole_depth_m.max(depth0 + fo.position - state.x0),
+            final_depth_m: if self.ground_fixed() {
+                state.hole_depth_m
+            } else {
+                state.hole_depth_m.max(depth0 + fo.position - state.x0)
+            },
             blows: state.percussion.blows,
             percussion_energy_j: tot.percussion_work_j,
             rock_energy_j: tot.rock_work_j,
@@ -853,6 +906,9 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
             }
         }
         sum.energy_balance(tot);
+        if let Some(c) = self.contact.crater(&state.bit.memory) {
+            sum.craters(&c, tot.completed_blows);
+        }
         sum.steady_state(tot, state.t, self.coupling.steady_state_from_s);
         Ok(sum)
     }
@@ -868,11 +924,27 @@ impl DrillSummary {
         self.rayleigh_dissipation_j = tot.balance.rayleigh_dissipation_j;
         self.string_energy_j = tot.balance.string_energy_j;
         self.static_correction_loss_j = tot.static_correction_loss_j;
+        self.contact_balance_bound_j = tot.contact_bound_j;
         let work_in = tot.percussion_work_j + tot.feed_work_j;
         if work_in > 0.0 {
             self.rock_work_fraction = tot.rock_work_j / work_in;
             self.rayleigh_dissipation_fraction = self.rayleigh_dissipation_j / work_in;
             self.string_energy_fraction = self.string_energy_j / work_in;
+        }
+    }
+
+    /// The indentation law's figures per completed blow (`blows` of them;
+    /// `energy_per_blow_j` already in `self`).
+    fn craters(&mut self, c: &crate::rock::Crater, blows: u64) {
+        self.craters = c.craters;
+        if blows == 0 {
+            return;
+        }
+        let n = blows as f64;
+        self.indentation_per_blow_m = c.bottom_m / n;
+        self.rock_work_per_blow_j = c.crater_work_j / n;
+        if self.energy_per_blow_j > 0.0 {
+            self.blow_efficiency = self.rock_work_per_blow_j / self.energy_per_blow_j;
         }
     }
 

@@ -12,7 +12,7 @@ use crate::drill_string::{BoundaryParams, StringInputs, StringState};
 use crate::error::SimError;
 use crate::hydraulics::circuits::{FeedInputs, FeedState, RotationInputs, RotationState};
 use crate::percussion::PercussionState;
-use crate::rock::{BitContact, BitState, ContactLaw};
+use crate::rock::{BitState, ContactLaw, RockContact};
 use crate::stress_wave::BlowAnalyser;
 
 /// The key of a re-projected string model: its axial `k`, `d` on a logarithmic grid of step
@@ -83,6 +83,11 @@ pub struct RunTotals {
     /// inputs, `Δu^T R Δu / 2` (`R` their static flexibility at the drill and bit ends): a
     /// numerical loss of order `dt` \[J\].
     pub static_correction_loss_j: f64,
+    /// Bound on what an implicit contact law's held bit force hides from the trapezoid of the
+    /// rock work: `Σ dt/2 |F_n − F_(n−1)| (|v_b,n| + |v_b,n+1|)` over its steps (0 under the
+    /// linear law) \[J\].
+    #[serde(default)]
+    pub contact_bound_j: f64,
     /// The energy balance at its last check ([`super::Drill`]'s module docs, "Energy
     /// balance").
     pub balance: EnergyBalance,
@@ -102,6 +107,9 @@ pub struct EnergyBalance {
     pub string_energy_j: f64,
     /// D_Rayleigh = W_perc + W_feed − W_rock − E_string − L_static \[J\].
     pub rayleigh_dissipation_j: f64,
+    /// [`RunTotals::contact_bound_j`] at the check \[J\].
+    #[serde(default)]
+    pub contact_bound_j: f64,
 }
 
 /// Accumulators of the steady-state window of the summary.
@@ -153,7 +161,7 @@ impl RunTotals {
     serialize = "St: Serialize, M: Serialize",
     deserialize = "St: DeserializeOwned, M: DeserializeOwned + Default"
 ))]
-pub struct DrillState<St = StringState, M = <BitContact as ContactLaw>::Memory> {
+pub struct DrillState<St = StringState, M = <RockContact as ContactLaw>::Memory> {
     /// Time \[s\].
     pub t: f64,
     /// Exchange intervals taken since t = 0 (the time of the next interval's end is
@@ -197,8 +205,57 @@ pub struct DrillState<St = StringState, M = <BitContact as ContactLaw>::Memory> 
     /// The summary's accumulators.
     pub totals: RunTotals,
     /// The hole depth: the deepest point the bit has reached \[m\] (it never decreases; the
-    /// bit is off the hole bottom while the feed is above it).
+    /// bit is off the hole bottom while the feed is above it). Under
+    /// `rock.penetration = "indentation"`: the contact law's hole bottom.
     pub hole_depth_m: f64,
+    /// The bit's contact force as the feed's load (`rock.penetration = "indentation"`).
+    #[serde(default)]
+    pub feed_load: FeedLoad,
+}
+
+/// The feed's side under `rock.penetration = "indentation"` (the simulator's module docs,
+/// "Penetration from the wave"): the drill end tied to the feed's frame, the percussion's
+/// mean force (the hammer's reaction on the rock-drill body), the bit's mean contact force.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct FeedLoad {
+    /// The mean contact force of the last whole interval \[N\].
+    pub contact_n: f64,
+    /// The percussion force low-passed with `rock.feed_load_time_constant_s` \[N\].
+    pub percussion_n: f64,
+    /// The drill end's displacement in the string's frame at the start of the last interval
+    /// \[m\] (for the tie's damper).
+    pub drill_end_prev_m: f64,
+    /// The sums of the contact and percussion forces over the string steps of the interval
+    /// under way \[N\].
+    pub sums_n: (f64, f64),
+}
+
+impl FeedLoad {
+    /// Adds a string step's contact and percussion forces \[N\].
+    #[inline]
+    pub fn step(&mut self, contact_n: f64, percussion_n: f64) {
+        self.sums_n.0 += contact_n;
+        self.sums_n.1 += percussion_n;
+    }
+
+    /// Ends an interval of `n` string steps: the contact force's mean, and the percussion's
+    /// low-pass moved toward its mean by `1 − e^(−H/τ)` (`h_over_tau` = `H/τ`).
+    pub fn end_interval(&mut self, n: u64, h_over_tau: f64) {
+        let a = -(-h_over_tau).exp_m1();
+        let n = n as f64;
+        self.contact_n = self.sums_n.0 / n;
+        self.percussion_n += a * (self.sums_n.1 / n - self.percussion_n);
+        self.sums_n = (0.0, 0.0);
+    }
+
+    /// The tie's force on the drill end over the next interval \[N\] (positive into the rock):
+    /// `−k_t x_d − c_t (x_d − x_d,prev)/H` with the drill end at `x_d` \[m\] in the string's
+    /// frame, `(k_t, c_t)` \[N/m, N s/m\], `h` = H \[s\]; remembers `x_d`.
+    pub fn tie_force_n(&mut self, x_d: f64, (k_t, c_t): (f64, f64), h: f64) -> f64 {
+        let v = (x_d - self.drill_end_prev_m) / h;
+        self.drill_end_prev_m = x_d;
+        -k_t * x_d - c_t * v
+    }
 }
 
 /// Identifies [`DrillState::to_bytes`]' format.

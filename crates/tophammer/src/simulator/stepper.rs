@@ -31,7 +31,7 @@ use crate::hydraulics::circuits::{
 };
 use crate::percussion::PercussionHold;
 use crate::record::StopFlag;
-use crate::rock::{BitContact, BitEnd, BitState, ContactLaw, RockInputs, RockProperties};
+use crate::rock::{BitEnd, BitState, ContactLaw, RockContact, RockInputs, RockProperties};
 use crate::stress_wave::{BlowAnalyser, BlowEnergies};
 
 /// The longest quiet span evaluated from one table of held steps, in string steps: 128 steps
@@ -84,12 +84,15 @@ pub struct PlantReading {
 }
 
 /// The loads of an interval on the string, held over it: the feed force at the drill end
-/// \[N\], the rock's axial `(k, d)` under the bit \[N/m, N s/m\] and the percussion's hold.
+/// \[N\], the rock's axial `(k, d)` under the bit \[N/m, N s/m\], the percussion's hold, and
+/// the string frame's advance per string step \[m\] (the feed's over the interval, in a
+/// ground-fixed rock; 0 otherwise).
 #[derive(Debug, Clone, Copy)]
 struct IntervalLoads {
     f_rock: f64,
     rock: (f64, f64),
     hold: PercussionHold,
+    frame_step: f64,
 }
 
 /// The string rows the coupled loop evaluates.
@@ -104,7 +107,7 @@ struct Rows {
 }
 
 /// The stepper of a [`Drill`] on string model `S` (see the module docs).
-pub struct Stepper<S: StringModel, L: ContactLaw = BitContact> {
+pub struct Stepper<S: StringModel, L: ContactLaw = RockContact> {
     feed: FeedCircuit,
     rotation: RotationCircuit,
     /// The model in force, and the state's projection it stands for.
@@ -279,8 +282,19 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         let (fin, rin) = &state.circuit_inputs;
         let feed = self.feed.outputs(&state.feed, fin);
         let rotation = self.rotation.outputs(&state.rotation, rin);
-        let bit_depth_m = drill.coupling.initial_depth_m + (feed.position - state.x0);
-        let (depth_m, on_bottom) = hole_bottom(&mut state.hole_depth_m, bit_depth_m);
+        let (depth_m, on_bottom) = if drill.ground_fixed() {
+            // the rock fixed in the ground: the law's bottom, the string's frame at the feed
+            let bottom = drill
+                .contact
+                .crater(&state.bit.memory)
+                .map_or(0.0, |c| c.bottom_m);
+            state.hole_depth_m = drill.coupling.initial_depth_m + bottom;
+            state.bit.frame_m = feed.position - state.x0;
+            (state.hole_depth_m, state.feed_load.contact_n > 0.0)
+        } else {
+            let bit_depth_m = drill.coupling.initial_depth_m + (feed.position - state.x0);
+            hole_bottom(&mut state.hole_depth_m, bit_depth_m)
+        };
         check_bounds(feed.velocity, rotation.speed, t)?;
         let rock = drill.profile.at(depth_m, t);
         self.follow_boundary(drill, state, &rock)?;
@@ -411,12 +425,17 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             feed_dp_pa: fo.section.p_a - fo.section.p_b,
             motor_torque_n_m: ro.torque,
         };
-        // off the hole bottom the rock neither resists the feed nor loads the rotation
-        let (f_rock, t_rock) = if plant.on_bottom {
+        // off the hole bottom the rock neither resists the feed nor loads the rotation; on a
+        // ground-fixed rock the feed carries the bit's contact force
+        let (mut f_rock, t_rock) = if plant.on_bottom {
             (
-                drill
-                    .rock
-                    .feed_resisting_force_n(fo.velocity.max(0.0), &rin, &plant.rock),
+                if drill.ground_fixed() {
+                    0.0 // set below from the tie
+                } else {
+                    drill
+                        .rock
+                        .feed_resisting_force_n(fo.velocity.max(0.0), &rin, &plant.rock)
+                },
                 drill.rock.rotation_load_n_m(
                     ro.speed,
                     (ro.torque, self.rotation_hold_gain(drill)),
@@ -426,6 +445,13 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             )
         } else {
             (0.0, 0.0)
+        };
+        let f_string = match tie_loads(drill, state) {
+            Some((f_tie, f_feed)) => {
+                f_rock = f_feed;
+                f_tie
+            }
+            None => f_rock,
         };
         let fin = FeedInputs {
             valve_command: cmds.feed_valve,
@@ -470,18 +496,30 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         state.totals.percussion_hydraulic_j += p_perc * q_perc * (t_next - state.t);
         self.feed.advance(&mut state.feed, t_next, &fin)?;
         self.rotation.advance(&mut state.rotation, t_next, &rin_h)?;
+        let frame_step = if drill.ground_fixed() {
+            let x1 = self.feed.outputs(&state.feed, &fin).position;
+            (x1 - fo.position) / n_steps as f64
+        } else {
+            0.0
+        };
         // the string and the percussion
         let loads = IntervalLoads {
-            f_rock,
+            f_rock: f_string,
             rock: (
                 plant.rock.boundary.k_axial_n_per_m,
                 plant.rock.boundary.d_axial_n_s_per_m,
             ),
             hold: drill.percussion.hold(q_perc, p_perc, dt),
+            frame_step,
         };
         let whole = self.advance_string(drill, state, &loads, n_steps, obs, stop)?;
+        if whole && drill.ground_fixed() {
+            let tau = drill.rock.params.feed_load_time_constant_s;
+            let h = n_steps as f64 * dt;
+            state.feed_load.end_interval(n_steps, h / tau);
+        }
         check_bit(state.bit.u, t_next)?;
-        self.add_feed_work(state, f_rock);
+        self.add_feed_work(state, f_string);
         if whole {
             state.interval += 1;
             state.t = t_next;
@@ -547,17 +585,16 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
                 - tot.rock_work_j
                 - string_energy_j
                 - tot.static_correction_loss_j,
+            contact_bound_j: tot.contact_bound_j,
         };
         let prev = tot.balance;
         tot.balance = next;
-        // the unilateral law's implicit correction holds over each step a force solved at its
-        // end: at each lift-off and landing it does work of order dt that the trapezoid of the
-        // rock work does not see (0.2 J in 1 ms after a blow on stress_wave.toml), so the
-        // balance is reported there but checked under the linear law only
-        if !self.bit.law().is_linear() {
-            return Ok(());
-        }
-        check_balance(&prev, &next, work_in.abs() + tot.rock_work_j.abs())
+        // an implicit law holds over each step a force solved at its end: where that force
+        // jumps (a lift-off, a landing, a branch change) the trapezoid of f_c v_b errs by up
+        // to half a step of the jump's power; the check allows what those jumps could hide
+        // since the last check (RunTotals::contact_bound_j)
+        let allowed = tot.contact_bound_j - prev.contact_bound_j;
+        check_balance(&prev, &next, work_in.abs() + tot.rock_work_j.abs(), allowed)
     }
 
     /// The string's `n_steps` steps of an interval (`H / dt`, fewer at the run's end) with the
@@ -587,10 +624,7 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
                 .outputs_of(st, inp, &self.rows.gauges, &mut self.fast[..n]);
             let u = self.string.output(st, inp, self.rows.ub);
             let v = self.string.output(st, inp, self.rows.vb);
-            self.fast[n] = self
-                .bit
-                .forces_at(&state.bit.memory, (u, v), rock)
-                .rock_force_n;
+            self.fast[n] = self.bit.forces_at(&state.bit, (u, v), rock).rock_force_n;
             self.fast[n + 1] = state.percussion_force_n;
             check_string_row(ts, &self.fast, n, &mut state.totals.peak_gauge_stress_pa)?;
             obs.string_row(ts, &self.fast)?;
@@ -626,7 +660,9 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         left: u64,
         obs: &mut impl Observer,
     ) -> Result<Option<usize>, SimError> {
-        let IntervalLoads { f_rock, rock, hold } = *loads;
+        let IntervalLoads {
+            f_rock, rock, hold, ..
+        } = *loads;
         let Some(held) = self.held.as_mut() else {
             return Ok(None);
         };
@@ -725,7 +761,12 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         loads: &IntervalLoads,
         obs: &mut impl Observer,
     ) -> Result<(), SimError> {
-        let IntervalLoads { f_rock, rock, hold } = *loads;
+        let IntervalLoads {
+            f_rock,
+            rock,
+            hold,
+            frame_step,
+        } = *loads;
         let dt = self.string.dt();
         let step = S::steps_taken(&state.string);
         let ts = step as f64 * dt;
@@ -770,6 +811,9 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         let (obs_rows, out) = (&self.obs_rows[..n_obs], &mut self.obs[..n_obs]);
         self.string
             .step_observe(&mut state.string, inputs, obs_rows, out);
+        // the frame where the step ends (moved with the feed in a ground-fixed rock)
+        state.bit.frame_m += frame_step;
+        let v_start = state.bit.v;
         let (cf, corrected) = self.bit.after_step(
             self.string.as_ref(),
             &mut state.string,
@@ -779,6 +823,10 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             (out[0], out[1]),
         );
         state.totals.static_correction_loss_j += static_loss(&self.static_flex, &old, inputs);
+        if !self.bit.law().is_linear() {
+            let jump = (inputs.bit_axial_force_n - old.bit_axial_force_n).abs();
+            state.totals.contact_bound_j += 0.5 * dt * jump * (v_start.abs() + state.bit.v.abs());
+        }
         if corrected {
             // the contact law moved the state: the other outputs anew
             self.string
@@ -804,6 +852,7 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         }
         let fb = cf.rock_force_n;
         state.totals.rock_step(fb * state.bit.v, cf.tensile, dt);
+        state.feed_load.step(fb, f_perc);
         self.fast[..n].copy_from_slice(&out[i_rec..i_rec + n]);
         self.fast[n] = fb;
         self.fast[n + 1] = f_perc;
@@ -873,6 +922,25 @@ impl<St: Clone, L: ContactLaw, O: Observer> SpanVisitor for QuietVisitor<'_, St,
     }
 }
 
+/// On a ground-fixed rock (`None` otherwise), the drill end's force besides the percussion and
+/// the feed's load over the next interval \[N\]: the drill end is tied to the feed's frame
+/// (the rock-drill body and damper, not modelled, as a spring and damper held over the
+/// interval); the feed carries the tie's force and the hammer's mean reaction.
+fn tie_loads<S: StringModel, L: ContactLaw>(
+    drill: &Drill<S, L>,
+    state: &mut StateOf<S, L>,
+) -> Option<(f64, f64)> {
+    if !drill.ground_fixed() {
+        return None;
+    }
+    let p = &drill.rock.params;
+    let tie = (p.feed_tie_stiffness_n_per_m, p.feed_tie_damping_n_s_per_m);
+    let h = drill.coupling.exchange_period_s;
+    let x_d = state.totals.drill_end_m;
+    let f = state.feed_load.tie_force_n(x_d, tie, h);
+    Some((f, f + state.feed_load.percussion_n))
+}
+
 /// `Δu^T R Δu / 2` \[J\]: the static correction's loss when the inputs change from `old` to
 /// `new`, with `r` the static flexibility `R` (the work `u_new Δx` exceeds the change of the
 /// truncated modes' static energy by it).
@@ -898,10 +966,16 @@ fn steady_sample(tot: &mut RunTotals, t_from: f64, t: f64, plant: &PlantReading,
 }
 
 /// The energy balance from `prev` to `next`: the Rayleigh dissipation may not decrease by more
-/// than [`BALANCE_TOLERANCE`] of `scale` \[J\] (the work done so far).
-fn check_balance(prev: &EnergyBalance, next: &EnergyBalance, scale: f64) -> Result<(), SimError> {
+/// than [`BALANCE_TOLERANCE`] of `scale` \[J\] (the work done so far) plus `allowed` \[J\] (an
+/// implicit contact law's bound since `prev`, 0 under the linear law).
+fn check_balance(
+    prev: &EnergyBalance,
+    next: &EnergyBalance,
+    scale: f64,
+    allowed: f64,
+) -> Result<(), SimError> {
     let drop = prev.rayleigh_dissipation_j - next.rayleigh_dissipation_j;
-    if drop.is_finite() && drop <= BALANCE_TOLERANCE * scale + 1e-9 {
+    if drop.is_finite() && drop <= BALANCE_TOLERANCE * scale + allowed + 1e-9 {
         return Ok(());
     }
     Err(SimError::Runaway {
