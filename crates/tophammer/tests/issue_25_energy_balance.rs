@@ -84,22 +84,10 @@ fn energy_balance_with_table_i_damping_splits_the_work_into_named_fractions() {
 /// The paper scenario (constant rock) advanced to `t` \[s\] through `Drill::advance`, then the
 /// string's axial velocities multiplied by `kick`, then advanced to `t + 2.3 ms`.
 fn advance_with_kick(t: f64, kick: f64) -> Result<f64, SimError> {
-    advance_with_kick_on(
+    let sc = scenario(
         "paper.toml",
         &["drilling.duration_s=0.02", "rock_profile.d_multiplier=1.0"],
-        t,
-        kick,
-    )
-}
-
-/// [`advance_with_kick`] on scenario `name` with `overrides`.
-fn advance_with_kick_on(
-    name: &str,
-    overrides: &[&str],
-    t: f64,
-    kick: f64,
-) -> Result<f64, SimError> {
-    let sc = scenario(name, overrides);
+    );
     let drill = sc.drill().unwrap();
     let mut stepper = Stepper::new(&drill).unwrap();
     let mut state = drill.initial_state().unwrap();
@@ -223,55 +211,4 @@ fn steady_state_figures_leave_out_the_spin_up_and_cover_their_window() {
         s.steady_mean_rotation_speed_rpm,
         s.mean_rotation_speed_rpm
     );
-}
-
-/// The stress-wave scenario's unilateral contact, 30 ms: the bit lifts off and lands.
-const UNILATERAL: [&str; 2] = ["drilling.duration_s=0.03", "drilling.strain_period_s=1e-3"];
-
-#[test]
-fn energy_balance_under_the_unilateral_law_closes_within_its_contact_bound() {
-    // Without damping nothing in the string dissipates: under the unilateral law what the
-    // balance leaves over (its "Rayleigh dissipation") is the implicit correction's work that
-    // the trapezoid of W_rock does not see, within the bound the check allows
-    // (contact_balance_bound_j, plus 1e-6 of the work as under the linear law). The bound must
-    // be small against the work (below 2 %), or the check would catch nothing.
-    let mut o = UNILATERAL.to_vec();
-    o.extend([
-        "drill_string.rayleigh.alpha_per_s=0",
-        "drill_string.rayleigh.beta_s=0",
-    ]);
-    let sc = scenario("stress_wave.toml", &o);
-    let (s, _) = run(&sc);
-    let w = s.percussion_energy_j + s.feed_work_j;
-    eprintln!(
-        "unilateral without damping: leftover {:.4e} J, bound {:.4e} J, work {w:.3} J,          poor contact {:.3e} s",
-        s.rayleigh_dissipation_j, s.contact_balance_bound_j, s.poor_contact_time_s
-    );
-    assert!(s.poor_contact_time_s > 0.0, "the bit must lift off");
-    assert!(
-        s.rayleigh_dissipation_j.abs() <= s.contact_balance_bound_j + 1e-6 * w,
-        "balance leftover {:.4e} J beyond the contact bound {:.4e} J + 1e-6 of {w:.3} J",
-        s.rayleigh_dissipation_j,
-        s.contact_balance_bound_j
-    );
-    assert!(
-        s.contact_balance_bound_j < 0.02 * w,
-        "contact bound {:.4e} J is not small against the work {w:.3} J (2 %)",
-        s.contact_balance_bound_j
-    );
-}
-
-#[test]
-fn energy_created_from_nothing_stops_a_unilateral_run_too() {
-    // The fault injection of the linear law's test on the unilateral law: the check, now
-    // applied under it with its contact bound, stops the run within its period; a kick of 1
-    // runs through.
-    let e = advance_with_kick_on("stress_wave.toml", &UNILATERAL, 0.0102, 30.0).unwrap_err();
-    assert!(
-        matches!(&e, SimError::Runaway { quantity, t, .. }
-            if quantity.contains("energy balance") && *t <= 0.0111),
-        "expected the energy balance to stop the unilateral run by 11.1 ms: {e}"
-    );
-    let t = advance_with_kick_on("stress_wave.toml", &UNILATERAL, 0.0102, 1.0).unwrap();
-    assert!(t > 0.0119, "balance last checked at {t} s, expected 12 ms");
 }

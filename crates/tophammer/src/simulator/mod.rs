@@ -303,10 +303,6 @@ pub struct DrillSummary {
     /// string's inputs, `Δu^T R Δu / 2` (numerical, of order `dt`: 5e-4 of the percussion
     /// work at 1 us on the paper scenario, 0 with every axial mode kept) \[J\].
     pub static_correction_loss_j: f64,
-    /// The bound the energy balance's check allows an implicit contact law (unilateral,
-    /// indentation): `Σ dt/2 |ΔF_bit| (|v_b,n| + |v_b,n+1|)` over the steps, what the held bit
-    /// force's jumps can hide from the trapezoid of `W_rock` (0 under the linear law) \[J\].
-    pub contact_balance_bound_j: f64,
     /// `W_rock / (W_perc + W_feed)`: the fraction of the work done on the string that went
     /// into the rock \[-\].
     pub rock_work_fraction: f64,
@@ -924,7 +920,6 @@ impl DrillSummary {
         self.rayleigh_dissipation_j = tot.balance.rayleigh_dissipation_j;
         self.string_energy_j = tot.balance.string_energy_j;
         self.static_correction_loss_j = tot.static_correction_loss_j;
-        self.contact_balance_bound_j = tot.contact_bound_j;
         let work_in = tot.percussion_work_j + tot.feed_work_j;
         if work_in > 0.0 {
             self.rock_work_fraction = tot.rock_work_j / work_in;

@@ -83,11 +83,6 @@ pub struct RunTotals {
     /// inputs, `Δu^T R Δu / 2` (`R` their static flexibility at the drill and bit ends): a
     /// numerical loss of order `dt` \[J\].
     pub static_correction_loss_j: f64,
-    /// Bound on what an implicit contact law's held bit force hides from the trapezoid of the
-    /// rock work: `Σ dt/2 |F_n − F_(n−1)| (|v_b,n| + |v_b,n+1|)` over its steps (0 under the
-    /// linear law) \[J\].
-    #[serde(default)]
-    pub contact_bound_j: f64,
     /// The energy balance at its last check ([`super::Drill`]'s module docs, "Energy
     /// balance").
     pub balance: EnergyBalance,
@@ -107,9 +102,6 @@ pub struct EnergyBalance {
     pub string_energy_j: f64,
     /// D_Rayleigh = W_perc + W_feed − W_rock − E_string − L_static \[J\].
     pub rayleigh_dissipation_j: f64,
-    /// [`RunTotals::contact_bound_j`] at the check \[J\].
-    #[serde(default)]
-    pub contact_bound_j: f64,
 }
 
 /// Accumulators of the steady-state window of the summary.

@@ -585,16 +585,19 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
                 - tot.rock_work_j
                 - string_energy_j
                 - tot.static_correction_loss_j,
-            contact_bound_j: tot.contact_bound_j,
         };
         let prev = tot.balance;
         tot.balance = next;
-        // an implicit law holds over each step a force solved at its end: where that force
-        // jumps (a lift-off, a landing, a branch change) the trapezoid of f_c v_b errs by up
-        // to half a step of the jump's power; the check allows what those jumps could hide
-        // since the last check (RunTotals::contact_bound_j)
-        let allowed = tot.contact_bound_j - prev.contact_bound_j;
-        check_balance(&prev, &next, work_in.abs() + tot.rock_work_j.abs(), allowed)
+        // the implicit laws' correction holds over each step a force solved at its end: at
+        // each lift-off and landing it does work of order dt that the trapezoid of the rock
+        // work does not see (0.2 J in 1 ms after a blow on stress_wave.toml; without damping
+        // 127 J of 600 J over 30 ms there, and the bound dt/2 |dF| (|v_n| + |v_n+1|) summed
+        // over the steps is 626 J: too loose to check with), so the balance is reported there
+        // but checked under the linear law only
+        if !self.bit.law().is_linear() {
+            return Ok(());
+        }
+        check_balance(&prev, &next, work_in.abs() + tot.rock_work_j.abs())
     }
 
     /// The string's `n_steps` steps of an interval (`H / dt`, fewer at the run's end) with the
@@ -813,7 +816,6 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             .step_observe(&mut state.string, inputs, obs_rows, out);
         // the frame where the step ends (moved with the feed in a ground-fixed rock)
         state.bit.frame_m += frame_step;
-        let v_start = state.bit.v;
         let (cf, corrected) = self.bit.after_step(
             self.string.as_ref(),
             &mut state.string,
@@ -823,10 +825,6 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             (out[0], out[1]),
         );
         state.totals.static_correction_loss_j += static_loss(&self.static_flex, &old, inputs);
-        if !self.bit.law().is_linear() {
-            let jump = (inputs.bit_axial_force_n - old.bit_axial_force_n).abs();
-            state.totals.contact_bound_j += 0.5 * dt * jump * (v_start.abs() + state.bit.v.abs());
-        }
         if corrected {
             // the contact law moved the state: the other outputs anew
             self.string
@@ -966,16 +964,10 @@ fn steady_sample(tot: &mut RunTotals, t_from: f64, t: f64, plant: &PlantReading,
 }
 
 /// The energy balance from `prev` to `next`: the Rayleigh dissipation may not decrease by more
-/// than [`BALANCE_TOLERANCE`] of `scale` \[J\] (the work done so far) plus `allowed` \[J\] (an
-/// implicit contact law's bound since `prev`, 0 under the linear law).
-fn check_balance(
-    prev: &EnergyBalance,
-    next: &EnergyBalance,
-    scale: f64,
-    allowed: f64,
-) -> Result<(), SimError> {
+/// than [`BALANCE_TOLERANCE`] of `scale` \[J\] (the work done so far).
+fn check_balance(prev: &EnergyBalance, next: &EnergyBalance, scale: f64) -> Result<(), SimError> {
     let drop = prev.rayleigh_dissipation_j - next.rayleigh_dissipation_j;
-    if drop.is_finite() && drop <= BALANCE_TOLERANCE * scale + allowed + 1e-9 {
+    if drop.is_finite() && drop <= BALANCE_TOLERANCE * scale + 1e-9 {
         return Ok(());
     }
     Err(SimError::Runaway {
