@@ -850,7 +850,9 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         }
         let fb = cf.rock_force_n;
         state.totals.rock_step(fb * state.bit.v, cf.tensile, dt);
-        state.feed_load.step(fb, f_perc);
+        if drill.ground_fixed() {
+            state.feed_load.step(fb, f_perc);
+        }
         self.fast[..n].copy_from_slice(&out[i_rec..i_rec + n]);
         self.fast[n] = fb;
         self.fast[n + 1] = f_perc;
