@@ -29,7 +29,7 @@ fn piston_energy(h: &HammerState, p: &PistonParams, dt: f64) -> f64 {
 /// small: the piston's energy goes into the string or back to the piston.
 fn assert_piston_energy_conserved<S: StringModel>(
     sc: &Scenario,
-    state: &StateOf<S, tophammer::rock::BitContact>,
+    state: &StateOf<S, tophammer::rock::RockContact>,
     sum: &DrillSummary,
     what: &str,
 ) {
