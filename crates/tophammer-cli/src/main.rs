@@ -5,6 +5,7 @@ mod estimate;
 mod fmu;
 mod interrupt;
 mod sweep;
+mod warnings;
 
 use std::path::{Path, PathBuf};
 
@@ -17,6 +18,7 @@ use tophammer::impact::{run_impact_on, ImpactString, ImpactSummary, IMPACT_GROUP
 use tophammer::plot::{column_series, line_plot_streamed, StreamedPanel};
 use tophammer::record::{Columns, Recorder, ResultsDir};
 use tophammer::scenario::Scenario;
+use tophammer::scenario_use::ScenarioUse;
 use tophammer::simulator::Drill;
 use tophammer::SimError;
 
@@ -38,6 +40,10 @@ struct ScenarioArgs {
     /// Override a scenario key, e.g. `--set drill_string.boundary.k_axial_n_per_m=315e6`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Refuse keys the command does not read (by default a warning); for `validate`, keys no
+    /// command reads.
+    #[arg(long)]
+    strict: bool,
 }
 
 #[derive(Args, Clone)]
@@ -184,6 +190,7 @@ fn run() -> Result<()> {
             // Build the models too: mode counts, eigen-decompositions and the coupling's
             // stability limit are checked there.
             build_drill(&scenario, &sc)?;
+            warnings::list_for_validate(&scenario)?;
             println!("{}: ok", scenario.scenario.display());
             Ok(())
         }
@@ -195,7 +202,7 @@ fn load(a: &ScenarioArgs) -> Result<Scenario> {
 }
 
 fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
-    let sc = load(a)?;
+    let sc = warnings::load_for(a, "modes", ScenarioUse::Modes)?;
     let model = DrillStringModel::new(&sc.drill_string)
         .with_context(|| format!("{}: building the drill string", a.scenario.display()))?;
     let counts = model.reduced.kept_counts();
@@ -344,7 +351,7 @@ fn impact_on<S: ImpactString>(
 }
 
 fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
-    let sc = load(a)?;
+    let sc = warnings::load_for(a, "impact", ScenarioUse::Impact)?;
     let name = sc.display_name(&a.scenario);
     let building = || format!("{}: building the drill string", a.scenario.display());
     let result = match sc.drill_string.model {
@@ -409,7 +416,7 @@ fn plot_impact(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
 }
 
 fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
-    let sc = load(a)?;
+    let sc = warnings::load_for(a, "circuits", ScenarioUse::Circuits)?;
     let name = sc.display_name(&a.scenario);
     let c = &sc.circuits;
     interrupt::stoppable();
@@ -499,7 +506,7 @@ fn build_drill(a: &ScenarioArgs, sc: &Scenario) -> Result<Drill> {
 }
 
 fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
-    let sc = load(a)?;
+    let sc = warnings::load_for(a, "run", ScenarioUse::Run)?;
     match sc.drill_string.model {
         StringModelKind::FeModal => drill_on(a, o, quiet, &sc, build_drill(a, &sc)?),
         StringModelKind::Wave => {

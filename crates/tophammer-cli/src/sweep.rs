@@ -13,7 +13,16 @@ use tophammer::sweep::{
 };
 use tophammer::ConfigError;
 
-use crate::{build_drill, interrupt, load, ScenarioArgs};
+use tophammer::scenario_use::ScenarioUse;
+
+use crate::{build_drill, interrupt, load, warnings, ScenarioArgs};
+
+/// The overrides of combination `combo`: the `--set` ones, then its varied values.
+fn run_set(a: &ScenarioArgs, axes: &Axes, combo: &[String]) -> Vec<String> {
+    let mut set = a.set.clone();
+    set.extend(overrides(axes, combo));
+    set
+}
 
 /// Parses every `--vary KEY=V1,V2,...`; all problems are reported together.
 fn parse_axes(vary: &[String]) -> Result<Axes> {
@@ -216,11 +225,9 @@ fn build_all(
         combos
             .par_iter()
             .map(|c| {
-                let mut set = a.set.clone();
-                set.extend(overrides(axes, c));
                 let sa = ScenarioArgs {
-                    scenario: a.scenario.clone(),
-                    set,
+                    set: run_set(a, axes, c),
+                    ..a.clone()
                 };
                 let sc = load(&sa)?;
                 let drill = build_drill(&sa, &sc)?;
@@ -259,6 +266,8 @@ pub fn sweep(
     let earlier = check_folder(out, overwrite)?;
     check_values(a, &axes)?;
     let combos = combinations(&axes);
+    let sets: Vec<Vec<String>> = combos.iter().map(|c| run_set(a, &axes, c)).collect();
+    warnings::check_runs(&a.scenario, &sets, ("sweep", ScenarioUse::Run), a.strict)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(job_count(jobs, combos.len())?)
         .build()?;
