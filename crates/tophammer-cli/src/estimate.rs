@@ -16,7 +16,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use tophammer::estimator::{BlowEstimate, BoundaryEstimate, Estimator, EstimatorParams};
-use tophammer::plot::{line_plot, Figure, Panel, Series};
+use tophammer::plot::{line_plot_and_svg, Figure, Panel, Series};
 use tophammer::record::{Recorder, ResultsDir};
 use tophammer::scenario::Scenario;
 use tophammer::SimError;
@@ -253,7 +253,7 @@ pub fn estimate(a: &EstimateArgs) -> Result<()> {
         dir,
         Ok(summary),
         |_| (false, 0.0),
-        |_| plot(&out, &blows, &input.truth),
+        |_| plot((&out, sc.output.svg), &blows, &input.truth),
         true,
     )?;
     println!(
@@ -364,7 +364,11 @@ fn panel<'a>(label: &str, c: &'a [Curve; 6]) -> Panel<'a> {
 
 /// `estimates.png`: per-blow `d` and `k` of the model fit with one-sigma bands, the tracked
 /// value, the wave fit, and the truth when known.
-fn plot(out: &Path, blows: &[BlowEstimate], truth: &[[f64; 3]]) -> Result<(), tophammer::SimError> {
+fn plot(
+    (out, svg): (&Path, bool),
+    blows: &[BlowEstimate],
+    truth: &[[f64; 3]],
+) -> Result<(), tophammer::SimError> {
     let ok: Vec<&BlowEstimate> = blows.iter().filter(|b| !b.clipped).collect();
     let d = curves(&ok, truth, |e| [e.d_n_s_per_m, e.d_std_n_s_per_m], 2);
     let k = curves(&ok, truth, |e| [e.k_n_per_m, e.k_std_n_per_m], 1);
@@ -373,5 +377,5 @@ fn plot(out: &Path, blows: &[BlowEstimate], truth: &[[f64; 3]]) -> Result<(), to
         "t [s]",
         vec![panel("d [MN s/m]", &d), panel("k [MN/m]", &k)],
     );
-    line_plot(out.join("estimates.png"), &fig)
+    line_plot_and_svg(&out.join("estimates.png"), svg, &fig)
 }

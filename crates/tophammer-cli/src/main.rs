@@ -15,7 +15,7 @@ use clap::{Args, Parser, Subcommand};
 use tophammer::drill_string::{DrillStringModel, StringModel, StringModelKind, WaveString};
 use tophammer::hydraulics::runner::{circuit_channels, run_circuits_into, CircuitScenario};
 use tophammer::impact::{run_impact_on, ImpactString, ImpactSummary, IMPACT_GROUP};
-use tophammer::plot::{column_series, line_plot_streamed, StreamedPanel};
+use tophammer::plot::{column_series, line_plot_streamed_and_svg, StreamedPanel};
 use tophammer::record::{Columns, Recorder, ResultsDir};
 use tophammer::scenario::Scenario;
 use tophammer::scenario_use::ScenarioUse;
@@ -370,7 +370,7 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
         dir,
         result,
         |s| (s.interrupted, s.simulated_s),
-        |c| plot_impact(c, &out, &name),
+        |c| plot_impact(c, &out, &name, sc.output.svg),
         true,
     )?;
     println!(
@@ -384,7 +384,7 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     Ok(())
 }
 
-fn plot_impact(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
+fn plot_impact(cols: &Columns, out: &Path, name: &str, svg: bool) -> Result<(), SimError> {
     let g = IMPACT_GROUP;
     let stresses: Vec<(String, String)> = (0..)
         .map(|i| (format!("gauge {i}"), format!("string.gauge_{i}.stress")))
@@ -392,8 +392,9 @@ fn plot_impact(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
         .collect();
     let ms =
         |label: &str, y: &'static str, s: f64| column_series(cols, g, label, y, (1e3, s), None);
-    line_plot_streamed(
-        out.join("stress_wave.png"),
+    line_plot_streamed_and_svg(
+        &out.join("stress_wave.png"),
+        svg,
         &format!("{name}: stress wave of one blow"),
         "t [ms]",
         vec![
@@ -427,7 +428,7 @@ fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
         dir,
         result,
         |t| (*t < c.t_end_s, *t),
-        |cols| plot_circuits(cols, &out, &name),
+        |cols| plot_circuits(cols, &out, &name, sc.output.svg),
         false,
     )?;
     let note = if t < c.t_end_s {
@@ -459,7 +460,7 @@ fn record_circuits(c: &CircuitScenario, rec: &mut Recorder) -> Result<f64, SimEr
     )
 }
 
-fn plot_circuits(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
+fn plot_circuits(cols: &Columns, out: &Path, name: &str, svg: bool) -> Result<(), SimError> {
     let g = "circuits";
     let rpm = 60.0 / (2.0 * std::f64::consts::PI);
     let panel = |y_label: &str, s: f64, series: &[(&str, &'static str)]| StreamedPanel {
@@ -469,8 +470,9 @@ fn plot_circuits(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError>
             .map(|(label, y)| column_series(cols, g, label, y, (1.0, s), None))
             .collect(),
     };
-    line_plot_streamed(
-        out.join("circuits.png"),
+    line_plot_streamed_and_svg(
+        &out.join("circuits.png"),
+        svg,
         &format!("{name}: feed and rotation circuits"),
         "t [s]",
         vec![

@@ -56,6 +56,7 @@ fn run_bench(bencher: Bencher, (drill, plan): (Drill, DrillingParams)) {
         csv: false,
         npz: true,
         mat: false,
+        svg: false,
     };
     // one item per simulated microsecond (a string step): divan's "Mitem/s" is the RTF
     let steps = (SIMULATED_S / 1e-6).round() as u64;

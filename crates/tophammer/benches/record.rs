@@ -30,6 +30,7 @@ fn formats(name: &str) -> OutputFormats {
         csv: name != "binary",
         npz: name != "csv",
         mat: false,
+        svg: false,
     }
 }
 

@@ -109,6 +109,7 @@ fn run_bench<S: StringModel>(bencher: Bencher, sc: &Scenario, drill: &Drill<S>) 
         csv: false,
         npz: true,
         mat: false,
+        svg: false,
     };
     let steps = (SIMULATED_S / 1e-6).round() as u64;
     bencher

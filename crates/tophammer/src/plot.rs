@@ -424,6 +424,28 @@ pub fn line_plot_streamed(
     path: impl AsRef<Path>,
     title: &str,
     x_label: &str,
+    panels: Vec<StreamedPanel>,
+) -> Result<(), SimError> {
+    line_plot_streamed_and_svg(path.as_ref(), false, title, x_label, panels)
+}
+
+/// Writes `fig` to `path` ([`line_plot`]) and, when `svg` (the scenario key `output.svg`), the
+/// same figure as SVG beside it (`path` with the extension `.svg`).
+pub fn line_plot_and_svg(path: &Path, svg: bool, fig: &Figure) -> Result<(), SimError> {
+    line_plot(path, fig)?;
+    if svg {
+        line_plot(path.with_extension("svg"), fig)?;
+    }
+    Ok(())
+}
+
+/// [`line_plot_streamed`] to `path` and, when `svg`, the same figure as SVG beside it
+/// ([`line_plot_and_svg`]); the curves are streamed and decimated once for both.
+pub fn line_plot_streamed_and_svg(
+    path: &Path,
+    svg: bool,
+    title: &str,
+    x_label: &str,
     mut panels: Vec<StreamedPanel>,
 ) -> Result<(), SimError> {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -464,7 +486,7 @@ pub fn line_plot_streamed(
             .map(|(label, x, y)| Series { label, x, y })
             .collect();
     }
-    line_plot(path, &fig)
+    line_plot_and_svg(path, svg, &fig)
 }
 
 /// The extremes of one pixel column met so far.

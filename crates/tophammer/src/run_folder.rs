@@ -7,7 +7,7 @@
 use serde::Serialize;
 
 use crate::error::SimError;
-use crate::plot::{column_series, line_plot_streamed, StreamedPanel};
+use crate::plot::{column_series, line_plot_streamed_and_svg, StreamedPanel};
 use crate::record::{Columns, ResultsDir, RunStatus, StopFlag};
 use crate::scenario::Scenario;
 use crate::simulator::{
@@ -103,7 +103,7 @@ impl Scenario {
             |c| {
                 read(c)?;
                 if plots {
-                    plot_drill(c, &out, name)?;
+                    plot_drill(c, &out, name, self.output.svg)?;
                 }
                 Ok(())
             },
@@ -114,8 +114,14 @@ impl Scenario {
 
 /// The plots of `tophammer run` in `out`: `drilling.png` (Fig. 10), `stress_wave_run.png`
 /// (Fig. 8) and `impact_cycle.png` (Fig. 9, one impact cycle: from the third-last to the
-/// second-last blow start; drawn when three blows started), titled with `name`.
-pub fn plot_drill(cols: &Columns, out: &std::path::Path, name: &str) -> Result<(), SimError> {
+/// second-last blow start; drawn when three blows started), titled with `name`; with `svg`
+/// (`output.svg`), an SVG beside each.
+pub fn plot_drill(
+    cols: &Columns,
+    out: &std::path::Path,
+    name: &str,
+    svg: bool,
+) -> Result<(), SimError> {
     let rpm = 60.0 / (2.0 * std::f64::consts::PI);
     // A panel of one drill-group channel (scaled by `s`) against time.
     let drill = |y_label: &str, label: &str, y: &'static str, s: f64| StreamedPanel {
@@ -123,8 +129,9 @@ pub fn plot_drill(cols: &Columns, out: &std::path::Path, name: &str) -> Result<(
         series: vec![column_series(cols, DRILL_GROUP, label, y, (1.0, s), None)],
     };
     let (k, d) = (drill_channel::rock_k_axial, drill_channel::rock_d_axial);
-    line_plot_streamed(
-        out.join("drilling.png"),
+    line_plot_streamed_and_svg(
+        &out.join("drilling.png"),
+        svg,
         &format!("{name}: plunger position and velocity, rotation speed (Fig. 10)"),
         "t [s]",
         vec![
@@ -161,8 +168,9 @@ pub fn plot_drill(cols: &Columns, out: &std::path::Path, name: &str) -> Result<(
             window,
         )],
     };
-    line_plot_streamed(
-        out.join("stress_wave_run.png"),
+    line_plot_streamed_and_svg(
+        &out.join("stress_wave_run.png"),
+        svg,
         &format!("{name}: stress wave during drilling and the boundary values (Fig. 8)"),
         "t [s]",
         vec![
@@ -172,8 +180,9 @@ pub fn plot_drill(cols: &Columns, out: &std::path::Path, name: &str) -> Result<(
         ],
     )?;
     if let [(i0, t0), (i1, _), _] = last_blow_starts(cols)?[..] {
-        line_plot_streamed(
-            out.join("impact_cycle.png"),
+        line_plot_streamed_and_svg(
+            &out.join("impact_cycle.png"),
+            svg,
             &format!("{name}: one impact cycle (Fig. 9)"),
             "time since the blow [ms]",
             vec![stress(1e3, Some((i0..i1, t0)))],

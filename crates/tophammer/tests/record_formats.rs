@@ -146,6 +146,7 @@ fn formats_can_be_switched_off() {
     let formats = OutputFormats {
         npz: false,
         mat: false,
+        svg: false,
         ..OutputFormats::default()
     };
     let mut dir = ResultsDir::create_with(&path, false, formats).unwrap();
@@ -168,6 +169,7 @@ fn formats_can_be_switched_off() {
     let formats = OutputFormats {
         csv: false,
         mat: false,
+        svg: false,
         ..OutputFormats::default()
     };
     let mut dir = ResultsDir::create_with(&path, false, formats).unwrap();
@@ -179,6 +181,7 @@ fn formats_can_be_switched_off() {
         csv: false,
         npz: false,
         mat: false,
+        svg: false,
     };
     let err = ResultsDir::create_with(fresh_dir("none"), false, none).unwrap_err();
     assert!(err.to_string().contains("no output format"), "error: {err}");
@@ -284,6 +287,7 @@ fn finish_with_reads_the_recorded_columns_before_the_raw_files_go() {
     let formats = OutputFormats {
         csv: false,
         mat: false,
+        svg: false,
         ..OutputFormats::default()
     };
     let mut dir = ResultsDir::create_with(&path, false, formats).unwrap();

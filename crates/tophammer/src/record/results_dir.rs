@@ -29,6 +29,9 @@ pub struct OutputFormats {
     /// One `<group>.mat` per group (MATLAB level 5), assembled at finish.
     // Default on: one-line load in MATLAB.
     pub mat: bool,
+    /// An SVG beside every PNG plot (the same figure), e.g. for papers.
+    // Default off: the PNGs are enough to look at, and SVGs of long runs are large.
+    pub svg: bool,
 }
 
 impl Default for OutputFormats {
@@ -37,6 +40,7 @@ impl Default for OutputFormats {
             csv: true,
             npz: true,
             mat: true,
+            svg: false,
         }
     }
 }
