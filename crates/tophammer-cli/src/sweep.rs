@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use tophammer::record::{is_results_folder, remove_results, ResultsDir};
 use tophammer::scenario::Scenario;
 use tophammer::simulator::Drill;
+use tophammer::sweep::plot::{is_sweep_plot, plot_sweep};
 use tophammer::sweep::{
     combinations, overrides, run_name, split_values, write_table, Axes, Counts, Outcome, TABLE,
 };
@@ -133,8 +134,8 @@ fn job_count(jobs: Option<usize>, runs: usize) -> Result<usize> {
 }
 
 /// What is in the sweep folder `out` that a new sweep replaces (with `overwrite`), or why it
-/// cannot be used. Only a folder holding nothing but `sweep.csv` and `run_NNNN` results folders
-/// is replaced, and only their files are removed ([`clear_folder`]). Checked before the runs
+/// cannot be used. Only a folder holding nothing but `sweep.csv`, the sweep's plots and
+/// `run_NNNN` results folders is replaced, and only their files are removed ([`clear_folder`]). Checked before the runs
 /// are built, so that a refused folder costs nothing.
 fn check_folder(out: &Path, overwrite: bool) -> Result<Vec<std::path::PathBuf>> {
     if out.exists() && !out.is_dir() {
@@ -162,7 +163,7 @@ fn check_folder(out: &Path, overwrite: bool) -> Result<Vec<std::path::PathBuf>> 
     let foreign: Vec<String> = entries
         .iter()
         .map(|e| (e.file_name().to_string_lossy().into_owned(), e.path()))
-        .filter(|(n, p)| !(n == TABLE || (is_run(n) && is_results_folder(p))))
+        .filter(|(n, p)| !(n == TABLE || is_sweep_plot(n) || (is_run(n) && is_results_folder(p))))
         .map(|(n, _)| n)
         .collect();
     anyhow::ensure!(
@@ -283,6 +284,9 @@ pub fn sweep(
     });
     let counts = write_sweep_table(out, &axes, &combos, &results)
         .with_context(|| format!("writing {}", out.join(TABLE).display()))?;
+    let svg = scenarios.first().is_some_and(|(sc, _)| sc.output.svg);
+    plot_sweep(out, svg, &axes, &combos, &results)
+        .context("drawing the sweep's plot")?;
     report(out, combos.len(), counts)
 }
 

@@ -13,6 +13,8 @@
 
 use std::io::Write;
 
+pub mod plot;
+
 /// The file name of the table of all summaries.
 pub const TABLE: &str = "sweep.csv";
 
