@@ -54,7 +54,7 @@ struct Input {
 }
 
 /// Columns `names` of a CSV file with a header, as rows.
-fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>> {
+pub(crate) fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>> {
     let mut rdr =
         csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
     let headers = rdr.headers()?.clone();

@@ -1,6 +1,7 @@
 //! The `tophammer` command line: runs scenarios of the tophammer rock-drill simulator and writes
 //! results folders (CSV, NPZ, MAT, plots, `summary.json`, `status.json`).
 
+mod compare;
 mod estimate;
 mod fmu;
 mod interrupt;
@@ -58,6 +59,9 @@ struct OutArgs {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The same channels of two or more results folders in one figure, and the differences of
+    /// their summaries (`compare.png`, `compare.csv`).
+    Compare(compare::CompareArgs),
     /// Estimate the bit-rock boundary (k, d) blow by blow from a gauge's strain.
     Estimate(estimate::EstimateArgs),
     /// Write an FMI 3.0 co-simulation FMU of the coupled drill of a scenario (docs/fmu.md).
@@ -167,6 +171,7 @@ fn run() -> Result<()> {
         } => modes(&scenario, csv.as_deref(), show),
         Command::Estimate(a) => estimate::estimate(&a),
         Command::Fmu(a) => fmu::fmu(&a),
+        Command::Compare(a) => compare::compare(&a),
         Command::Impact { scenario, out } => impact(&scenario, &out),
         Command::Circuits { scenario, out } => circuits(&scenario, &out),
         Command::Run {
