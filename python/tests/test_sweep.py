@@ -23,12 +23,17 @@ def test_the_in_process_sweep_table_equals_the_cli_sweep_csv(tmp_path, cli, loca
     assert local_table.csv == (tmp_path / "s" / "sweep.csv").read_text()
     assert len(local_table) == 4 and local_table.rows[2]["run"] == "run_0003"
     assert local_table.rows[2]["drilling.commands.rotation_valve"] == 0.6
+    assert local_table.header[1] == "drill_string.boundary.d_axial_n_s_per_m [N s/m]"
+    assert local_table.units["energy_per_blow_j"] == "J"
+    assert local_table.names[3:5] == ["simulated_s", "final_depth_m"], "the summary's order"
 
 
 def test_a_sweep_into_a_folder_writes_the_table_and_one_results_folder_per_run(tmp_path, local_table):
     t = tophammer.sweep(tophammer.load(PAPER, BASE), VARY, jobs=1, out=tmp_path / "s")
     assert t.csv == local_table.csv, "the same table for one job and two"
     assert (tmp_path / "s" / "sweep.csv").read_text() == t.csv
+    for key in VARY:
+        assert (tmp_path / "s" / f"sweep_{key}.png").stat().st_size > 0, f"the plot against {key}"
     for i in range(1, 5):
         status = (tmp_path / "s" / f"run_{i:04d}" / "status.json").read_text()
         assert '"complete"' in status

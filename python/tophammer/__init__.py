@@ -160,8 +160,9 @@ def run(
 
 class SweepTable:
     """The table of a sweep: ``csv`` is the text of ``sweep.csv`` as ``tophammer sweep``
-    writes it; ``header`` and ``rows`` (one dict per run, values parsed: numbers, booleans,
-    text) the same data."""
+    writes it; ``header`` its columns (``name [unit]``), ``names`` and ``units`` the same
+    split, and ``rows`` (one dict per run keyed by the names, values parsed: numbers,
+    booleans, text) the same data."""
 
     def __init__(self, csv_text: str):
         import csv
@@ -170,8 +171,11 @@ class SweepTable:
         self.csv = csv_text
         reader = csv.reader(io.StringIO(csv_text))
         self.header: List[str] = next(reader)
+        split = [h[:-1].split(" [", 1) if h.endswith("]") else [h, ""] for h in self.header]
+        self.names: List[str] = [n for n, _ in split]
+        self.units: Dict[str, str] = {n: u for n, u in split}
         self.rows: List[Dict[str, Any]] = [
-            {k: _parse_cell(v) for k, v in zip(self.header, row)} for row in reader
+            {k: _parse_cell(v) for k, v in zip(self.names, row)} for row in reader
         ]
 
     def column(self, name: str) -> np.ndarray:
@@ -231,7 +235,8 @@ def sweep(
     In process by default (``jobs`` runs at a time, default the cores); on a Dask cluster when
     ``client`` (a ``dask.distributed.Client``) is given: each task sends the scenario as TOML
     text plus its overrides and runs it in Rust on a worker. With ``out``, each run writes
-    ``out/run_NNNN`` (no plots) and the table ``out/sweep.csv``. The table is the same for any
+    ``out/run_NNNN`` (no plots), the table ``out/sweep.csv`` and its plot ``out/sweep.png``
+    (``sweep_<key>.png`` per key when several are varied). The table is the same for any
     number of workers. Every combination is checked before any run (``ScenarioError``)."""
     sc = scenario if isinstance(scenario, Scenario) else load(scenario)
     axes = _axes(vary)
@@ -254,6 +259,7 @@ def sweep(
     if out is not None:
         with open(os.path.join(os.fspath(out), "sweep.csv"), "w", newline="") as f:
             f.write(table.csv)
+        _core.sweep_plot(os.fspath(out), axes, outcomes, sc)
     if interrupted:
         raise KeyboardInterrupt
     return table

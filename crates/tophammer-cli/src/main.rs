@@ -18,6 +18,7 @@ use tophammer::hydraulics::runner::{circuit_channels, run_circuits_into, Circuit
 use tophammer::impact::{run_impact_on, ImpactString, ImpactSummary, IMPACT_GROUP};
 use tophammer::plot::{column_series, line_plot_streamed_and_svg, StreamedPanel};
 use tophammer::record::{Columns, Recorder, ResultsDir};
+use tophammer::run_folder::overridden_name;
 use tophammer::scenario::Scenario;
 use tophammer::scenario_use::ScenarioUse;
 use tophammer::simulator::Drill;
@@ -357,7 +358,7 @@ fn impact_on<S: ImpactString>(
 
 fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     let sc = warnings::load_for(a, "impact", ScenarioUse::Impact)?;
-    let name = sc.display_name(&a.scenario);
+    let name = overridden_name(&sc.display_name(&a.scenario), &a.set);
     let building = || format!("{}: building the drill string", a.scenario.display());
     let result = match sc.drill_string.model {
         StringModelKind::FeModal => {
@@ -423,7 +424,7 @@ fn plot_impact(cols: &Columns, out: &Path, name: &str, svg: bool) -> Result<(), 
 
 fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     let sc = warnings::load_for(a, "circuits", ScenarioUse::Circuits)?;
-    let name = sc.display_name(&a.scenario);
+    let name = overridden_name(&sc.display_name(&a.scenario), &a.set);
     let c = &sc.circuits;
     interrupt::stoppable();
     let mut dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
@@ -533,7 +534,7 @@ fn drill_on<S: StringModel>(
     sc: &Scenario,
     drill: Drill<S>,
 ) -> Result<()> {
-    let name = sc.display_name(&a.scenario);
+    let name = overridden_name(&sc.display_name(&a.scenario), &a.set);
     interrupt::stoppable();
     let dir = ResultsDir::create_with(&o.out, o.overwrite, sc.output.clone())?;
     let stop = interrupt::stop_flag();

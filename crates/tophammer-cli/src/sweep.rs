@@ -6,6 +6,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 use tophammer::record::{is_results_folder, remove_results, ResultsDir};
+use tophammer::run_folder::overridden_name;
 use tophammer::scenario::Scenario;
 use tophammer::simulator::Drill;
 use tophammer::sweep::plot::{is_sweep_plot, plot_sweep};
@@ -285,8 +286,10 @@ pub fn sweep(
     let counts = write_sweep_table(out, &axes, &combos, &results)
         .with_context(|| format!("writing {}", out.join(TABLE).display()))?;
     let svg = scenarios.first().is_some_and(|(sc, _)| sc.output.svg);
-    plot_sweep(out, svg, &axes, &combos, &results)
-        .context("drawing the sweep's plot")?;
+    let name = scenarios.first().map_or(String::new(), |(sc, _)| {
+        overridden_name(&sc.display_name(&a.scenario), &a.set)
+    });
+    plot_sweep(out, (&name, svg), &axes, &combos, &results).context("drawing the sweep's plot")?;
     report(out, combos.len(), counts)
 }
 

@@ -453,8 +453,9 @@ fn a_sweep_runs_every_combination_and_gives_the_same_table_for_any_number_of_job
     let lines: Vec<&str> = ta.lines().collect();
     assert_eq!(lines.len(), 1 + 4, "{ta}");
     assert!(lines[0].starts_with(
-        "run,drill_string.boundary.d_axial_n_s_per_m,drilling.commands.rotation_valve,"
-    ));
+        "run,drill_string.boundary.d_axial_n_s_per_m [N s/m],drilling.commands.rotation_valve [-],\
+         simulated_s [s],final_depth_m [m],"
+    ), "varied keys first, then the summary in its order, each with its unit: {}", lines[0]);
     assert!(lines[3].starts_with("run_0003,5e6,0.6,"), "{}", lines[3]);
     for i in 1..=4 {
         let s = std::fs::read_to_string(a.join(format!("run_{i:04}/status.json"))).unwrap();

@@ -4,13 +4,14 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn impact(tag: &str, sets: &[&str]) -> PathBuf {
+/// Runs `tophammer impact` on the paper scenario with `sets`; its folder and its stdout.
+fn impact_run(tag: &str, sets: &[&str]) -> (PathBuf, String) {
     let out = std::env::temp_dir().join(format!("tophammer-svg-{}-{tag}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml");
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_tophammer"));
     cmd.arg("impact").arg(scenario).arg("--out").arg(&out);
-    for s in ["impact.duration_s=2e-4"].iter().chain(sets) {
+    for s in sets {
         cmd.args(["--set", s]);
     }
     let res = cmd.output().expect("run tophammer");
@@ -19,7 +20,36 @@ fn impact(tag: &str, sets: &[&str]) -> PathBuf {
         "impact failed: {}",
         String::from_utf8_lossy(&res.stderr)
     );
-    out
+    (out, String::from_utf8_lossy(&res.stdout).into_owned())
+}
+
+fn impact(tag: &str, sets: &[&str]) -> PathBuf {
+    let short = ["impact.duration_s=2e-4"];
+    impact_run(tag, &[&short[..], sets].concat()).0
+}
+
+#[test]
+fn a_run_with_overrides_says_so_in_its_console_line_and_plot_titles() {
+    let sets = ["impact.duration_s=2e-4", "output.svg=true"];
+    let (out, stdout) = impact_run("named", &sets);
+    let name = "paper (overridden: impact.duration_s=2e-4, output.svg=true)";
+    assert!(
+        stdout.starts_with(&format!("{name}: ")),
+        "console line: measured `{stdout}`, expected to start with `{name}: `"
+    );
+    let svg = std::fs::read_to_string(out.join("stress_wave.svg")).expect("stress_wave.svg");
+    assert!(
+        svg.contains(&format!("{name}: stress wave of one blow")),
+        "stress_wave.svg's title lacks the overrides `{name}`"
+    );
+    std::fs::remove_dir_all(&out).ok();
+    // without an override, the scenario's name alone
+    let (out, stdout) = impact_run("plain", &[]);
+    assert!(
+        stdout.starts_with("paper: "),
+        "console line without overrides: measured `{stdout}`, expected `paper: ...`"
+    );
+    std::fs::remove_dir_all(&out).ok();
 }
 
 #[test]

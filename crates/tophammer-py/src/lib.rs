@@ -46,6 +46,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::sweep_local, m)?)?;
     m.add_function(wrap_pyfunction!(run::sweep_combinations, m)?)?;
     m.add_function(wrap_pyfunction!(run::sweep_table, m)?)?;
+    m.add_function(wrap_pyfunction!(run::sweep_plot, m)?)?;
     m.add_function(wrap_pyfunction!(toml_text, m)?)?;
     m.add("COMMAND_CHANNELS", channels(COMMAND_CHANNELS))?;
     m.add("MEASUREMENT_CHANNELS", channels(MEASUREMENT_CHANNELS))?;

@@ -16,8 +16,10 @@ use pyo3::types::PyList;
 use numpy::PyArray1;
 
 use tophammer::record::{Columns, GroupLayout, Recorder, ResultsDir, StopFlag};
+use tophammer::run_folder::overridden_name;
 use tophammer::scenario::Scenario;
 use tophammer::simulator::DrillSummary;
+use tophammer::sweep::plot::plot_sweep;
 use tophammer::sweep::{combinations, write_table, Axes, Outcome};
 use tophammer::SimError;
 
@@ -127,7 +129,7 @@ fn run_work(
     let sum = s.run_into_folder(
         &drill,
         dir,
-        (&sc.display_name(), true),
+        (&overridden_name(&sc.display_name(), &sc.overrides), true),
         Some(stop),
         || INTERRUPT.to_string(),
         |_| {},
@@ -316,4 +318,30 @@ pub fn sweep_table(axes: Axes, outcomes: Vec<PyOutcome>) -> PyResult<String> {
     write_table(&mut buf, &axes, &combos, &results)
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     String::from_utf8(buf).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// The plot `tophammer sweep` draws (`sweep.png`, or `sweep_<key>.png` per key; SVG beside
+/// with `output.svg`) into `out` for `axes` and the runs' `outcomes` of `scenario` (its name
+/// and overrides in the titles): [`tophammer::sweep::plot::plot_sweep`].
+#[pyfunction]
+pub fn sweep_plot(
+    out: PathBuf,
+    axes: Axes,
+    outcomes: Vec<PyOutcome>,
+    scenario: &PyScenario,
+) -> PyResult<()> {
+    let combos = combinations(&axes);
+    let results = outcomes
+        .into_iter()
+        .map(from_py_outcome)
+        .collect::<PyResult<Vec<_>>>()?;
+    let name = overridden_name(&scenario.display_name(), &scenario.overrides);
+    plot_sweep(
+        &out,
+        (&name, scenario.scenario.output.svg),
+        &axes,
+        &combos,
+        &results,
+    )
+    .map_err(to_py)
 }

@@ -69,6 +69,44 @@ pub fn fail_folder(dir: ResultsDir, e: SimError) -> SimError {
     }
 }
 
+/// How many overrides a run's name shows before `+N more`.
+const NAMED_OVERRIDES: usize = 3;
+/// The longest override a run's name shows whole \[chars\]; a longer one ends in `...`.
+const OVERRIDE_CHARS: usize = 40;
+
+/// The name of a run in its console line and plot titles: the scenario's `name`, and, when
+/// `overrides` (the `key=value` texts of `--set`, and of `--vary` in a sweep) changed it, the
+/// overrides too, so that an overridden run is never taken for the scenario's own:
+///
+/// ```text
+/// paper                                                     no override
+/// paper (overridden: drilling.duration_s=0.5)               one
+/// paper (overridden: a=1, b=2, c=3 +2 more)                 more than three
+/// ```
+pub fn overridden_name(name: &str, overrides: &[String]) -> String {
+    if overrides.is_empty() {
+        return name.to_string();
+    }
+    let shown: Vec<String> = overrides
+        .iter()
+        .take(NAMED_OVERRIDES)
+        .map(|o| {
+            let o = o.trim();
+            if o.chars().count() > OVERRIDE_CHARS {
+                let head: String = o.chars().take(OVERRIDE_CHARS - 3).collect();
+                format!("{head}...")
+            } else {
+                o.to_string()
+            }
+        })
+        .collect();
+    let more = match overrides.len().saturating_sub(NAMED_OVERRIDES) {
+        0 => String::new(),
+        n => format!(" +{n} more"),
+    };
+    format!("{name} (overridden: {}{more})", shown.join(", "))
+}
+
 impl Scenario {
     /// The coupled run of [`Scenario::run_on`] recorded into `dir`, which it finishes
     /// ([`finish_run`]): `summary.json`, the plots titled with `name` (when `plots`; the
@@ -211,4 +249,34 @@ fn last_blow_starts(cols: &Columns) -> Result<Vec<(u64, f64)>, SimError> {
         },
     )?;
     Ok(starts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_with_overrides_is_named_with_them_and_a_long_list_is_cut() {
+        let o = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            overridden_name("paper", &[]),
+            "paper",
+            "no override: the name"
+        );
+        assert_eq!(
+            overridden_name("paper", &o(&["drilling.duration_s=0.5"])),
+            "paper (overridden: drilling.duration_s=0.5)"
+        );
+        assert_eq!(
+            overridden_name("paper", &o(&["a=1", "b=2", "c=3", "d=4", "e=5"])),
+            "paper (overridden: a=1, b=2, c=3 +2 more)",
+            "three shown, the rest counted"
+        );
+        let long = format!("rock_profile.layers=[{}]", "{ depth_m = 0.1 }, ".repeat(9));
+        let name = overridden_name("paper", &[long]);
+        assert!(
+            name.ends_with("...)") && name.chars().count() == "paper (overridden: )".len() + 40,
+            "a long override cut to {OVERRIDE_CHARS} characters: {name}"
+        );
+    }
 }

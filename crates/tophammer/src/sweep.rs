@@ -8,10 +8,20 @@
 //! axes:          [(k1, [a, b]), (k2, [x, y])]
 //! combinations:  (a, x), (a, y), (b, x), (b, y)        first key slowest
 //! run names:     run_0001 ... run_0004                 in combination order
-//! sweep.csv:     run,k1,k2,<summary fields...>,error   one row per combination
+//! sweep.csv:     run,k1 [u1],k2 [u2],<summary fields [unit]...>,error
+//!                one row per combination; the varied keys in the order given, then every
+//!                field of DrillSummary in its declared order (that of summary.json)
 //! ```
+//!
+//! The unit of a varied key or a summary field is read from its name's suffix ([`unit_of`]:
+//! `_m` m, `_s` s, `_pa` Pa, `_n_s_per_m` N s/m, ...), the naming rule of every scenario key
+//! and summary field; `-` for a name without one (a count, a fraction, a flag, a valve command).
 
 use std::io::Write;
+
+use serde::de::{Deserialize, Deserializer, IgnoredAny, MapAccess, Visitor};
+
+use crate::simulator::DrillSummary;
 
 pub mod plot;
 
@@ -72,6 +82,72 @@ pub fn overrides(axes: &Axes, combination: &[String]) -> Vec<String> {
         .collect()
 }
 
+/// The unit suffixes of scenario keys and summary fields, longest first where one ends
+/// another (`_n_s_per_m` before `_m`).
+const UNIT_SUFFIXES: [(&str, &str); 16] = [
+    ("_m3_per_s", "m^3/s"),
+    ("_n_s_per_m", "N s/m"),
+    ("_n_per_m", "N/m"),
+    ("_m_per_min", "m/min"),
+    ("_m_per_s", "m/s"),
+    ("_rad_per_s", "rad/s"),
+    ("_rpm", "rpm"),
+    ("_pa", "Pa"),
+    ("_nm", "N m"),
+    ("_j", "J"),
+    ("_n", "N"),
+    ("_hz", "Hz"),
+    ("_kg", "kg"),
+    ("_rad", "rad"),
+    ("_m", "m"),
+    ("_s", "s"),
+];
+
+/// The unit of a scenario key or summary field `name` from the suffix of its last part
+/// (`drill_string.boundary.d_axial_n_s_per_m`: `N s/m`), `-` when it has none.
+pub fn unit_of(name: &str) -> &'static str {
+    let last = name.rsplit('.').next().unwrap_or(name);
+    UNIT_SUFFIXES
+        .iter()
+        .find(|(s, _)| last.ends_with(s))
+        .map_or("-", |(_, u)| u)
+}
+
+/// `name [unit]`, the header of a CSV column.
+pub fn with_unit(name: &str) -> String {
+    format!("{name} [{}]", unit_of(name))
+}
+
+/// The fields of [`DrillSummary`] in their declared order (that of `summary.json`), read from
+/// its serialisation, so that the order is declared once, by the struct.
+pub fn summary_fields() -> Vec<String> {
+    struct Keys(Vec<String>);
+    struct KeysVisitor;
+    impl<'de> Visitor<'de> for KeysVisitor {
+        type Value = Keys;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a JSON object")
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Keys, A::Error> {
+            let mut keys = Vec::new();
+            while let Some((k, IgnoredAny)) = map.next_entry::<String, IgnoredAny>()? {
+                keys.push(k);
+            }
+            Ok(Keys(keys))
+        }
+    }
+    impl<'de> Deserialize<'de> for Keys {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            d.deserialize_map(KeysVisitor)
+        }
+    }
+    let text = serde_json::to_string(&DrillSummary::default())
+        .expect("a struct of numbers and a flag always serialises");
+    serde_json::from_str::<Keys>(&text)
+        .expect("serde_json reads what it wrote")
+        .0
+}
+
 /// The name of run `i` (0-based) of a sweep: its folder and its row, `run_0001` first.
 pub fn run_name(i: usize) -> String {
     format!("run_{:04}", i + 1)
@@ -100,9 +176,10 @@ pub struct Counts {
 }
 
 /// Writes the table of a sweep to `w`: one row per combination, in combination order, with
-/// the run's name, its values, every field of the summary (the fields of the first summary,
-/// as JSON numbers or booleans) and the error (empty, the error's text, or
-/// `not started (interrupted)`).
+/// the run's name, its values, every field of the summary ([`summary_fields`], as JSON
+/// numbers or booleans; empty for a run without a summary) and the error (empty, the error's
+/// text, or `not started (interrupted)`). The header gives each value and field its unit
+/// ([`with_unit`]).
 pub fn write_table(
     w: impl Write,
     axes: &Axes,
@@ -111,15 +188,9 @@ pub fn write_table(
 ) -> Result<Counts, csv::Error> {
     let mut w = csv::Writer::from_writer(w);
     let mut header = vec!["run".to_string()];
-    header.extend(axes.iter().map(|(k, _)| k.clone()));
-    let fields: Vec<String> = results
-        .iter()
-        .find_map(|r| match r {
-            Outcome::Ran(serde_json::Value::Object(o)) => Some(o.keys().cloned().collect()),
-            _ => None,
-        })
-        .unwrap_or_default();
-    header.extend(fields.iter().cloned());
+    header.extend(axes.iter().map(|(k, _)| with_unit(k)));
+    let fields = summary_fields();
+    header.extend(fields.iter().map(|f| with_unit(f)));
     header.push("error".into());
     w.write_record(&header)?;
     let mut counts = Counts::default();
@@ -130,7 +201,11 @@ pub fn write_table(
         match r {
             Outcome::Ran(v) => {
                 counts.partial += usize::from(v["interrupted"] == serde_json::Value::Bool(true));
-                row.extend(fields.iter().map(|f| v[f].to_string()));
+                row.extend(
+                    fields
+                        .iter()
+                        .map(|f| v.get(f).map_or(String::new(), |x| x.to_string())),
+                );
                 row.push(String::new());
             }
             Outcome::Failed(e) => {
@@ -192,15 +267,82 @@ mod tests {
         let n = write_table(&mut out, &axes, &c, &results).unwrap();
         let text = String::from_utf8(out).unwrap();
         let lines: Vec<&str> = text.lines().collect();
-        assert_eq!(lines[0], "run,a,b,blows,interrupted,error");
-        assert_eq!(lines[1], "run_0001,1,x,,,bad");
-        assert_eq!(lines[5], "run_0005,2,y,3,true,");
-        assert_eq!(lines[6], "run_0006,2,z,,,not started (interrupted)");
-        let want = Counts {
-            failed: 1,
-            partial: 1,
-            not_started: 4,
-        };
+        let header: Vec<&str> = lines[0].split(',').collect();
+        let fields = summary_fields();
+        assert_eq!(
+            header[..3],
+            ["run", "a [-]", "b [-]"],
+            "run, then the varied keys"
+        );
+        assert_eq!(
+            header.len(),
+            3 + fields.len() + 1,
+            "every summary field, then error"
+        );
+        assert_eq!(header.last(), Some(&"error"));
+        let blows = header.iter().position(|h| *h == "blows [-]").unwrap();
+        let cells = |l: &str| l.split(',').map(String::from).collect::<Vec<_>>();
+        let (r1, r5, r6) = (cells(lines[1]), cells(lines[5]), cells(lines[6]));
+        assert_eq!(r1[..3], ["run_0001", "1", "x"]);
+        assert_eq!(r1.last().unwrap(), "bad", "a failed run's error");
+        assert_eq!(r5[..3], ["run_0005", "2", "y"]);
+        assert_eq!(r5[blows], "3", "the summary's value under its field");
+        assert_eq!(r5[header.len() - 2], "true", "interrupted, the last field");
+        assert_eq!(r5[4], "", "a field the summary lacks is empty");
+        assert_eq!(r6.last().unwrap(), "not started (interrupted)");
         assert_eq!(n, want, "counts of failed, partial, not started");
+    }
+
+    /// The rows `| \`field\` | unit | meaning |` of the table of `summary.json` in
+    /// docs/scenario.md: the fields in the documented order, each with its documented unit.
+    fn documented_summary() -> Vec<(String, String)> {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/scenario.md");
+        let text = std::fs::read_to_string(path).unwrap();
+        let start = text
+            .find("`summary.json` (the fields of `DrillSummary`)")
+            .expect("the summary table in docs/scenario.md");
+        text[start..]
+            .lines()
+            .skip_while(|l| !l.starts_with("| `"))
+            .take_while(|l| l.starts_with("| `"))
+            .map(|l| {
+                let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+                (cells[1].trim_matches('`').to_string(), cells[2].to_string())
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_summary_columns_follow_the_documented_order_and_units() {
+        // Two declarations checked against each other: the struct (its fields, their
+        // suffixes) and the documented table; any difference is a defect of one.
+        let documented = documented_summary();
+        let code: Vec<(String, String)> = summary_fields()
+            .into_iter()
+            .map(|f| {
+                let unit = unit_of(&f).to_string();
+                (f, unit)
+            })
+            .collect();
+        assert_eq!(
+            code, documented,
+            "summary fields with units: measured (code) against expected (docs/scenario.md)"
+        );
+    }
+
+    #[test]
+    fn the_unit_of_a_key_is_read_from_its_suffix() {
+        for (key, unit) in [
+            ("drill_string.boundary.d_axial_n_s_per_m", "N s/m"),
+            ("drill_string.boundary.k_axial_n_per_m", "N/m"),
+            ("drilling.duration_s", "s"),
+            ("rock_profile.transition_m", "m"),
+            ("percussion.flow_m3_per_s", "m^3/s"),
+            ("drilling.commands.rotation_valve", "-"),
+            ("penetration_rate_m_per_min", "m/min"),
+        ] {
+            assert_eq!(unit_of(key), unit, "unit of {key}");
+        }
+        assert_eq!(with_unit("drilling.duration_s"), "drilling.duration_s [s]");
     }
 }

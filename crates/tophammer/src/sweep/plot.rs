@@ -35,7 +35,7 @@ pub fn is_sweep_plot(name: &str) -> bool {
 fn positions(key: &str, values: &[String]) -> (Vec<f64>, String) {
     let numbers: Option<Vec<f64>> = values.iter().map(|v| v.parse().ok()).collect();
     match numbers {
-        Some(x) => (x, key.to_string()),
+        Some(x) => (x, super::with_unit(key)),
         None => (
             (0..values.len()).map(|i| i as f64).collect(),
             format!("{key} [index: {}]", values.join(", ")),
@@ -86,10 +86,11 @@ fn curves(
     out
 }
 
-/// Writes the sweep's figures into `out` (see the module doc).
+/// Writes the sweep's figures into `out` (see the module doc), titled with `name` (the
+/// scenario's, with the overrides common to every run: [`crate::run_folder::overridden_name`]).
 pub fn plot_sweep(
     out: &Path,
-    svg: bool,
+    (name, svg): (&str, bool),
     axes: &Axes,
     combos: &[Vec<String>],
     results: &[Outcome],
@@ -119,7 +120,11 @@ pub fn plot_sweep(
             })
             .collect();
         let x_label = positions(key, values).1;
-        let fig = Figure::new(&format!("sweep: summary against {key}"), &x_label, panels);
+        let fig = Figure::new(
+            &format!("{name} sweep: summary against {key}"),
+            &x_label,
+            panels,
+        );
         let name = if axes.len() == 1 {
             "sweep.png".to_string()
         } else {
