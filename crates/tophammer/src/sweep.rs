@@ -290,6 +290,11 @@ mod tests {
         assert_eq!(r5[header.len() - 2], "true", "interrupted, the last field");
         assert_eq!(r5[4], "", "a field the summary lacks is empty");
         assert_eq!(r6.last().unwrap(), "not started (interrupted)");
+        let want = Counts {
+            failed: 1,
+            partial: 1,
+            not_started: 4,
+        };
         assert_eq!(n, want, "counts of failed, partial, not started");
     }
 
