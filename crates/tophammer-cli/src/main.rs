@@ -1,10 +1,12 @@
 //! The `tophammer` command line: runs scenarios of the tophammer rock-drill simulator and writes
 //! results folders (CSV, NPZ, MAT, plots, `summary.json`, `status.json`).
 
+mod compare;
 mod estimate;
 mod fmu;
 mod interrupt;
 mod sweep;
+mod warnings;
 
 use std::path::{Path, PathBuf};
 
@@ -14,8 +16,9 @@ use clap::{Args, Parser, Subcommand};
 use tophammer::drill_string::{DrillStringModel, StringModel, StringModelKind, WaveString};
 use tophammer::hydraulics::runner::{circuit_channels, run_circuits_into, CircuitScenario};
 use tophammer::impact::{run_impact_on, ImpactString, ImpactSummary, IMPACT_GROUP};
-use tophammer::plot::{column_series, line_plot_streamed, StreamedPanel};
+use tophammer::plot::{column_series, line_plot_streamed_and_svg, StreamedPanel};
 use tophammer::record::{Columns, Recorder, ResultsDir};
+use tophammer::run_folder::overridden_name;
 use tophammer::scenario::Scenario;
 use tophammer::scenario_use::ScenarioUse;
 use tophammer::simulator::Drill;
@@ -39,6 +42,10 @@ struct ScenarioArgs {
     /// Override a scenario key, e.g. `--set drill_string.boundary.k_axial_n_per_m=315e6`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Refuse keys the command does not read (by default a warning); for `validate`, keys no
+    /// command reads.
+    #[arg(long)]
+    strict: bool,
 }
 
 #[derive(Args, Clone)]
@@ -53,6 +60,9 @@ struct OutArgs {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The same channels of two or more results folders in one figure, and the differences of
+    /// their summaries (`compare.png`, `compare.csv`).
+    Compare(compare::CompareArgs),
     /// Estimate the bit-rock boundary (k, d) blow by blow from a gauge's strain.
     Estimate(estimate::EstimateArgs),
     /// Write an FMI 3.0 co-simulation FMU of the coupled drill of a scenario (docs/fmu.md).
@@ -162,6 +172,7 @@ fn run() -> Result<()> {
         } => modes(&scenario, csv.as_deref(), show),
         Command::Estimate(a) => estimate::estimate(&a),
         Command::Fmu(a) => fmu::fmu(&a),
+        Command::Compare(a) => compare::compare(&a),
         Command::Impact { scenario, out } => impact(&scenario, &out),
         Command::Circuits { scenario, out } => circuits(&scenario, &out),
         Command::Run {
@@ -185,6 +196,7 @@ fn run() -> Result<()> {
             // Build the models too: mode counts, eigen-decompositions and the coupling's
             // stability limit are checked there.
             build_drill(&scenario, &sc)?;
+            warnings::list_for_validate(&scenario)?;
             println!("{}: ok", scenario.scenario.display());
             Ok(())
         }
@@ -196,7 +208,7 @@ fn load(a: &ScenarioArgs) -> Result<Scenario> {
 }
 
 fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
-    let sc = load(a)?;
+    let sc = warnings::load_for(a, "modes", ScenarioUse::Modes)?;
     let model = DrillStringModel::new(&sc.drill_string)
         .with_context(|| format!("{}: building the drill string", a.scenario.display()))?;
     let counts = model.reduced.kept_counts();
@@ -345,8 +357,8 @@ fn impact_on<S: ImpactString>(
 }
 
 fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
-    let sc = load(a)?;
-    let name = sc.display_name(&a.scenario);
+    let sc = warnings::load_for(a, "impact", ScenarioUse::Impact)?;
+    let name = overridden_name(&sc.display_name(&a.scenario), &a.set);
     let building = || format!("{}: building the drill string", a.scenario.display());
     let result = match sc.drill_string.model {
         StringModelKind::FeModal => {
@@ -364,7 +376,7 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
         dir,
         result,
         |s| (s.interrupted, s.simulated_s),
-        |c| plot_impact(c, &out, &name),
+        |c| plot_impact(c, &out, &name, sc.output.svg),
         true,
     )?;
     println!(
@@ -378,7 +390,7 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     Ok(())
 }
 
-fn plot_impact(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
+fn plot_impact(cols: &Columns, out: &Path, name: &str, svg: bool) -> Result<(), SimError> {
     let g = IMPACT_GROUP;
     let stresses: Vec<(String, String)> = (0..)
         .map(|i| (format!("gauge {i}"), format!("string.gauge_{i}.stress")))
@@ -420,8 +432,9 @@ fn plot_impact(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
             ],
         });
     }
-    line_plot_streamed(
-        out.join("stress_wave.png"),
+    line_plot_streamed_and_svg(
+        &out.join("stress_wave.png"),
+        svg,
         &format!("{name}: stress wave of one blow"),
         "t [ms]",
         panels,
@@ -429,8 +442,8 @@ fn plot_impact(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
 }
 
 fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
-    let sc = load(a)?;
-    let name = sc.display_name(&a.scenario);
+    let sc = warnings::load_for(a, "circuits", ScenarioUse::Circuits)?;
+    let name = overridden_name(&sc.display_name(&a.scenario), &a.set);
     let c = &sc.circuits;
     interrupt::stoppable();
     let mut dir = sc.create_results_dir(&o.out, o.overwrite, ScenarioUse::Circuits, &name)?;
@@ -440,7 +453,7 @@ fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
         dir,
         result,
         |t| (*t < c.t_end_s, *t),
-        |cols| plot_circuits(cols, &out, &name),
+        |cols| plot_circuits(cols, &out, &name, sc.output.svg),
         false,
     )?;
     let note = if t < c.t_end_s {
@@ -472,7 +485,7 @@ fn record_circuits(c: &CircuitScenario, rec: &mut Recorder) -> Result<f64, SimEr
     )
 }
 
-fn plot_circuits(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError> {
+fn plot_circuits(cols: &Columns, out: &Path, name: &str, svg: bool) -> Result<(), SimError> {
     let g = "circuits";
     let rpm = 60.0 / (2.0 * std::f64::consts::PI);
     let panel = |y_label: &str, s: f64, series: &[(&str, &'static str)]| StreamedPanel {
@@ -482,8 +495,9 @@ fn plot_circuits(cols: &Columns, out: &Path, name: &str) -> Result<(), SimError>
             .map(|(label, y)| column_series(cols, g, label, y, (1.0, s), None))
             .collect(),
     };
-    line_plot_streamed(
-        out.join("circuits.png"),
+    line_plot_streamed_and_svg(
+        &out.join("circuits.png"),
+        svg,
         &format!("{name}: feed and rotation circuits"),
         "t [s]",
         vec![
@@ -519,7 +533,7 @@ fn build_drill(a: &ScenarioArgs, sc: &Scenario) -> Result<Drill> {
 }
 
 fn drill(a: &ScenarioArgs, o: &OutArgs, quiet: bool) -> Result<()> {
-    let sc = load(a)?;
+    let sc = warnings::load_for(a, "run", ScenarioUse::Run)?;
     match sc.drill_string.model {
         StringModelKind::FeModal => drill_on(a, o, quiet, &sc, build_drill(a, &sc)?),
         StringModelKind::Wave => {
@@ -539,7 +553,7 @@ fn drill_on<S: StringModel>(
     sc: &Scenario,
     drill: Drill<S>,
 ) -> Result<()> {
-    let name = sc.display_name(&a.scenario);
+    let name = overridden_name(&sc.display_name(&a.scenario), &a.set);
     interrupt::stoppable();
     let dir = sc.create_results_dir(&o.out, o.overwrite, ScenarioUse::Run, &name)?;
     let stop = interrupt::stop_flag();

@@ -7,15 +7,25 @@ use anyhow::{Context, Result};
 
 use tophammer::drill_string::{StringModel, StringModelKind, WaveString};
 use tophammer::record::{is_results_folder, remove_results};
+use tophammer::run_folder::overridden_name;
 use tophammer::scenario::Scenario;
 use tophammer::scenario_use::ScenarioUse;
 use tophammer::simulator::Drill;
+use tophammer::sweep::plot::{is_sweep_plot, plot_sweep};
 use tophammer::sweep::{
     combinations, overrides, run_name, split_values, write_table, Axes, Counts, Outcome, TABLE,
 };
 use tophammer::ConfigError;
 
-use crate::{build_drill, interrupt, load, ScenarioArgs};
+
+use crate::{build_drill, interrupt, load, warnings, ScenarioArgs};
+
+/// The overrides of combination `combo`: the `--set` ones, then its varied values.
+fn run_set(a: &ScenarioArgs, axes: &Axes, combo: &[String]) -> Vec<String> {
+    let mut set = a.set.clone();
+    set.extend(overrides(axes, combo));
+    set
+}
 
 /// Parses every `--vary KEY=V1,V2,...`; all problems are reported together.
 fn parse_axes(vary: &[String]) -> Result<Axes> {
@@ -126,8 +136,8 @@ fn job_count(jobs: Option<usize>, runs: usize) -> Result<usize> {
 }
 
 /// What is in the sweep folder `out` that a new sweep replaces (with `overwrite`), or why it
-/// cannot be used. Only a folder holding nothing but `sweep.csv` and `run_NNNN` results folders
-/// is replaced, and only their files are removed ([`clear_folder`]). Checked before the runs
+/// cannot be used. Only a folder holding nothing but `sweep.csv`, the sweep's plots and
+/// `run_NNNN` results folders is replaced, and only their files are removed ([`clear_folder`]). Checked before the runs
 /// are built, so that a refused folder costs nothing.
 fn check_folder(out: &Path, overwrite: bool) -> Result<Vec<std::path::PathBuf>> {
     if out.exists() && !out.is_dir() {
@@ -155,7 +165,7 @@ fn check_folder(out: &Path, overwrite: bool) -> Result<Vec<std::path::PathBuf>> 
     let foreign: Vec<String> = entries
         .iter()
         .map(|e| (e.file_name().to_string_lossy().into_owned(), e.path()))
-        .filter(|(n, p)| !(n == TABLE || (is_run(n) && is_results_folder(p))))
+        .filter(|(n, p)| !(n == TABLE || is_sweep_plot(n) || (is_run(n) && is_results_folder(p))))
         .map(|(n, _)| n)
         .collect();
     anyhow::ensure!(
@@ -243,11 +253,9 @@ fn build_all(
         combos
             .par_iter()
             .map(|c| {
-                let mut set = a.set.clone();
-                set.extend(overrides(axes, c));
                 let sa = ScenarioArgs {
-                    scenario: a.scenario.clone(),
-                    set,
+                    set: run_set(a, axes, c),
+                    ..a.clone()
                 };
                 let sc = load(&sa)?;
                 let drill = any_drill(&sa, &sc)?;
@@ -286,6 +294,8 @@ pub fn sweep(
     let earlier = check_folder(out, overwrite)?;
     check_values(a, &axes)?;
     let combos = combinations(&axes);
+    let sets: Vec<Vec<String>> = combos.iter().map(|c| run_set(a, &axes, c)).collect();
+    warnings::check_runs(&a.scenario, &sets, ("sweep", ScenarioUse::Run), a.strict)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(job_count(jobs, combos.len())?)
         .build()?;
@@ -301,6 +311,11 @@ pub fn sweep(
     });
     let counts = write_sweep_table(out, &axes, &combos, &results)
         .with_context(|| format!("writing {}", out.join(TABLE).display()))?;
+    let svg = scenarios.first().is_some_and(|(sc, _)| sc.output.svg);
+    let name = scenarios.first().map_or(String::new(), |(sc, _)| {
+        overridden_name(&sc.display_name(&a.scenario), &a.set)
+    });
+    plot_sweep(out, (&name, svg), &axes, &combos, &results).context("drawing the sweep's plot")?;
     report(out, combos.len(), counts)
 }
 

@@ -7,7 +7,7 @@
 use serde::Serialize;
 
 use crate::error::SimError;
-use crate::plot::{column_series, line_plot_streamed, StreamedPanel};
+use crate::plot::{column_series, line_plot_streamed_and_svg, StreamedPanel};
 use crate::record::{Columns, ResultsDir, RunStatus, StopFlag};
 use crate::scenario::Scenario;
 use crate::scenario_use::ScenarioUse;
@@ -70,6 +70,44 @@ pub fn fail_folder(dir: ResultsDir, e: SimError) -> SimError {
     }
 }
 
+/// How many overrides a run's name shows before `+N more`.
+const NAMED_OVERRIDES: usize = 3;
+/// The longest override a run's name shows whole \[chars\]; a longer one ends in `...`.
+const OVERRIDE_CHARS: usize = 40;
+
+/// The name of a run in its console line and plot titles: the scenario's `name`, and, when
+/// `overrides` (the `key=value` texts of `--set`, and of `--vary` in a sweep) changed it, the
+/// overrides too, so that an overridden run is never taken for the scenario's own:
+///
+/// ```text
+/// paper                                                     no override
+/// paper (overridden: drilling.duration_s=0.5)               one
+/// paper (overridden: a=1, b=2, c=3 +2 more)                 more than three
+/// ```
+pub fn overridden_name(name: &str, overrides: &[String]) -> String {
+    if overrides.is_empty() {
+        return name.to_string();
+    }
+    let shown: Vec<String> = overrides
+        .iter()
+        .take(NAMED_OVERRIDES)
+        .map(|o| {
+            let o = o.trim();
+            if o.chars().count() > OVERRIDE_CHARS {
+                let head: String = o.chars().take(OVERRIDE_CHARS - 3).collect();
+                format!("{head}...")
+            } else {
+                o.to_string()
+            }
+        })
+        .collect();
+    let more = match overrides.len().saturating_sub(NAMED_OVERRIDES) {
+        0 => String::new(),
+        n => format!(" +{n} more"),
+    };
+    format!("{name} (overridden: {}{more})", shown.join(", "))
+}
+
 impl Scenario {
     /// Creates the results folder `path` of `command` ([`ResultsDir::create_with`], with this
     /// scenario's output formats) and writes into it, first, `scenario.toml`: the resolved
@@ -122,7 +160,7 @@ impl Scenario {
             |c| {
                 read(c)?;
                 if plots {
-                    plot_drill(c, &out, name)?;
+                    plot_drill(c, &out, name, self.output.svg)?;
                 }
                 Ok(())
             },
@@ -133,8 +171,14 @@ impl Scenario {
 
 /// The plots of `tophammer run` in `out`: `drilling.png` (Fig. 10), `stress_wave_run.png`
 /// (Fig. 8) and `impact_cycle.png` (Fig. 9, one impact cycle: from the third-last to the
-/// second-last blow start; drawn when three blows started), titled with `name`.
-pub fn plot_drill(cols: &Columns, out: &std::path::Path, name: &str) -> Result<(), SimError> {
+/// second-last blow start; drawn when three blows started), titled with `name`; with `svg`
+/// (`output.svg`), an SVG beside each.
+pub fn plot_drill(
+    cols: &Columns,
+    out: &std::path::Path,
+    name: &str,
+    svg: bool,
+) -> Result<(), SimError> {
     let rpm = 60.0 / (2.0 * std::f64::consts::PI);
     // A panel of one drill-group channel (scaled by `s`) against time.
     let drill = |y_label: &str, label: &str, y: &'static str, s: f64| StreamedPanel {
@@ -142,8 +186,9 @@ pub fn plot_drill(cols: &Columns, out: &std::path::Path, name: &str) -> Result<(
         series: vec![column_series(cols, DRILL_GROUP, label, y, (1.0, s), None)],
     };
     let (k, d) = (drill_channel::rock_k_axial, drill_channel::rock_d_axial);
-    line_plot_streamed(
-        out.join("drilling.png"),
+    line_plot_streamed_and_svg(
+        &out.join("drilling.png"),
+        svg,
         &format!("{name}: plunger position and velocity, rotation speed (Fig. 10)"),
         "t [s]",
         vec![
@@ -180,8 +225,9 @@ pub fn plot_drill(cols: &Columns, out: &std::path::Path, name: &str) -> Result<(
             window,
         )],
     };
-    line_plot_streamed(
-        out.join("stress_wave_run.png"),
+    line_plot_streamed_and_svg(
+        &out.join("stress_wave_run.png"),
+        svg,
         &format!("{name}: stress wave during drilling and the boundary values (Fig. 8)"),
         "t [s]",
         vec![
@@ -191,8 +237,9 @@ pub fn plot_drill(cols: &Columns, out: &std::path::Path, name: &str) -> Result<(
         ],
     )?;
     if let [(i0, t0), (i1, _), _] = last_blow_starts(cols)?[..] {
-        line_plot_streamed(
-            out.join("impact_cycle.png"),
+        line_plot_streamed_and_svg(
+            &out.join("impact_cycle.png"),
+            svg,
             &format!("{name}: one impact cycle (Fig. 9)"),
             "time since the blow [ms]",
             vec![stress(1e3, Some((i0..i1, t0)))],
@@ -221,4 +268,34 @@ fn last_blow_starts(cols: &Columns) -> Result<Vec<(u64, f64)>, SimError> {
         },
     )?;
     Ok(starts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_with_overrides_is_named_with_them_and_a_long_list_is_cut() {
+        let o = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            overridden_name("paper", &[]),
+            "paper",
+            "no override: the name"
+        );
+        assert_eq!(
+            overridden_name("paper", &o(&["drilling.duration_s=0.5"])),
+            "paper (overridden: drilling.duration_s=0.5)"
+        );
+        assert_eq!(
+            overridden_name("paper", &o(&["a=1", "b=2", "c=3", "d=4", "e=5"])),
+            "paper (overridden: a=1, b=2, c=3 +2 more)",
+            "three shown, the rest counted"
+        );
+        let long = format!("rock_profile.layers=[{}]", "{ depth_m = 0.1 }, ".repeat(9));
+        let name = overridden_name("paper", &[long]);
+        assert!(
+            name.ends_with("...)") && name.chars().count() == "paper (overridden: )".len() + 40,
+            "a long override cut to {OVERRIDE_CHARS} characters: {name}"
+        );
+    }
 }
