@@ -17,7 +17,6 @@ use tophammer::sweep::{
 };
 use tophammer::ConfigError;
 
-
 use crate::{build_drill, interrupt, load, warnings, ScenarioArgs};
 
 /// The overrides of combination `combo`: the `--set` ones, then its varied values.

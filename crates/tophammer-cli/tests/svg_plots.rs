@@ -32,7 +32,8 @@ fn impact(tag: &str, sets: &[&str]) -> PathBuf {
 fn a_run_with_overrides_says_so_in_its_console_line_and_plot_titles() {
     let sets = ["impact.duration_s=2e-4", "output.svg=true"];
     let (out, stdout) = impact_run("named", &sets);
-    let name = "paper (overridden: impact.duration_s=2e-4, output.svg=true)";
+    // output.* chooses files only and is not named
+    let name = "paper (overridden: impact.duration_s=2e-4)";
     assert!(
         stdout.starts_with(&format!("{name}: ")),
         "console line: measured `{stdout}`, expected to start with `{name}: `"

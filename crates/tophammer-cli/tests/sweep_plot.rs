@@ -55,13 +55,13 @@ fn a_sweep_plots_each_summary_value_against_each_varied_key() {
         let svg = std::fs::read_to_string(png.with_extension("svg")).expect("the SVG beside it");
         for text in [
             &format!("sweep: summary against {key}") as &str,
-            "paper (overridden: drilling.duration_s=0.02, drilling.strain_period_s=1e-4, \
-             output.svg=true +1 more) sweep",
+            // output.* chooses files only and is not named
+            "paper (overridden: drilling.duration_s=0.02, drilling.strain_period_s=1e-4) sweep",
             &format!("{key} [") as &str,
             a_legend,
             "penetration rate [m/min]",
             "rotation speed [rpm]",
-            "energy per blow [J]",
+            "percussion work per blow [J]",
             "reflected at the bit, first blow [%]",
         ] {
             assert!(

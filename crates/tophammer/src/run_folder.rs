@@ -84,7 +84,14 @@ const OVERRIDE_CHARS: usize = 40;
 /// paper (overridden: drilling.duration_s=0.5)               one
 /// paper (overridden: a=1, b=2, c=3 +2 more)                 more than three
 /// ```
+///
+/// Overrides of `[output]` (which files are written) change nothing the run computes and are
+/// not named: the plots of a run with `output.csv=false` are those of the run with CSV.
 pub fn overridden_name(name: &str, overrides: &[String]) -> String {
+    let overrides: Vec<&String> = overrides
+        .iter()
+        .filter(|o| !o.trim_start().starts_with("output."))
+        .collect();
     if overrides.is_empty() {
         return name.to_string();
     }
@@ -285,6 +292,14 @@ mod tests {
         assert_eq!(
             overridden_name("paper", &o(&["drilling.duration_s=0.5"])),
             "paper (overridden: drilling.duration_s=0.5)"
+        );
+        assert_eq!(
+            overridden_name(
+                "paper",
+                &o(&["output.csv=false", "drilling.duration_s=0.5"])
+            ),
+            "paper (overridden: drilling.duration_s=0.5)",
+            "which files are written is not an override of the run"
         );
         assert_eq!(
             overridden_name("paper", &o(&["a=1", "b=2", "c=3", "d=4", "e=5"])),

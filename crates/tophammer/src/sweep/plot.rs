@@ -16,7 +16,11 @@ const VALUES: [(&str, &str, f64); 4] = [
         1.0,
     ),
     ("mean_rotation_speed_rpm", "rotation speed [rpm]", 1.0),
-    ("energy_per_blow_j", "energy per blow [J]", 1.0),
+    (
+        "percussion_work_per_blow_j",
+        "percussion work per blow [J]",
+        1.0,
+    ),
     (
         "first_blow_reflected_fraction",
         "reflected at the bit, first blow [%]",
