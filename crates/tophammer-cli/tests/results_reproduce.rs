@@ -87,6 +87,21 @@ fn reproduces(command: &str, scenario: &Path, sets: &[&str], name: &str) -> Path
     a
 }
 
+/// The manifest entry of `channel` in group `group` of the results folder `dir`.
+fn channel(dir: &Path, group: &str, channel: &str) -> serde_json::Value {
+    let status: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("status.json")).unwrap()).unwrap();
+    let groups = status["manifest"]["groups"].as_array().unwrap().clone();
+    let g = groups.iter().find(|g| g["name"] == group).unwrap();
+    let c = g["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == channel);
+    c.unwrap_or_else(|| panic!("no channel {channel} in group {group}"))
+        .clone()
+}
+
 #[test]
 fn a_run_folders_scenario_reproduces_the_folder_bit_for_bit() {
     // an override of the boundary (the README's), of the recording and of the duration: the
@@ -126,18 +141,7 @@ fn a_run_folders_scenario_reproduces_the_folder_bit_for_bit() {
             .any(|f| f == "scenario.toml"),
         "scenario.toml not in the manifest"
     );
-    let strain = m["groups"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|g| g["name"] == "strain")
-        .unwrap();
-    let g0 = strain["channels"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == "string.gauge_0.strain")
-        .unwrap();
+    let g0 = channel(&a, "strain", "string.gauge_0.strain");
     let p = &g0["properties"];
     assert_eq!(p["position_m"], 1.55);
     assert_eq!(p["area_m2"], 17e-4);
@@ -158,7 +162,7 @@ fn an_impact_folders_scenario_reproduces_the_folder_bit_for_bit() {
         &repo().join("scenarios/paper.toml"),
         &[
             "impact.duration_s=1e-3",
-            "drill_string.gauge_positions_m=[0.6,2.0]",
+            "drill_string.gauge_positions_m=[0.6,3.2]",
         ],
         "impact",
     );
@@ -166,6 +170,13 @@ fn an_impact_folders_scenario_reproduces_the_folder_bit_for_bit() {
     assert!(
         !text.contains("[drilling]") && !text.contains("[rock_profile"),
         "the impact's scenario gives keys impact does not read:\n{text}"
+    );
+    // gauge 1 at 3.2 m is on the bit (3.1 to 3.25 m): its channels carry the bit's section
+    let g1 = channel(&a, "string", "string.gauge_1.stress");
+    assert_eq!(g1["properties"]["position_m"], 3.2);
+    assert_eq!(
+        g1["properties"]["area_m2"], 42e-4,
+        "the bit's area (Table I)"
     );
     std::fs::remove_dir_all(&a).ok();
 }

@@ -18,7 +18,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::drill_string::{
-    DrillStringModel, ReducedString, StringInputs, StringModel, StringState, WaveState, WaveString,
+    DrillStringModel, DrillStringParams, ReducedString, StringInputs, StringModel, StringState,
+    WaveState, WaveString,
 };
 use crate::error::{all_of, check_param, check_positive, ConfigError, ModelError, SimError};
 use crate::files::resolve_path;
@@ -400,6 +401,8 @@ pub trait ImpactString: StringModel {
     fn channels(&self) -> Vec<(String, String)>;
     /// Kinetic plus strain energy in the string (with the boundary spring's) \[J\].
     fn stored_energy_j(&self, state: &Self::State, inputs: &StringInputs) -> f64;
+    /// The parameters the string was built from (its gauges and sections).
+    fn string_params(&self) -> &DrillStringParams;
 }
 
 impl ImpactString for ReducedString {
@@ -411,6 +414,9 @@ impl ImpactString for ReducedString {
         // the modal string's energy, as the coupled run's balance takes it
         StringModel::stored_energy_j(self, state, inputs).unwrap_or(f64::NAN)
     }
+    fn string_params(&self) -> &DrillStringParams {
+        self.params()
+    }
 }
 
 impl ImpactString for WaveString {
@@ -421,6 +427,9 @@ impl ImpactString for WaveString {
     fn stored_energy_j(&self, state: &WaveState, _inputs: &StringInputs) -> f64 {
         let (kinetic, strain) = self.energy(state);
         kinetic + strain
+    }
+    fn string_params(&self) -> &DrillStringParams {
+        self.params()
     }
 }
 
@@ -460,6 +469,7 @@ pub fn run_impact_on<S: ImpactString>(
     for (name, unit) in &channels {
         recorder.add_channel(group, name, unit)?;
     }
+    crate::simulator::describe_gauges(recorder, IMPACT_GROUP, s.string_params())?;
     let mut values = vec![0.0; channels.len() + 1];
     let idx = |name: &str| {
         s.output_index(name)

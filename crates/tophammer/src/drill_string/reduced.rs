@@ -220,6 +220,11 @@ pub struct EnergyTerms {
 }
 
 impl ReducedString {
+    /// The parameters the string was built from.
+    pub fn params(&self) -> &DrillStringParams {
+        &self.params
+    }
+
     /// Builds the reduced model with `counts[f]` modes of each family.
     pub fn new(
         params: &DrillStringParams,

@@ -337,6 +337,11 @@ pub struct WaveString {
 }
 
 impl WaveString {
+    /// The parameters the string was built from.
+    pub fn params(&self) -> &DrillStringParams {
+        &self.params
+    }
+
     /// The wave string of `params`: its rod and bit (lengths rounded to whole steps), their
     /// Rayleigh damping as loss filters, its bit-rock boundary and gauges.
     pub fn new(params: &DrillStringParams) -> Result<Self, ModelError> {

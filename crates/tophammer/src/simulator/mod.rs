@@ -130,8 +130,8 @@ use crate::rock::{ContactLaw, RockContact, RockModel, RockModelParams, RockProfi
 use crate::stress_wave::{BlowAnalyser, BlowWindows};
 
 pub use observer::{
-    blow_channel, drill_channel, gauge_channel, strain_channel, strain_channels, BlowRow, DrillRow,
-    IntervalView, Observer, Recording, BLOWS_GROUP, DRILL_GROUP, STRAIN_GROUP,
+    blow_channel, describe_gauges, drill_channel, gauge_channel, strain_channel, strain_channels,
+    BlowRow, DrillRow, IntervalView, Observer, Recording, BLOWS_GROUP, DRILL_GROUP, STRAIN_GROUP,
 };
 pub use state::{
     ControllerClock, DrillState, EnergyBalance, FeedLoad, HammerState, Projection, ProjectionKey,

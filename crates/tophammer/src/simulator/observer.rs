@@ -274,22 +274,32 @@ impl<'r> Recording<'r> {
 }
 
 impl Recording<'_> {
-    /// Writes with each gauge's channels (strain and stress) what the gauge measures
-    /// ([`DrillStringParams::gauge_properties`]: position and section), into the manifest of
-    /// the results folder.
+    /// Writes with each gauge's channels of the `strain` group what the gauge measures
+    /// ([`describe_gauges`]).
     pub fn describe_gauges(&mut self, string: &DrillStringParams) -> Result<(), SimError> {
-        for i in 0.. {
-            let Some(props) = string.gauge_properties(i) else {
-                break;
-            };
-            for q in ["strain", "stress"] {
-                if let Some(id) = self.rec.channel_id(STRAIN_GROUP, &gauge_channel(i, q)) {
-                    self.rec.describe_channel(id, &props)?;
-                }
+        describe_gauges(self.rec, STRAIN_GROUP, string)
+    }
+}
+
+/// Writes with each gauge's channels (strain and stress) in `group` of `rec` what the gauge
+/// measures ([`DrillStringParams::gauge_properties`]: position and section), into the manifest
+/// of the results folder. Before the first row.
+pub fn describe_gauges(
+    rec: &mut Recorder,
+    group: &str,
+    string: &DrillStringParams,
+) -> Result<(), SimError> {
+    for i in 0.. {
+        let Some(props) = string.gauge_properties(i) else {
+            break;
+        };
+        for q in ["strain", "stress"] {
+            if let Some(id) = rec.channel_id(group, &gauge_channel(i, q)) {
+                rec.describe_channel(id, &props)?;
             }
         }
-        Ok(())
     }
+    Ok(())
 }
 
 impl Observer for Recording<'_> {
