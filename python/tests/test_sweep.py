@@ -24,7 +24,7 @@ def test_the_in_process_sweep_table_equals_the_cli_sweep_csv(tmp_path, cli, loca
     assert len(local_table) == 4 and local_table.rows[2]["run"] == "run_0003"
     assert local_table.rows[2]["drilling.commands.rotation_valve"] == 0.6
     assert local_table.header[1] == "drill_string.boundary.d_axial_n_s_per_m [N s/m]"
-    assert local_table.units["energy_per_blow_j"] == "J"
+    assert local_table.units["percussion_work_per_blow_j"] == "J"
     assert local_table.names[3:5] == ["simulated_s", "final_depth_m"], "the summary's order"
 
 
