@@ -159,20 +159,9 @@ impl<'de> Deserialize<'de> for Signal {
 }
 
 /// The unit a CSV value column must carry for a signal read into `key` (module doc): from the
-/// key's suffix, `-` when the suffix names no unit.
+/// key's suffix ([`crate::units::unit_of`]), `-` when the suffix names no unit.
 pub fn unit_for_key(key: &str) -> &'static str {
-    let last = key.rsplit('.').next().unwrap_or(key);
-    if last.ends_with("_m3_per_s") {
-        "m^3/s"
-    } else if last.ends_with("_pa") {
-        "Pa"
-    } else if last.ends_with("_nm") {
-        "N m"
-    } else if last.ends_with("_n") {
-        "N"
-    } else {
-        "-"
-    }
+    crate::units::unit_of(key)
 }
 
 impl Default for Signal {

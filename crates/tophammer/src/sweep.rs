@@ -82,36 +82,7 @@ pub fn overrides(axes: &Axes, combination: &[String]) -> Vec<String> {
         .collect()
 }
 
-/// The unit suffixes of scenario keys and summary fields, longest first where one ends
-/// another (`_n_s_per_m` before `_m`).
-const UNIT_SUFFIXES: [(&str, &str); 16] = [
-    ("_m3_per_s", "m^3/s"),
-    ("_n_s_per_m", "N s/m"),
-    ("_n_per_m", "N/m"),
-    ("_m_per_min", "m/min"),
-    ("_m_per_s", "m/s"),
-    ("_rad_per_s", "rad/s"),
-    ("_rpm", "rpm"),
-    ("_pa", "Pa"),
-    ("_nm", "N m"),
-    ("_j", "J"),
-    ("_n", "N"),
-    ("_hz", "Hz"),
-    ("_kg", "kg"),
-    ("_rad", "rad"),
-    ("_m", "m"),
-    ("_s", "s"),
-];
-
-/// The unit of a scenario key or summary field `name` from the suffix of its last part
-/// (`drill_string.boundary.d_axial_n_s_per_m`: `N s/m`), `-` when it has none.
-pub fn unit_of(name: &str) -> &'static str {
-    let last = name.rsplit('.').next().unwrap_or(name);
-    UNIT_SUFFIXES
-        .iter()
-        .find(|(s, _)| last.ends_with(s))
-        .map_or("-", |(_, u)| u)
-}
+pub use crate::units::unit_of;
 
 /// `name [unit]`, the header of a CSV column.
 pub fn with_unit(name: &str) -> String {

@@ -23,6 +23,37 @@ pub fn cm3_per_rev_to_m3_per_rad(v: f64) -> f64 {
     v * CM3 / (2.0 * std::f64::consts::PI)
 }
 
+/// The unit suffixes of scenario keys and summary fields, longest first where one ends
+/// another (`_n_s_per_m` before `_m`).
+const UNIT_SUFFIXES: [(&str, &str); 16] = [
+    ("_m3_per_s", "m^3/s"),
+    ("_n_s_per_m", "N s/m"),
+    ("_n_per_m", "N/m"),
+    ("_m_per_min", "m/min"),
+    ("_m_per_s", "m/s"),
+    ("_rad_per_s", "rad/s"),
+    ("_rpm", "rpm"),
+    ("_pa", "Pa"),
+    ("_nm", "N m"),
+    ("_j", "J"),
+    ("_n", "N"),
+    ("_hz", "Hz"),
+    ("_kg", "kg"),
+    ("_rad", "rad"),
+    ("_m", "m"),
+    ("_s", "s"),
+];
+
+/// The unit of a scenario key or summary field `name` from the suffix of its last part
+/// (`drill_string.boundary.d_axial_n_s_per_m`: `N s/m`), `-` when it has none.
+pub fn unit_of(name: &str) -> &'static str {
+    let last = name.rsplit('.').next().unwrap_or(name);
+    UNIT_SUFFIXES
+        .iter()
+        .find(|(s, _)| last.ends_with(s))
+        .map_or("-", |(_, u)| u)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -289,9 +289,9 @@ pub fn describe_gauges(
     group: &str,
     string: &DrillStringParams,
 ) -> Result<(), SimError> {
-    for i in 0.. {
+    for i in 0..string.gauge_positions_m.len() {
         let Some(props) = string.gauge_properties(i) else {
-            break;
+            continue;
         };
         for q in ["strain", "stress"] {
             if let Some(id) = rec.channel_id(group, &gauge_channel(i, q)) {
