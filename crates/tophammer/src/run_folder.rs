@@ -6,14 +6,17 @@
 
 use serde::Serialize;
 
+use crate::control::{MeasurementId, COMMAND_CHANNELS};
 use crate::error::SimError;
 use crate::plot::{column_series, line_plot_streamed_and_svg, StreamedPanel};
 use crate::record::{Columns, ResultsDir, RunStatus, StopFlag};
 use crate::scenario::Scenario;
 use crate::scenario_use::ScenarioUse;
 use crate::simulator::{
-    drill_channel, gauge_channel, strain_channel, Drill, DrillSummary, DRILL_GROUP, STRAIN_GROUP,
+    drill_channel, gauge_channel, strain_channel, Drill, DrillSummary, CONTROL_GROUP, DRILL_GROUP,
+    STRAIN_GROUP,
 };
+use crate::units::display_unit;
 
 /// Ends a run's results folder: `failed` with the error (of the run, or of writing
 /// `summary.json`), or the summary (`summary.json` when `write_summary`), the plots (drawn by
@@ -252,7 +255,92 @@ pub fn plot_drill(
             vec![stress(1e3, Some((i0..i1, t0)))],
         )?;
     }
+    if cols.sample_count(CONTROL_GROUP).is_some() {
+        plot_control(cols, out, name, svg)?;
+    }
     Ok(())
+}
+
+/// `control.png` of a run with a controller in the loop (the `control` group,
+/// [`crate::simulator::control_channels`]): a panel per set point with what the controller
+/// measured against it, then a panel per command that changed during the run. Pressures in
+/// bar, flows in L/min ([`display_unit`]).
+fn plot_control(
+    cols: &Columns,
+    out: &std::path::Path,
+    name: &str,
+    svg: bool,
+) -> Result<(), SimError> {
+    let layout = cols.layout();
+    let Some(group) = layout.iter().find(|g| g.name == CONTROL_GROUP) else {
+        return Ok(());
+    };
+    let chans: Vec<&str> = group.channels.iter().map(|(n, _)| n.as_str()).collect();
+    // (measured channel, its set point's channel, the measurement), as control_channels pairs
+    let loops: Vec<(&str, String, MeasurementId)> = chans
+        .iter()
+        .filter_map(|c| {
+            let m = c.strip_prefix("control.measured.")?;
+            let id = *MeasurementId::ALL
+                .iter()
+                .find(|id| id.channel().name == m)?;
+            Some((*c, format!("control.set_point.{m}"), id))
+        })
+        .collect();
+    let mut panels = Vec::new();
+    for (measured, set_point, id) in &loops {
+        let ch = id.channel();
+        let (unit, scale) = display_unit(ch.unit);
+        let series = |label, y| column_series(cols, CONTROL_GROUP, label, y, (1.0, scale), None);
+        panels.push(StreamedPanel {
+            y_label: format!("{} [{unit}]", ch.name),
+            series: vec![series("measured", measured), series("set point", set_point)],
+        });
+    }
+    for c in COMMAND_CHANNELS {
+        let Some(chan) = chans
+            .iter()
+            .find(|n| n.strip_prefix("control.command.") == Some(c.name))
+        else {
+            continue;
+        };
+        if !changes(cols, chan)? {
+            continue;
+        }
+        let (unit, scale) = display_unit(c.unit);
+        panels.push(StreamedPanel {
+            y_label: format!("{} [{unit}]", c.name),
+            series: vec![column_series(
+                cols,
+                CONTROL_GROUP,
+                "commanded",
+                chan,
+                (1.0, scale),
+                None,
+            )],
+        });
+    }
+    if panels.is_empty() {
+        return Ok(());
+    }
+    line_plot_streamed_and_svg(
+        &out.join("control.png"),
+        svg,
+        &format!("{name}: what the controller measured, its set points and its commands"),
+        "t [s]",
+        panels,
+    )
+}
+
+/// Whether channel `chan` of the `control` group takes more than one value.
+fn changes(cols: &Columns, chan: &str) -> Result<bool, SimError> {
+    let mut first = None;
+    let mut changed = false;
+    cols.for_each_row(CONTROL_GROUP, &[chan], |r| {
+        changed |= *first.get_or_insert(r[0]) != r[0];
+        Ok(())
+    })?;
+    Ok(changed)
 }
 
 /// The last three blow starts (row index and time of the `strain` group where the percussion

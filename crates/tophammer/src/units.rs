@@ -54,6 +54,18 @@ pub fn unit_of(name: &str) -> &'static str {
         .map_or("-", |(_, u)| u)
 }
 
+/// The unit a plot shows an SI channel in, and the factor from SI: pressures in bar, flows in
+/// L/min, speeds of rotation in rpm, feed speeds in m/min; others as they are.
+pub fn display_unit(si_unit: &'static str) -> (&'static str, f64) {
+    match si_unit {
+        "Pa" => ("bar", 1.0 / BAR),
+        "m^3/s" => ("L/min", 1.0 / LPM),
+        "rad/s" => ("rpm", 1.0 / RPM),
+        "m/s" => ("m/min", 1.0 / M_PER_MIN),
+        u => (u, 1.0),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize};
 
 use super::builtin::FeedPressureParams;
 use super::pid::{Pid, PidParams};
-use super::{Commands, Controller, Measurements};
+use super::{Commands, Controller, MeasurementId, Measurements, SetPoint};
 use crate::error::{check_non_negative, check_param, check_positive, ModelError};
 use crate::units::BAR;
 
@@ -111,10 +111,11 @@ impl AntiJammingParams {
 /// Anti-jamming: the feed-pressure set-point backed off by the rotation pressure (cascade).
 #[derive(Debug, Clone)]
 pub struct AntiJamming {
-    rotation_setpoint: f64,
+    /// The outer loop's p_R,ref on the rotation pressure and the inner loop's p_ref on the
+    /// feed pressure (the outer loop's output).
+    set_points: [SetPoint; 2],
     outer: Pid,
     inner: Pid,
-    feed_setpoint: f64,
     period: f64,
 }
 
@@ -124,28 +125,36 @@ impl AntiJamming {
         p.validate()?;
         check_positive("sample_period_s", sample_period_s)?;
         Ok(Self {
-            rotation_setpoint: p.rotation_setpoint_pa,
+            set_points: [
+                SetPoint {
+                    measurement: MeasurementId::rotation_pressure_a_pa,
+                    value: p.rotation_setpoint_pa,
+                },
+                SetPoint {
+                    measurement: MeasurementId::feed_pressure_a_pa,
+                    value: p.feed_setpoint_max_pa,
+                },
+            ],
             outer: Pid::new(p.outer())?,
             inner: Pid::new(p.feed_pid)?,
-            feed_setpoint: p.feed_setpoint_max_pa,
             period: sample_period_s,
         })
     }
 
     /// p_ref: the feed-pressure set-point of the last sample \[Pa\].
     pub fn feed_setpoint_pa(&self) -> f64 {
-        self.feed_setpoint
+        self.set_points[1].value
     }
 }
 
 impl Controller for AntiJamming {
     fn update(&mut self, _t: f64, m: &Measurements) -> Commands {
         let r = self.outer.update(
-            self.rotation_setpoint,
+            self.set_points[0].value,
             m.rotation_pressure_a_pa,
             self.period,
         );
-        self.feed_setpoint = r;
+        self.set_points[1].value = r;
         let u = self.inner.update(r, m.feed_pressure_a_pa, self.period);
         Commands {
             feed_supply_pressure_pa: Some(u),
@@ -154,6 +163,9 @@ impl Controller for AntiJamming {
     }
     fn sample_period(&self) -> f64 {
         self.period
+    }
+    fn set_points(&self) -> &[SetPoint] {
+        &self.set_points
     }
 }
 

@@ -25,7 +25,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::pid::{Pid, PidParams};
-use super::{Commands, Controller, DrillCommands, Measurements};
+use super::{Commands, Controller, DrillCommands, MeasurementId, Measurements, SetPoint};
 use crate::error::{all_of, check_non_negative, check_positive, ModelError};
 use crate::units::BAR;
 
@@ -98,7 +98,7 @@ impl FeedPressureParams {
 /// PID control of the feed pressure on the requested feed supply pressure.
 #[derive(Debug, Clone)]
 pub struct FeedPressureControl {
-    setpoint: f64,
+    set_point: [SetPoint; 1],
     pid: Pid,
     period: f64,
 }
@@ -109,7 +109,10 @@ impl FeedPressureControl {
         p.validate()?;
         check_positive("sample_period_s", sample_period_s)?;
         Ok(Self {
-            setpoint: p.setpoint_pa,
+            set_point: [SetPoint {
+                measurement: MeasurementId::feed_pressure_a_pa,
+                value: p.setpoint_pa,
+            }],
             pid: Pid::new(p.pid)?,
             period: sample_period_s,
         })
@@ -117,10 +120,13 @@ impl FeedPressureControl {
 }
 
 impl Controller for FeedPressureControl {
+    fn set_points(&self) -> &[SetPoint] {
+        &self.set_point
+    }
     fn update(&mut self, _t: f64, m: &Measurements) -> Commands {
         let u = self
             .pid
-            .update(self.setpoint, m.feed_pressure_a_pa, self.period);
+            .update(self.set_point[0].value, m.feed_pressure_a_pa, self.period);
         Commands {
             feed_supply_pressure_pa: Some(u),
             ..Default::default()

@@ -3,7 +3,8 @@
 //! One declaration (the `measurement_channels!` invocation below) gives the [`Measurements`]
 //! struct, [`MEASUREMENT_CHANNELS`] (name, unit, meaning: docs, bindings, FMU outputs) and the
 //! noise each channel gets from the sensors ([`super::SensorParams`]: which standard deviation
-//! applies to it, drawn in declaration order).
+//! applies to it, drawn in declaration order), and [`MeasurementId`], a channel named by its
+//! field (a controller's [`super::SetPoint`] says by it what it regulates).
 
 use serde::{Deserialize, Serialize};
 
@@ -39,7 +40,24 @@ macro_rules! measurement_channels {
             }, )+
         ];
 
+        /// One measurement channel, named as its field of [`Measurements`].
+        #[allow(non_camel_case_types)]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum MeasurementId {
+            $( $(#[doc = $doc])+ $field, )+
+        }
+
+        impl MeasurementId {
+            /// Every channel, in declaration order.
+            pub const ALL: &'static [MeasurementId] = &[ $( MeasurementId::$field, )+ ];
+        }
+
         impl Measurements {
+            /// The value of channel `id` as `f64`.
+            pub fn get(&self, id: MeasurementId) -> f64 {
+                match id { $( MeasurementId::$field => self.$field as f64, )+ }
+            }
+
             /// The values in declaration order ([`MEASUREMENT_CHANNELS`]), as `f64`.
             pub fn to_array(&self) -> [f64; MEASUREMENT_COUNT] {
                 [ $( self.$field as f64, )+ ]
@@ -53,6 +71,13 @@ macro_rules! measurement_channels {
             }
         }
     };
+}
+
+impl MeasurementId {
+    /// The channel's declaration (name, unit, meaning).
+    pub fn channel(self) -> &'static ChannelDef {
+        &MEASUREMENT_CHANNELS[self as usize]
+    }
 }
 
 /// The number of measurement channels.
@@ -101,4 +126,50 @@ measurement_channels! {
     /// Incident wave energy `E_i` of the last analysed blow at gauge 0 \[J\] (0 before the
     /// first).
     incident_wave_energy_j: f64 ["J"], noise none;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_measurement_id_names_its_own_channel_and_value() {
+        // Each id's declaration and value are the ones at its position: a channel table
+        // reordered against the struct would give a set point the wrong unit or value.
+        let m = Measurements::from_array_for_test();
+        assert_eq!(MeasurementId::ALL.len(), MEASUREMENT_COUNT);
+        for (i, id) in MeasurementId::ALL.iter().enumerate() {
+            assert_eq!(*id as usize, i, "{id:?}");
+            assert_eq!(id.channel().name, format!("{id:?}"), "{id:?}");
+            assert_eq!(m.get(*id), m.to_array()[i], "{id:?}");
+        }
+    }
+
+    impl Measurements {
+        /// Distinct values 1, 2, ... in declaration order.
+        fn from_array_for_test() -> Self {
+            Self {
+                t: 1.0,
+                gauge_strain: 2.0,
+                feed_pressure_a_pa: 3.0,
+                feed_pressure_b_pa: 4.0,
+                feed_supply_pressure_pa: 5.0,
+                feed_flow_a_m3_per_s: 6.0,
+                feed_position_m: 7.0,
+                feed_velocity_m_per_s: 8.0,
+                rotation_pressure_a_pa: 9.0,
+                rotation_pressure_b_pa: 10.0,
+                rotation_supply_pressure_pa: 11.0,
+                rotation_flow_a_m3_per_s: 12.0,
+                rotation_speed_rad_per_s: 13.0,
+                depth_m: 14.0,
+                percussion_flow_m3_per_s: 15.0,
+                percussion_pressure_pa: 16.0,
+                wave_blows: 17,
+                reflected_wave_fraction: 18.0,
+                reflected_tension_fraction: 19.0,
+                incident_wave_energy_j: 20.0,
+            }
+        }
+    }
 }

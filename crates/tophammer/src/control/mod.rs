@@ -42,7 +42,7 @@ pub use builtin::{FeedPressureControl, FeedPressureParams, OpenLoop};
 pub use commands::{
     ChannelDef, CommandValues, Commands, DrillCommands, COMMAND_CHANNELS, COMMAND_COUNT,
 };
-pub use measurements::{Measurements, MEASUREMENT_CHANNELS, MEASUREMENT_COUNT};
+pub use measurements::{MeasurementId, Measurements, MEASUREMENT_CHANNELS, MEASUREMENT_COUNT};
 pub use pid::{Pid, PidParams};
 pub use stress_wave::{StressWaveFeed, StressWaveParams};
 
@@ -53,6 +53,23 @@ pub trait Controller {
     fn update(&mut self, t: f64, m: &Measurements) -> Commands;
     /// T_c: sample period \[s\]; must be >= the drill's exchange interval.
     fn sample_period(&self) -> f64;
+    /// Its set points as of its last sample: which measurement each regulates and the value
+    /// it aims at. A run records them with the measurements and commands (the `control`
+    /// group, [`crate::simulator::Recording`]) and plots them (`control.png`). Their number
+    /// and measurements do not change during a run; none by default.
+    fn set_points(&self) -> &[SetPoint] {
+        &[]
+    }
+}
+
+/// A controller's set point: the measurement it regulates and the value it aims at (in the
+/// measurement's SI unit).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SetPoint {
+    /// The regulated measurement.
+    pub measurement: MeasurementId,
+    /// Its target value.
+    pub value: f64,
 }
 
 /// Sensor models: sample period, transport delay and Gaussian noise (standard deviations).

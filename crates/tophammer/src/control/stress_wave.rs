@@ -31,7 +31,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::pid::{Pid, PidParams};
-use super::{Commands, Controller, Measurements};
+use super::{Commands, Controller, MeasurementId, Measurements, SetPoint};
 use crate::error::{all_of, check_non_negative, check_param, check_positive, ModelError};
 use crate::units::BAR;
 
@@ -115,7 +115,8 @@ impl StressWaveParams {
 /// Stress-wave feed control: the feed supply pressure raised by the tensile reflection.
 #[derive(Debug, Clone)]
 pub struct StressWaveFeed {
-    tension_setpoint: f64,
+    /// ρ_t,ref on the reflected tension fraction.
+    set_point: [SetPoint; 1],
     pi: Pid,
     feed_setpoint: f64,
     period: f64,
@@ -127,7 +128,10 @@ impl StressWaveFeed {
         p.validate()?;
         check_positive("sample_period_s", sample_period_s)?;
         Ok(Self {
-            tension_setpoint: p.tension_fraction_setpoint,
+            set_point: [SetPoint {
+                measurement: MeasurementId::reflected_tension_fraction,
+                value: p.tension_fraction_setpoint,
+            }],
             pi: Pid::new(p.pi())?,
             feed_setpoint: p.feed_setpoint_initial_pa,
             period: sample_period_s,
@@ -143,12 +147,13 @@ impl StressWaveFeed {
 impl Controller for StressWaveFeed {
     fn update(&mut self, _t: f64, m: &Measurements) -> Commands {
         // the PID's error is r - y: r = ρ_t, y = ρ_t,ref gives e_t
+        let rho_ref = self.set_point[0].value;
         let rho = if m.wave_blows > 0 {
             m.reflected_tension_fraction
         } else {
-            self.tension_setpoint
+            rho_ref
         };
-        let u = self.pi.update(rho, self.tension_setpoint, self.period);
+        let u = self.pi.update(rho, rho_ref, self.period);
         self.feed_setpoint = u;
         Commands {
             feed_supply_pressure_pa: Some(u),
@@ -157,6 +162,9 @@ impl Controller for StressWaveFeed {
     }
     fn sample_period(&self) -> f64 {
         self.period
+    }
+    fn set_points(&self) -> &[SetPoint] {
+        &self.set_point
     }
 }
 

@@ -130,8 +130,9 @@ use crate::rock::{ContactLaw, RockContact, RockModel, RockModelParams, RockProfi
 use crate::stress_wave::{BlowAnalyser, BlowWindows};
 
 pub use observer::{
-    blow_channel, describe_gauges, drill_channel, gauge_channel, strain_channel, strain_channels,
-    BlowRow, DrillRow, IntervalView, Observer, Recording, BLOWS_GROUP, DRILL_GROUP, STRAIN_GROUP,
+    blow_channel, control_channels, describe_gauges, drill_channel, gauge_channel, strain_channel,
+    strain_channels, BlowRow, ControlSample, DrillRow, IntervalView, Observer, Recording,
+    BLOWS_GROUP, CONTROL_GROUP, DRILL_GROUP, STRAIN_GROUP,
 };
 pub use state::{
     ControllerClock, DrillState, EnergyBalance, FeedLoad, HammerState, Projection, ProjectionKey,
@@ -823,6 +824,9 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
         let periods = (plan.strain_period_s, plan.drill_period_s, dt);
         let mut obs = Recording::new(rec, self.gauge_count(), self.analyses_blows(), periods)?;
         obs.describe_gauges(self.string_params())?;
+        if let Some(c) = ctrl.as_deref() {
+            obs.add_control(c.set_points(), c.sample_period())?;
+        }
         let mut stepper = Stepper::new(self)?;
         stepper.sync(self, state)?;
         stepper.end_at(plan.duration_s);
@@ -837,8 +841,16 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
             let t = state.t;
             let mut cmds = plan.commands.values_at(t);
             if let Some(c) = ctrl.as_deref_mut() {
-                self.sample_controller(c, state, tol)?;
+                let sampled = self.sample_controller(c, state, tol);
                 cmds = cmds.with(&state.controller.held, t)?;
+                if let Some(measured) = &sampled {
+                    obs.control_sample(&ControlSample {
+                        t,
+                        measured,
+                        set_points: c.set_points(),
+                        commands: &cmds,
+                    })?;
+                }
             }
             if !stepper.finish_interval(self, state, &plant, &cmds, &mut obs, stop)? {
                 interrupted = true;
@@ -855,25 +867,26 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
     }
 
     /// The controller's sample at an interval start, if due: it reads the sensors and its
-    /// commands are held until its next sample.
+    /// commands are held until its next sample. Returns what it read when it sampled.
     fn sample_controller(
         &self,
         ctrl: &mut dyn Controller,
         state: &mut StateOf<S, L>,
         tol: f64,
-    ) -> Result<(), SimError> {
+    ) -> Option<Measurements> {
         let t = state.t;
         let period = ctrl.sample_period();
         let clock = &mut state.controller;
-        if t >= clock.next as f64 * period - tol {
-            let y = self.sensors.read(&state.sensors, t, tol);
-            clock.held = ctrl.update(t, &y);
-            state.totals.controller_samples += 1;
-            while clock.next as f64 * period <= t + tol {
-                clock.next += 1;
-            }
+        if t < clock.next as f64 * period - tol {
+            return None;
         }
-        Ok(())
+        let y = self.sensors.read(&state.sensors, t, tol);
+        clock.held = ctrl.update(t, &y);
+        state.totals.controller_samples += 1;
+        while clock.next as f64 * period <= t + tol {
+            clock.next += 1;
+        }
+        Some(y)
     }
 
     /// The summary of the run that led from the initial state to `state`.

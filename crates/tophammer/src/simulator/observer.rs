@@ -3,13 +3,15 @@
 //! The stepper calls an observer at each exchange-interval start ([`Observer::interval`], with
 //! an [`IntervalView`] of the plant), for each string step whose row it wants
 //! ([`Observer::string_row_due`], then [`Observer::string_row`]) and for each blow the wave
-//! analysis completes ([`Observer::blow`]). [`Recording`] writes the `strain`, `drill` and
-//! `blows` groups of a results folder; `()` observes nothing.
+//! analysis completes ([`Observer::blow`]) and, with a controller in the loop, for each of its
+//! samples ([`Observer::control_sample`]). [`Recording`] writes the `strain`, `drill`, `blows`
+//! and `control` groups of a results folder; `()` observes nothing.
 //!
 //! Each recorded group's channels are declared once, with their units ([`DrillRow`],
 //! [`BlowRow`], [`strain_channels`]): the recording, the plots and the docs take them from
 //! there.
 
+use crate::control::{CommandValues, Measurements, SetPoint, COMMAND_CHANNELS, COMMAND_COUNT};
 use crate::drill_string::DrillStringParams;
 use crate::error::SimError;
 use crate::hydraulics::circuits::{FeedOutputs, RotationOutputs};
@@ -24,6 +26,40 @@ pub const DRILL_GROUP: &str = "drill";
 /// See [`STRAIN_GROUP`]: one row per blow analysed at gauge 0, at the end of its reflected
 /// window (`stress_wave.rs`); absent without a gauge on the rod.
 pub const BLOWS_GROUP: &str = "blows";
+/// See [`STRAIN_GROUP`]: one row per controller sample ([`control_channels`]); present only
+/// with a controller in the loop.
+pub const CONTROL_GROUP: &str = "control";
+
+/// The `control` group's channels for a controller with `set_points`: for each set point the
+/// measurement the controller read (`control.measured.<measurement>`, delayed and noisy as
+/// its sensors give it) and the set point (`control.set_point.<measurement>`), then every
+/// command the plant got over the interval the sample starts (`control.command.<command>`:
+/// the controller's where it gives one, the schedule's elsewhere).
+pub fn control_channels(set_points: &[SetPoint]) -> Vec<(String, &'static str)> {
+    let mut v = Vec::with_capacity(2 * set_points.len() + COMMAND_COUNT);
+    for sp in set_points {
+        let m = sp.measurement.channel();
+        v.push((format!("control.measured.{}", m.name), m.unit));
+        v.push((format!("control.set_point.{}", m.name), m.unit));
+    }
+    for c in COMMAND_CHANNELS {
+        v.push((format!("control.command.{}", c.name), c.unit));
+    }
+    v
+}
+
+/// A controller's sample as observers see it.
+#[derive(Debug, Clone, Copy)]
+pub struct ControlSample<'a> {
+    /// Time of the sample \[s\].
+    pub t: f64,
+    /// What the controller read (its sensors' delayed, noisy reading).
+    pub measured: &'a Measurements,
+    /// Its set points after the sample ([`crate::control::Controller::set_points`]).
+    pub set_points: &'a [SetPoint],
+    /// The commands the plant gets from this sample on.
+    pub commands: &'a CommandValues,
+}
 
 macro_rules! record_row {
     ($(#[doc = $doc:literal])+ $name:ident, $names:ident { $( $field:ident : $chan:literal [$unit:literal], )+ }) => {
@@ -222,6 +258,10 @@ pub trait Observer {
     fn blow(&mut self, _t: f64, _energies: &BlowEnergies) -> Result<(), SimError> {
         Ok(())
     }
+    /// A controller's sample, once its commands are known.
+    fn control_sample(&mut self, _sample: &ControlSample<'_>) -> Result<(), SimError> {
+        Ok(())
+    }
 }
 
 /// No observer: nothing recorded.
@@ -235,6 +275,8 @@ pub struct Recording<'r> {
     strain: GroupId,
     drill: GroupId,
     blows: Option<GroupId>,
+    /// The `control` group and its row's scratch (sized when the group is added).
+    control: Option<(GroupId, Vec<f64>)>,
 }
 
 impl<'r> Recording<'r> {
@@ -269,7 +311,20 @@ impl<'r> Recording<'r> {
             strain,
             drill,
             blows,
+            control: None,
         })
+    }
+
+    /// Adds the `control` group ([`control_channels`]) for a controller with `set_points`,
+    /// sampled every `period_s` \[s\].
+    pub fn add_control(&mut self, set_points: &[SetPoint], period_s: f64) -> Result<(), SimError> {
+        let g = self.rec.add_group(CONTROL_GROUP, period_s)?;
+        let channels = control_channels(set_points);
+        for (n, u) in &channels {
+            self.rec.add_channel(g, n, u)?;
+        }
+        self.control = Some((g, vec![0.0; channels.len()]));
+        Ok(())
     }
 }
 
@@ -323,5 +378,29 @@ impl Observer for Recording<'_> {
             Some(g) => self.rec.record(g, t, &BlowRow::from(e).values()),
             None => Ok(()),
         }
+    }
+    fn control_sample(&mut self, s: &ControlSample<'_>) -> Result<(), SimError> {
+        let Some((g, row)) = &mut self.control else {
+            return Ok(());
+        };
+        let n = 2 * s.set_points.len();
+        if n + COMMAND_COUNT != row.len() {
+            return Err(SimError::Solver {
+                subsystem: "controller".into(),
+                t: s.t,
+                detail: format!(
+                    "its set points changed in number during the run ({} at the start, {} now): \
+                     Controller::set_points must keep their number and measurements",
+                    (row.len() - COMMAND_COUNT) / 2,
+                    s.set_points.len()
+                ),
+            });
+        }
+        for (pair, sp) in row.chunks_exact_mut(2).zip(s.set_points) {
+            pair[0] = s.measured.get(sp.measurement);
+            pair[1] = sp.value;
+        }
+        row[n..].copy_from_slice(&s.commands.to_array());
+        self.rec.record(*g, s.t, row)
     }
 }
