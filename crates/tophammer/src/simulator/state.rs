@@ -270,7 +270,7 @@ pub struct HammerState {
 }
 
 /// Identifies [`DrillState::to_bytes`]' format.
-const FORMAT: &str = "tophammer-drill-state-2";
+const FORMAT: &str = "tophammer-drill-state-3";
 
 #[derive(Serialize, Deserialize)]
 struct Envelope<T> {
