@@ -90,7 +90,7 @@ fn table(dirs: &[PathBuf], out: &Path) -> Result<()> {
     header.extend(names[1..].iter().map(|n| format!("{n} - {}", names[0])));
     let mut w = csv::Writer::from_path(out.join("compare.csv"))?;
     w.write_record(&header)?;
-    println!("{}", header.join("  "));
+    outln!("{}", header.join("  "));
     for (key, a) in &sums[0] {
         let values: Option<Vec<f64>> = sums
             .iter()
@@ -100,7 +100,7 @@ fn table(dirs: &[PathBuf], out: &Path) -> Result<()> {
         let mut row = vec![key.clone()];
         row.extend(values.iter().map(|x| format!("{x}")));
         row.extend(values[1..].iter().map(|x| format!("{}", x - a)));
-        println!("{}", row.join("  "));
+        outln!("{}", row.join("  "));
         w.write_record(&row)?;
     }
     w.flush()?;
@@ -170,6 +170,6 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     let fig = Figure::new(&format!("compare: {}", names.join(" vs ")), "t [s]", panels);
     line_plot_and_svg(&a.out.join("compare.png"), a.svg, &fig)?;
     table(&a.dirs, &a.out)?;
-    println!("comparison in {}", a.out.display());
+    outln!("comparison in {}", a.out.display());
     Ok(())
 }

@@ -258,7 +258,7 @@ pub fn estimate(a: &EstimateArgs) -> Result<()> {
         |_| plot((&out, sc.output.svg), &blows, &input.truth),
         true,
     )?;
-    println!(
+    outln!(
         "{} blows, {} with k identifiable, {} change alarms; {:.2} ms per blow; results in {}",
         summary.blows,
         summary.k_identifiable_blows,

@@ -50,6 +50,6 @@ pub fn fmu(a: &FmuArgs) -> Result<()> {
     };
     let name = sc.display_name(&a.scenario);
     tophammer_fmu::package::write_fmu(&sc, &name, &library, &a.out).map_err(anyhow::Error::msg)?;
-    println!("{}: FMU of scenario `{name}`", a.out.display());
+    outln!("{}: FMU of scenario `{name}`", a.out.display());
     Ok(())
 }

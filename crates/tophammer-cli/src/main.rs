@@ -1,6 +1,9 @@
 //! The `tophammer` command line: runs scenarios of the tophammer rock-drill simulator and writes
 //! results folders (CSV, NPZ, MAT, plots, `summary.json`, `status.json`).
 
+#[macro_use]
+mod console;
+
 mod compare;
 mod estimate;
 mod fmu;
@@ -188,7 +191,7 @@ fn run() -> Result<()> {
             jobs,
         } => sweep::sweep(&scenario, &out, overwrite, &vary, jobs),
         Command::Defaults => {
-            print!("{}", toml::to_string_pretty(&Scenario::default())?);
+            out!("{}", toml::to_string_pretty(&Scenario::default())?);
             Ok(())
         }
         Command::Validate { scenario } => {
@@ -197,7 +200,7 @@ fn run() -> Result<()> {
             // stability limit are checked there.
             build_drill(&scenario, &sc)?;
             warnings::list_for_validate(&scenario)?;
-            println!("{}: ok", scenario.scenario.display());
+            outln!("{}: ok", scenario.scenario.display());
             Ok(())
         }
     }
@@ -232,7 +235,7 @@ fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
             )
         })
         .collect();
-    println!(
+    outln!(
         "{} modes in all; kept: {} axial, {} lateral, {} roll",
         rows.len(),
         counts[0],
@@ -240,18 +243,22 @@ fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
         counts[2]
     );
     print_buckling(&sc.drill_string, model.assembled.buckling_load_n);
-    println!(
+    outln!(
         "{:>5}  {:<8} {:>6}  {:>14}  kept  {:>7}",
-        "mode", "family", "index", "frequency [Hz]", "bending"
+        "mode",
+        "family",
+        "index",
+        "frequency [Hz]",
+        "bending"
     );
     for (i, fam, j, f, kept, bend) in rows.iter().take(show) {
-        println!(
+        outln!(
             "{i:>5}  {fam:<8} {j:>6}  {f:>14.2}  {:<4}  {bend:>7}",
             if *kept { "yes" } else { "no" }
         );
     }
     if rows.len() > show {
-        println!(
+        outln!(
             "... ({} more; --show N for more, --csv FILE for all)",
             rows.len() - show
         );
@@ -278,7 +285,7 @@ fn modes(a: &ScenarioArgs, csv: Option<&Path>, show: usize) -> Result<()> {
             ])?;
         }
         w.flush()?;
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     Ok(())
 }
@@ -294,20 +301,20 @@ fn print_buckling(p: &tophammer::drill_string::DrillStringParams, p_cr: Option<f
     match p_cr {
         Some(p_cr) => {
             let share = (-n / p_cr).max(0.0);
-            println!(
+            outln!(
                 "lateral element: {element}; lateral buckling load P_cr = {p_cr:.4e} N; static \
                  axial force {n:.4e} N ({:.1} % of P_cr)",
                 100.0 * share
             );
             if share > 0.5 {
-                println!(
+                outln!(
                     "warning: the static compression is more than half the buckling load: the \
                      lowest lateral frequency is lowered by about {:.0} %",
                     100.0 * (1.0 - (1.0 - share).sqrt())
                 );
             }
         }
-        None => println!(
+        None => outln!(
             "lateral element: {element}; no buckling load (the lateral stiffness is singular)"
         ),
     }
@@ -379,14 +386,14 @@ fn impact(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
         |c| plot_impact(c, &out, &name, sc.output.svg),
         true,
     )?;
-    println!(
+    outln!(
         "{name}: {} steps, blow energy {:.1} J, {:.1} % reached the rock, peak gauge stress {:.1} MPa",
         summary.steps,
         summary.blow_energy_j,
         100.0 * summary.rock_energy_fraction,
         summary.peak_gauge_stress_pa / 1e6
     );
-    println!("results in {}", out.display());
+    outln!("results in {}", out.display());
     Ok(())
 }
 
@@ -461,7 +468,7 @@ fn circuits(a: &ScenarioArgs, o: &OutArgs) -> Result<()> {
     } else {
         ""
     };
-    println!(
+    outln!(
         "{name}: {t} s of {} s simulated{note}; results in {}",
         c.t_end_s,
         out.display()
@@ -589,7 +596,7 @@ fn drill_on<S: StringModel>(
     );
     bar.finish_and_clear();
     let summary = summary?;
-    println!(
+    outln!(
         "{name}: {:.3} s drilled to {:.4} m, {:.2} m/min, {:.0} rpm, {} blows, {:.0} J of percussion work per blow, {:.1} % of the work on the string into the rock, {:.1} % dissipated in the string{}",
         summary.simulated_s,
         summary.final_depth_m,
@@ -601,6 +608,6 @@ fn drill_on<S: StringModel>(
         100.0 * summary.rayleigh_dissipation_fraction,
         if summary.interrupted { " (interrupted: results marked partial)" } else { "" }
     );
-    println!("results in {}", o.out.display());
+    outln!("results in {}", o.out.display());
     Ok(())
 }

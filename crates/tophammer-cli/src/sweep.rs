@@ -343,14 +343,14 @@ fn report(out: &Path, n: usize, counts: Counts) -> Result<()> {
     } = counts;
     let table = out.join(TABLE);
     if let Some((_, name)) = interrupt::received() {
-        println!(
+        outln!(
             "interrupted by {name}: {} of {n} runs complete, {partial} partial, {failed} failed, {not_started} not started; summaries in {}",
             n - partial - failed - not_started,
             table.display()
         );
         return Ok(());
     }
-    println!(
+    outln!(
         "{n} runs ({failed} failed); summaries in {}",
         table.display()
     );

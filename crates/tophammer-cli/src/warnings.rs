@@ -90,9 +90,9 @@ pub fn list_for_validate(a: &ScenarioArgs) -> Result<()> {
     for use_ in USES {
         let keys = unread_by_all(&a.scenario, runs, use_)?;
         if keys.is_empty() {
-            println!("`tophammer {}` reads every key given", use_.name());
+            outln!("`tophammer {}` reads every key given", use_.name());
         } else {
-            println!(
+            outln!(
                 "`tophammer {}` would ignore {}: {}",
                 use_.name(),
                 keys.len(),

@@ -368,3 +368,31 @@ fn two_runs_started_into_one_folder_at_once_give_one_result_and_one_clear_refusa
         std::fs::remove_dir_all(&out).ok();
     }
 }
+
+#[test]
+fn a_reader_that_closes_standard_output_does_not_break_the_run() {
+    // `tophammer run ... | head -0`: the pipe's reader is gone before the run prints its
+    // console line (the read end is closed before the run can have finished). Rust ignores
+    // SIGPIPE, so that line's write fails with a broken pipe; `println!` panicked there
+    // (exit 101). The run must finish its results folder and exit 0, without a panic.
+    let out = tmp("closed-stdout");
+    let mut child = bin()
+        .args(["run", scenario("paper").to_str().unwrap(), "--out"])
+        .arg(&out)
+        .args(["--set", "drilling.duration_s=0.02"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn tophammer");
+    drop(child.stdout.take());
+    let o = child.wait_with_output().expect("wait for tophammer");
+    assert!(
+        o.status.success() && !text(&o.stderr).contains("panicked"),
+        "status {:?}, stderr `{}`",
+        o.status,
+        text(&o.stderr)
+    );
+    let status = std::fs::read_to_string(out.join("status.json")).expect("status.json");
+    assert!(status.contains("\"complete\""), "status.json: {status}");
+    let _ = std::fs::remove_dir_all(&out);
+}
