@@ -8,7 +8,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::Args;
 
+use tophammer::impact::IMPACT_GROUP;
 use tophammer::plot::{line_plot_and_svg, Figure, Panel, Series};
+use tophammer::simulator::{drill_channel, gauge_channel, DrillRow, DRILL_GROUP, STRAIN_GROUP};
+use tophammer::units::{M_PER_MIN, RPM};
 
 use crate::estimate::read_columns;
 
@@ -32,32 +35,58 @@ pub struct CompareArgs {
     svg: bool,
 }
 
-/// The channels compared: the CSV files that may hold it (the first found), its column
-/// header, the panel label with unit, and the scale from SI.
-const CHANNELS: [(&[&str], &str, &str, f64); 4] = [
-    (
-        &["strain.csv", "string.csv"],
-        "string.gauge_0.strain [-]",
-        "gauge 0 strain [1e-6]",
-        1e6,
-    ),
-    (&["drill.csv"], "feed.v [m/s]", "feed speed [m/min]", 60.0),
-    (&["drill.csv"], "depth [m]", "depth [m]", 1.0),
-    (
-        &["drill.csv"],
-        "rotation.speed [rad/s]",
-        "rotation speed [rpm]",
-        60.0 / (2.0 * std::f64::consts::PI),
-    ),
-];
+/// One compared channel: the groups whose CSV file may hold it (the first found), its column
+/// header (`name [unit]`, from the library's channel declarations), the panel label with unit,
+/// and the scale from SI to that unit.
+struct Compared {
+    groups: &'static [&'static str],
+    column: String,
+    label: &'static str,
+    scale: f64,
+}
 
-/// The file of `dir` holding `column` among `files`, if any.
-fn file_with(dir: &Path, files: &[&str], column: &str) -> Option<PathBuf> {
-    files.iter().map(|f| dir.join(f)).find(|p| {
-        csv::Reader::from_path(p)
-            .and_then(|mut r| r.headers().cloned())
-            .is_ok_and(|h| h.iter().any(|c| c.trim() == column))
-    })
+/// The channels compared: the gauge strain (of a run or an impact), the drill group's feed
+/// speed, depth and rotation speed.
+fn compared() -> [Compared; 4] {
+    let drill = |name: &str, label, scale| {
+        let (_, unit) = DrillRow::CHANNELS
+            .iter()
+            .find(|(n, _)| *n == name)
+            .expect("a drill-group channel");
+        Compared {
+            groups: &[DRILL_GROUP],
+            column: format!("{name} [{unit}]"),
+            label,
+            scale,
+        }
+    };
+    [
+        Compared {
+            groups: &[STRAIN_GROUP, IMPACT_GROUP],
+            column: format!("{} [-]", gauge_channel(0, "strain")),
+            label: "gauge 0 strain [1e-6]",
+            scale: 1e6,
+        },
+        drill(drill_channel::feed_v, "feed speed [m/min]", 1.0 / M_PER_MIN),
+        drill(drill_channel::depth, "depth [m]", 1.0),
+        drill(
+            drill_channel::rotation_speed,
+            "rotation speed [rpm]",
+            1.0 / RPM,
+        ),
+    ]
+}
+
+/// The CSV file of `dir` holding `column` among those of `groups`, if any.
+fn file_with(dir: &Path, groups: &[&str], column: &str) -> Option<PathBuf> {
+    groups
+        .iter()
+        .map(|g| dir.join(format!("{g}.csv")))
+        .find(|p| {
+            csv::Reader::from_path(p)
+                .and_then(|mut r| r.headers().cloned())
+                .is_ok_and(|h| h.iter().any(|c| c.trim() == column))
+        })
 }
 
 /// The numeric fields of a folder's `summary.json`, in its order.
@@ -110,11 +139,16 @@ fn table(dirs: &[PathBuf], out: &Path) -> Result<()> {
 /// `tophammer compare`.
 pub fn compare(a: &CompareArgs) -> Result<()> {
     // per channel, the file of each folder that holds it, when every folder does
-    let common: Vec<(usize, Vec<PathBuf>)> = CHANNELS
+    let channels = compared();
+    let common: Vec<(usize, Vec<PathBuf>)> = channels
         .iter()
         .enumerate()
-        .filter_map(|(i, (files, col, _, _))| {
-            let f: Option<Vec<PathBuf>> = a.dirs.iter().map(|d| file_with(d, files, col)).collect();
+        .filter_map(|(i, c)| {
+            let f: Option<Vec<PathBuf>> = a
+                .dirs
+                .iter()
+                .map(|d| file_with(d, c.groups, &c.column))
+                .collect();
             f.map(|f| (i, f))
         })
         .collect();
@@ -123,10 +157,10 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             .dirs
             .iter()
             .map(|d| {
-                let cs: Vec<&str> = CHANNELS
+                let cs: Vec<&str> = channels
                     .iter()
-                    .filter(|(f, c, _, _)| file_with(d, f, c).is_some())
-                    .map(|(_, c, _, _)| *c)
+                    .filter(|c| file_with(d, c.groups, &c.column).is_some())
+                    .map(|c| c.column.as_str())
                     .collect();
                 format!("{} has [{}]", d.display(), cs.join(", "))
             })
@@ -146,11 +180,11 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let mut data: Vec<Vec<Drawn>> = Vec::new();
     for (i, files) in &common {
-        let (_, col, _, scale) = CHANNELS[*i];
+        let c = &channels[*i];
         let mut curves = Vec::new();
         for (d, f) in a.dirs.iter().zip(files) {
-            let rows = read_columns(f, &["t [s]", col])?;
-            let (t, y) = rows.iter().map(|r| (r[0], r[1] * scale)).unzip();
+            let rows = read_columns(f, &["t [s]", &c.column])?;
+            let (t, y) = rows.iter().map(|r| (r[0], r[1] * c.scale)).unzip();
             curves.push((label(d), t, y));
         }
         data.push(curves);
@@ -159,7 +193,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         .iter()
         .zip(&data)
         .map(|((i, _), curves)| Panel {
-            y_label: CHANNELS[*i].2.to_string(),
+            y_label: channels[*i].label.to_string(),
             series: curves
                 .iter()
                 .map(|(l, x, y)| Series { label: l, x, y })
