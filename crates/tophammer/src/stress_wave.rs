@@ -29,6 +29,24 @@
 //! E_r,t  = E A c Σ_ref max(0, ε')² Δt   (the part reflected as tension: the bit off the rock)
 //! ```
 //!
+//! A gauge nearer the drill end than mid-rod has `W = 2 x_g/c_rod < R`: its reflected window
+//! closes when the reflected wave's own echo from the drill end comes back, and a reflection
+//! longer than `W` (the pulse spread by the bit's reverberations) is cut. Where the drill end
+//! is free after the pulse (the prescribed percussion force: no piston, no damper) and the
+//! string's waves are the continuous rod's (the wave string,
+//! [`crate::drill_string::StringModel::continuous_waves`]), that echo is the reflected wave
+//! inverted and delayed by `2 x_g/c_rod`, and is removed (the echo removal):
+//!
+//! ```text
+//! u(t) = ε'(t) + u(t − 2 x_g/c_rod)     (u = 0 before the reflected window; the up-going
+//!                                        wave: the measured strain less the down-going echo)
+//! reflected window [t_a + R, t_a + 2R)  (then the bit side's second echo arrives)
+//! E_r = E A c Σ_ref u² Δt,  E_r,t = E A c Σ_ref max(0, u)² Δt
+//! ```
+//!
+//! On the FE mesh the echo after a 2 x_g round trip is dispersed, not an inverted copy
+//! (removing it read 0.942 instead of 0.927 at 0.6 m), so there the window is cut.
+//!
 //! A free bit end reflects the whole pulse as tension (`E_r = E_r,t = E_i`), a rigid one as
 //! compression (`E_r = E_i`, `E_r,t = 0`), a dashpot matched to the impedance nothing; tensile
 //! reflection is the classic sign of poor bit-rock contact.
@@ -37,7 +55,8 @@
 //!
 //! The analyser counts string steps from the blow's first step (`n_a = round((x_g/c − δ)/Δt)`,
 //! `n_W = round(W/Δt)`) and sums the rectangle rule of each window as the samples arrive; it
-//! stores nothing per sample and allocates nothing. A blow that starts before the previous
+//! allocates nothing while stepping (the echo removal keeps the last `n_W` values of `u` in a
+//! ring sized when the analyser is made). A blow that starts before the previous
 //! one's windows have closed abandons that analysis.
 //!
 //! With a gauge noise `σ` ([`BlowAnalyser::with_strain_noise`], the controller's
@@ -60,6 +79,11 @@ pub struct BlowWindows {
     /// `n_R`: steps from the incident window's start to the reflected window's, the round trip
     /// from the gauge to the rod-bit junction and back (`>= n_W`) \[-\].
     pub reflected_offset_steps: u64,
+    /// Steps of the reflected window: `n_W`, or `n_R` with the echo removed \[-\].
+    pub reflected_steps: u64,
+    /// `n_E`: the drill-end echo's delay `2 x_g/c` in steps when it is removed (it is `n_W`
+    /// then), 0 when not \[-\].
+    pub echo_steps: u64,
     /// Δt: the string's step \[s\].
     pub dt_s: f64,
     /// `E A c` of the rod \[N m/s\]: energy flux per unit squared strain.
@@ -88,9 +112,25 @@ impl BlowWindows {
             lead_steps: (lead / dt).round().max(0.0) as u64,
             window_steps,
             reflected_offset_steps: ((round_trip / dt).round() as u64).max(window_steps),
+            reflected_steps: window_steps,
+            echo_steps: 0,
             dt_s: dt,
             flux_per_strain2_w: p.rod.youngs_modulus_pa * p.rod.area_m2 * c,
         })
+    }
+
+    /// These windows with the drill-end echo removed (module docs), for a gauge nearer the
+    /// drill end than mid-rod (`n_W < n_R`); the same windows elsewhere. Only where the drill
+    /// end is free after the pulse and the waves are the continuous rod's.
+    pub fn with_echo_removal(self) -> Self {
+        if self.window_steps >= self.reflected_offset_steps {
+            return self;
+        }
+        Self {
+            reflected_steps: self.reflected_offset_steps,
+            echo_steps: self.window_steps,
+            ..self
+        }
     }
 
     /// W: the duration of each window \[s\].
@@ -148,6 +188,8 @@ pub struct BlowAnalyser {
     total: BlowEnergies,
     /// σ and the noise stream, if the gauge is noisy
     noise: Option<(f64, SplitMix64)>,
+    /// the last `n_E` values of the up-going wave `u` in the reflected window (echo removal)
+    echo: Vec<f64>,
 }
 
 impl BlowAnalyser {
@@ -163,6 +205,7 @@ impl BlowAnalyser {
             completed: 0,
             total: BlowEnergies::default(),
             noise: None,
+            echo: vec![0.0; w.echo_steps as usize],
         }
     }
 
@@ -182,6 +225,7 @@ impl BlowAnalyser {
     /// `(step + 1) Δt`); an analysis still open is abandoned.
     pub fn start_blow(&mut self, step: u64) {
         self.start = Some(step);
+        self.echo.fill(0.0);
         self.acc = BlowEnergies {
             t_blow_s: step as f64 * self.w.dt_s,
             ..Default::default()
@@ -194,12 +238,8 @@ impl BlowAnalyser {
         match self.start {
             Some(s) => {
                 let k = step.wrapping_sub(s);
-                let (a, n, r) = (
-                    self.w.lead_steps,
-                    self.w.window_steps,
-                    self.w.reflected_offset_steps,
-                );
-                (k >= a && k < a + n) || (k >= a + r && k < a + r + n)
+                let (a, n, r, m) = self.spans();
+                (k >= a && k < a + n) || (k >= a + r && k < a + r + m)
             }
             None => false,
         }
@@ -210,13 +250,9 @@ impl BlowAnalyser {
     pub fn push(&mut self, step: u64, eps: f64) -> Option<BlowEnergies> {
         let s = self.start?;
         let k = step.checked_sub(s)?;
-        let (a, n, r) = (
-            self.w.lead_steps,
-            self.w.window_steps,
-            self.w.reflected_offset_steps,
-        );
+        let (a, n, r, m) = self.spans();
         let incident = k >= a && k < a + n;
-        let reflected = k >= a + r && k < a + r + n;
+        let reflected = k >= a + r && k < a + r + m;
         if !(incident || reflected) {
             return None;
         }
@@ -233,11 +269,21 @@ impl BlowAnalyser {
             self.acc.incident_j += de;
             return None;
         }
+        let (u, de) = match self.echo.len() {
+            0 => (e, de),
+            n_e => {
+                // u(t) = e(t) + u(t - 2 x/c): the slot holds u of n_E steps ago (0 before)
+                let j = ((k - a - r) % n_e as u64) as usize;
+                let u = e + self.echo[j];
+                self.echo[j] = u;
+                (u, self.w.flux_per_strain2_w * u * u * self.w.dt_s)
+            }
+        };
         self.acc.reflected_j += de;
-        if e > 0.0 {
+        if u > 0.0 {
             self.acc.reflected_tension_j += de;
         }
-        if k + 1 < a + r + n {
+        if k + 1 < a + r + m {
             return None;
         }
         self.start = None;
@@ -248,6 +294,18 @@ impl BlowAnalyser {
         self.last = Some(self.acc);
         self.first.get_or_insert(self.acc);
         self.last
+    }
+
+    /// `(n_a, n_W, n_R, reflected window)` in steps.
+    #[inline]
+    fn spans(&self) -> (u64, u64, u64, u64) {
+        let w = &self.w;
+        (
+            w.lead_steps,
+            w.window_steps,
+            w.reflected_offset_steps,
+            w.reflected_steps,
+        )
     }
 
     /// Whether a blow's windows are open (its analysis has started and not yet ended).
@@ -287,9 +345,63 @@ mod tests {
             lead_steps: 5,
             window_steps: 100,
             reflected_offset_steps: 100,
+            reflected_steps: 100,
+            echo_steps: 0,
             dt_s: 1e-6,
             flux_per_strain2_w: 2.0e12,
         }
+    }
+
+    #[test]
+    fn the_drill_end_echo_is_removed_from_a_reflection_longer_than_the_window() {
+        // A gauge nearer the drill end: n_W = n_E = 100, n_R = 300. The up-going reflection u
+        // lasts 150 steps (80 of +5e-4, 70 of -2e-4), longer than n_W, and its echo from the
+        // free drill end, -u delayed by n_E, passes the gauge on top of it: the gauge reads
+        // u(j) - u(j - 100). With the echo removed the reflected window (300 steps) holds u
+        // alone: E_r = 2e12 ((5e-4)^2 80 + (2e-4)^2 70) 1e-6 = 45.6 J, E_r,t = 40 J (sums of
+        // exact squares: 1e-9 relative). The plain windows see neither.
+        let w = BlowWindows {
+            reflected_offset_steps: 300,
+            ..windows()
+        };
+        let u = |j: i64| match j {
+            0..=79 => 5e-4,
+            80..=149 => -2e-4,
+            _ => 0.0,
+        };
+        let strain = |k: u64| {
+            let j = k as i64 - 305;
+            let incident = if (10..50).contains(&k) { -1e-3 } else { 0.0 };
+            -1e-4 + incident + u(j) - u(j - 100)
+        };
+        let blow = |w: BlowWindows| {
+            let mut a = BlowAnalyser::new(w);
+            a.start_blow(0);
+            let mut out = None;
+            for k in 0..1000 {
+                if a.wants(k) {
+                    out = out.or(a.push(k, strain(k)));
+                }
+            }
+            out.expect("the blow completes")
+        };
+        let e = blow(w.with_echo_removal());
+        let close = |x: f64, y: f64| (x - y).abs() < 1e-9 * y;
+        assert!(close(e.incident_j, 80.0), "E_i = {}", e.incident_j);
+        assert!(close(e.reflected_j, 45.6), "E_r = {}", e.reflected_j);
+        assert!(
+            close(e.reflected_tension_j, 40.0),
+            "E_r,t = {}",
+            e.reflected_tension_j
+        );
+        let plain = blow(w);
+        assert!(
+            !close(plain.reflected_j, 45.6),
+            "the plain 100-step window cuts the reflection: E_r = {}",
+            plain.reflected_j
+        );
+        // a gauge past mid-rod (n_W = n_R) keeps its windows
+        assert_eq!(windows().with_echo_removal(), windows());
     }
 
     #[test]

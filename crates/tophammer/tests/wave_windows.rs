@@ -22,7 +22,8 @@ fn first_blow_reflection_at_gauges_along_the_rod_matches_the_transmission_line_v
     // in that window (0.920 at 0.8 m, 0.926 at 1.0 m, 0.927 at 1.55 m); the FE string reads
     // 0.907: more of its reflection falls in the window than of the continuous rod's (+0.039:
     // the mesh's, since the wave string reads the theory there, the test below), so 0.025
-    // there. Removing the echo (u = e + u(t - 2x/c), windows up to 4x/c) was tried and read 0.942 at 0.6 m and 0.938 at 0.8 m: not within 0.01 either
+    // there. Removing the echo (u = e + u(t - 2x/c), windows up to 4x/c; done on the wave
+    // string, the test below) was tried and read 0.942 at 0.6 m and 0.938 at 0.8 m: not within 0.01 either
     // (the echo's 1.2 m round trip on the mesh is not the inverted copy it assumes); two
     // gauges separate the waves (issue 16).
     for (x, tol) in [(1.0, 0.01), (1.55, 0.01), (2.0, 0.01), (0.6, 0.025)] {
@@ -49,15 +50,16 @@ fn first_blow_reflection_at_gauges_along_the_rod_matches_the_transmission_line_v
 }
 
 #[test]
-fn on_the_wave_string_the_analysis_reads_transmission_line_theory_in_its_windows() {
+fn on_the_wave_string_the_analysis_removes_the_drill_end_echo_and_reads_the_theory() {
     // The same first blow on the wave string (drill_string.model = "wave": the continuous rod,
-    // no mesh dispersion). Transmission-line theory in each gauge's windows keeps 0.868 of the
-    // incident energy at 0.6 m (the window 2 x/c cuts the reflection's tail), 0.926 at 1.0 m
-    // and 0.927 at 1.55 and 2.0 m (the test above); the wave string reads 0.871, 0.9263,
-    // 0.9268, 0.9266. 0.005: its grid rounds the rod's and bit's transit times and the windows
-    // to whole steps. So the analysis is right at 0.6 m too, and the FE string's 0.907 there
-    // is its mesh's (docs/model/dispersion.md).
-    for (x, theory) in [(0.6, 0.868), (1.0, 0.926), (1.55, 0.927), (2.0, 0.927)] {
+    // no mesh dispersion), whose drill end is free after the pulse. A gauge nearer the drill
+    // end than mid-rod has its drill-end echo removed (stress_wave.rs), so its reflected window
+    // is no longer cut at 2 x/c: every gauge reads the transmission-line value 0.927 (measured
+    // 0.9268, 0.9268, 0.9269, 0.9268, 0.9266 at 0.6, 0.8, 1.0, 1.55, 2.0 m). 0.002: the wave
+    // string's grid rounds the rod's and bit's transit times and the windows to whole steps.
+    // Without the echo removal the window at 0.6 m keeps 0.871 (theory in that window: 0.868),
+    // so the FE string's 0.907 there (the test above) is its mesh's.
+    for x in [0.6, 0.8, 1.0, 1.55, 2.0] {
         let sc = scenario(
             "paper.toml",
             &[
@@ -75,8 +77,8 @@ fn on_the_wave_string_the_analysis_reads_transmission_line_theory_in_its_windows
         let r = rec.column("blows", "wave.reflected_fraction").unwrap();
         assert!(!r.is_empty(), "gauge at {x} m: no blow analysed");
         assert!(
-            (r[0] - theory).abs() < 0.005,
-            "wave string, gauge at {x} m: E_r/E_i of the first blow {:.4}, expected {theory} +- 0.005",
+            (r[0] - 0.927).abs() < 0.002,
+            "wave string, gauge at {x} m: E_r/E_i of the first blow {:.4}, expected 0.927 +- 0.002",
             r[0]
         );
     }
@@ -90,5 +92,42 @@ fn a_gauge_whose_windows_are_shorter_than_the_pulse_is_refused() {
     assert!(
         e.contains("gauge_positions_m") && e.contains("shorter than the percussion pulse"),
         "{e}"
+    );
+}
+
+#[test]
+fn the_echo_is_removed_only_where_the_drill_end_is_free_and_the_waves_are_the_rods() {
+    // Echo removal assumes the reflected wave comes back from the drill end inverted and
+    // undistorted: true on the wave string under the prescribed percussion force; not on the FE
+    // mesh (dispersion) nor with the piston at the drill end (it strikes and is struck back).
+    let gauge = "drill_string.gauge_positions_m=[0.6]";
+    let wave = "drill_string.model=\"wave\"";
+    let echo = |file: &str, sets: &[&str], wave_model: bool| {
+        let sc = scenario(file, sets);
+        let w = if wave_model {
+            sc.wave_drill().unwrap().blow_windows()
+        } else {
+            sc.drill().unwrap().blow_windows()
+        };
+        w.expect("gauge 0 analysed").echo_steps
+    };
+    // 2 x / c = 1.2 m / 5172 m/s = 232 us: 232 steps of 1 us
+    assert_eq!(
+        echo("paper.toml", &[gauge, wave], true),
+        232,
+        "wave string, free end"
+    );
+    assert_eq!(echo("paper.toml", &[gauge], false), 0, "FE string");
+    assert_eq!(
+        echo("hammer.toml", &[gauge, wave], true),
+        0,
+        "the piston at the drill end"
+    );
+    // past mid-rod the window is not cut: nothing to remove
+    let far = "drill_string.gauge_positions_m=[2.0]";
+    assert_eq!(
+        echo("paper.toml", &[far, wave], true),
+        0,
+        "gauge past mid-rod"
     );
 }

@@ -79,6 +79,13 @@ pub trait StringModel: Clone + Send + Sync + Sized + 'static {
     fn stored_energy_j(&self, _state: &Self::State, _inputs: &StringInputs) -> Option<f64> {
         None
     }
+    /// Whether the axial waves are the continuous rod's (no mesh dispersion: the wave
+    /// string's). The per-blow wave analysis then removes a gauge's drill-end echo
+    /// (`stress_wave.rs`); on a mesh the echo is not the inverted copy that assumes. False by
+    /// default.
+    fn continuous_waves(&self) -> bool {
+        false
+    }
     /// The bit-rock boundary built into the model.
     fn boundary(&self) -> &BoundaryParams;
     /// The same model with another boundary (the kept mode shapes projected anew).

@@ -638,6 +638,10 @@ impl StringModel for WaveString {
     type State = WaveState;
     type Held = NoHeld;
 
+    fn continuous_waves(&self) -> bool {
+        true
+    }
+
     fn dt(&self) -> f64 {
         self.dt
     }

@@ -620,13 +620,22 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
 
     /// Whether a blows group is recorded: gauge 0 is on the rod with windows long enough.
     pub fn analyses_blows(&self) -> bool {
-        BlowWindows::for_gauge(&self.string_params, 0).is_some()
+        self.blow_windows().is_some()
+    }
+
+    /// Gauge 0's per-blow wave windows (`stress_wave.rs`), with the drill-end echo removed
+    /// where the drill end is free after the pulse (the prescribed percussion force, no
+    /// piston) and the string's waves are the continuous rod's.
+    pub fn blow_windows(&self) -> Option<BlowWindows> {
+        let w = BlowWindows::for_gauge(&self.string_params, 0)?;
+        let echo_free = self.piston.is_none() && self.string.continuous_waves();
+        Some(if echo_free { w.with_echo_removal() } else { w })
     }
 
     /// Gauge 0's wave windows hold a whole pulse: shorter windows would cut the incident and
     /// the reflected waves into each other and give nonsense energies.
     fn check_wave_windows(&self) -> Result<(), ModelError> {
-        let Some(w) = BlowWindows::for_gauge(&self.string_params, 0) else {
+        let Some(w) = self.blow_windows() else {
             return Ok(());
         };
         let pulse = self.percussion.pulse_duration_s();
@@ -700,7 +709,7 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
     pub fn initial_state_seeded(&self, seed: u64) -> Result<StateOf<S, L>, SimError> {
         let feed = FeedCircuit::new(self.hydraulics.feed.clone())?;
         let rot = RotationCircuit::new(self.hydraulics.rotation.clone())?;
-        let waves = BlowWindows::for_gauge(&self.string_params, 0).map(BlowAnalyser::new);
+        let waves = self.blow_windows().map(BlowAnalyser::new);
         // the analysis of the noisy gauge (none without noise: it would equal `waves`); its
         // stream is the sensors' seed's, mixed so it differs from theirs
         let s = &SensorParams {
