@@ -359,15 +359,8 @@ impl<St: Clone> PistonRun<St> {
         outputs: impl Fn(&St, &StringInputs, &mut [f64]),
     ) -> f64 {
         let x_u_v = rows.map(|i| y[i]);
-        let h = contact_step(
-            (&self.piston, &self.end),
-            s,
-            st,
-            inputs,
-            &mut self.state,
-            self.force,
-            x_u_v,
-        );
+        let piston = Some((&self.piston, &mut self.state));
+        let h = contact_step(&self.end, piston, None, (s, st, inputs), self.force, x_u_v);
         if h.force_n != self.force {
             outputs(st, inputs, y);
         }

@@ -93,7 +93,7 @@ fn a_retracting_feed_lifts_the_bit_and_the_hole_keeps_its_deepest_bottom() {
     let mut st = drill.initial_state().unwrap();
     let h = drill.coupling().exchange_period_s;
     let mut deepest = 0.0f64;
-    let mut at_lift = None;
+    let (mut at_lift, mut was_off) = (None, false);
     while st.t < 0.25 - 1e-9 {
         let cmds = sc.drilling.commands.values_at(st.t);
         let until = st.t + h;
@@ -108,11 +108,20 @@ fn a_retracting_feed_lifts_the_bit_and_the_hole_keeps_its_deepest_bottom() {
         );
         deepest = st.hole_depth_m;
         // the bit has left the bottom: the last crater closes as it leaves (the feed's
-        // static indentation becomes permanent), then the depth stays
-        if st.t >= 0.05 && st.feed_load.contact_n == 0.0 && at_lift.is_none() {
-            at_lift = Some(st.hole_depth_m);
+        // static indentation becomes permanent), then the depth stays; the string may land
+        // again after its rebound on the damper (a new crater) before the retraction lifts it
+        // for good: the last lift-off counts
+        let off = st.feed_load.contact_n == 0.0;
+        if st.t >= 0.05 && off && !was_off {
+            at_lift = Some((st.t, st.hole_depth_m));
         }
+        was_off = off;
     }
+    let (t_lift, at_lift) = at_lift.unzip();
+    assert!(
+        t_lift.is_some_and(|t| t < 0.2),
+        "the bit must leave the bottom for good before 0.2 s (left at {t_lift:?} s)"
+    );
     let bottom = st.bit.memory.bottom_m;
     let z = st.bit.u + st.bit.frame_m;
     assert!(

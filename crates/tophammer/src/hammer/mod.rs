@@ -51,45 +51,58 @@
 //! closes to rounding). The piston is in play for `contact_window_s` after it strikes; the
 //! return stroke then takes it and its energy counts as returned.
 
+mod damper;
 mod drill_end;
 mod piston;
 
+pub use damper::{end_forces, Damper, DamperParams, EndForces};
 pub use drill_end::{DrillEnd, EndCorrection};
 pub use piston::{Piston, PistonParams, PistonState, PistonStep};
 
 use crate::drill_string::{StringInputs, StringModel};
 
-/// One string step at a piston's contact: the force, the corrected outputs, the piston's step.
+/// One string step at the drill end: the piston's and the damper's forces, the corrected
+/// outputs, the piston's step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HammerStep {
-    /// F: the contact force held over the step \[N\].
+    /// F_p: the piston's contact force held over the step \[N\].
     pub force_n: f64,
+    /// F_d: the damper's force on the shank held over the step \[N\].
+    pub damper_n: f64,
     /// The drill-end displacement, the bit's displacement and velocity at the step's end.
     pub x_u_v: [f64; 3],
-    /// What the piston did.
+    /// What the piston did (nothing without one in play).
     pub piston: PistonStep,
 }
 
-/// After `string` stepped `state` with the piston's guess `f_g` \[N\] in
-/// `inputs.drill_axial_force_n` (with whatever else acts at the drill end), reaching the
-/// drill-end displacement and bit motion `x_u_v`: solves the piston's contact force, corrects
-/// the step to it and advances the piston. Allocation-free.
+/// After `string` stepped `state` with the guess `f_g` \[N\] of the piston's and the
+/// damper's forces in `inputs.drill_axial_force_n` (with whatever else acts at the drill
+/// end), reaching the drill-end displacement and bit motion `x_u_v`: solves the piston's
+/// contact (`piston`, if in play) and the damper's force (`damper`, with the drill end's
+/// displacement at the step's start) together ([`end_forces`]), corrects the step to them
+/// and advances the piston. Allocation-free.
 #[inline]
 pub fn contact_step<S: StringModel>(
-    (piston, end): (&Piston, &DrillEnd<S::State>),
-    string: &S,
-    state: &mut S::State,
-    inputs: &mut StringInputs,
-    pst: &mut PistonState,
+    end: &DrillEnd<S::State>,
+    piston: Option<(&Piston, &mut PistonState)>,
+    damper: Option<(&Damper, f64)>,
+    (string, state, inputs): (&S, &mut S::State, &mut StringInputs),
     f_g: f64,
     x_u_v: [f64; 3],
 ) -> HammerStep {
     let g_x = end.g_x();
-    let f = piston.contact_force(pst, x_u_v[0] - f_g * g_x, g_x);
-    let c = end.correct(string, state, inputs, f - f_g, x_u_v);
+    let x_free = x_u_v[0] - f_g * g_x;
+    let f = end_forces(
+        piston.as_ref().map(|(p, s)| (*p, &**s)),
+        damper,
+        x_free,
+        g_x,
+    );
+    let c = end.correct(string, state, inputs, f.piston_n + f.damper_n - f_g, x_u_v);
     HammerStep {
-        force_n: f,
+        force_n: f.piston_n,
+        damper_n: f.damper_n,
         x_u_v: c.x_u_v,
-        piston: piston.finish_step(pst, f),
+        piston: piston.map_or_else(PistonStep::default, |(p, s)| p.finish_step(s, f.piston_n)),
     }
 }

@@ -51,7 +51,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{
     all_of, check_non_negative, check_param, check_positive, ConfigError, ModelError, Problems,
 };
-use crate::hammer::PistonParams;
+use crate::hammer::{DamperParams, PistonParams};
 use crate::units::{BAR, LPM, MPA};
 use table::{Interp, TableRules};
 
@@ -91,6 +91,10 @@ pub struct PercussionParams {
     /// blow's stress amplitude `σ`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub piston: Option<PistonParams>,
+    /// The damper between the rock-drill body and the shank, through which the feed force
+    /// reaches the string under `rock.penetration = "indentation"` (docs/model/hammer.md,
+    /// "Body and damper"; read there only).
+    pub damper: DamperParams,
 }
 
 /// The default pulse: about 200 us long, rising to 97 % in 27 us, a slowly sagging plateau
@@ -165,6 +169,8 @@ impl Default for PercussionParams {
             // blows did not depend on the pressure, 12.9 kW of percussion at 0 bar)
             amplitude_pressure_exponent: 0.5,
             piston: None,
+            // docs/model/hammer.md, "Body and damper"
+            damper: DamperParams::default(),
         }
     }
 }
@@ -294,6 +300,7 @@ impl Percussion {
                 .piston
                 .as_ref()
                 .map_or(Ok(()), |pp| pp.validate("percussion.piston")),
+            params.damper.validate(),
         ]));
         let (mut profile, frequency, stress) = p.build(|| Some((profile?, frequency?, stress?)))?;
         let peak = profile.max_y();

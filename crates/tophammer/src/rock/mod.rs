@@ -129,11 +129,6 @@ pub struct RockModelParams {
     /// τ: time constant of the percussion's mean force, the hammer's reaction the feed
     /// carries under `penetration = "indentation"` \[s\].
     pub feed_load_time_constant_s: f64,
-    /// k_t: stiffness tying the drill end to the feed under `penetration = "indentation"` (a
-    /// stand-in for the rock-drill body and damper, held over each exchange interval) \[N/m\].
-    pub feed_tie_stiffness_n_per_m: f64,
-    /// c_t: the tie's damping \[N s/m\].
-    pub feed_tie_damping_n_s_per_m: f64,
     /// The law of the rock's speed-independent torque at standstill (not in the paper).
     pub rotation_friction: RotationFriction,
 }
@@ -221,11 +216,6 @@ impl Default for RockModelParams {
             penetration: Penetration::RateLaw,
             // a few blow periods: the feed sees the blows' mean, not each blow
             feed_load_time_constant_s: 0.02,
-            // 1 mm under 50 kN: of the order of a damper's stiffness
-            feed_tie_stiffness_n_per_m: 5.0e7,
-            // held over H explicitly on the drill end's c H = 0.5 m of rod (6.7 kg): c_t H / m
-            // = 0.3, inside the limit 2 (1e5 went unstable); 0.2 of critical for the string
-            feed_tie_damping_n_s_per_m: 2.0e4,
             // keeps the paper scenario's results; "stick_slip" lets the bit jam
             rotation_friction: RotationFriction::Regularised,
         }
@@ -356,14 +346,6 @@ impl RockModel {
             check_positive(
                 "rock_model.feed_load_time_constant_s",
                 p.feed_load_time_constant_s,
-            ),
-            check_positive(
-                "rock_model.feed_tie_stiffness_n_per_m",
-                p.feed_tie_stiffness_n_per_m,
-            ),
-            check_non_negative(
-                "rock_model.feed_tie_damping_n_s_per_m",
-                p.feed_tie_damping_n_s_per_m,
             ),
             check_param(
                 "rock_model.penetration (1: \"indentation\", 0: \"rate_law\")",

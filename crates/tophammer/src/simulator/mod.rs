@@ -71,14 +71,20 @@
 //!                                    between the cylinder's positions at its ends)
 //! z = u_b + r                       the bit in the ground, what the contact law sees
 //! depth = initial_depth_m + h       h the law's hole bottom (the permanent indentations)
-//! F_tie = −k_t x_d − c_t ẋ_d        the drill end tied to the feed's frame (x_d its
-//!                                    displacement there), held over each interval
-//! F_drill_end = F_perc + F_tie,     F_feed = F_tie + LP[F_perc]
+//! δ = −x_d                          the damper's compression (x_d the drill end's
+//!                                    displacement in the string's frame, the body's)
+//! F_d = max(0, k_d δ + c_d δ̇)       while δ > 0: the damper's force on the shank, solved
+//!                                    each string step with the piston's contact
+//! F_drill_end = F_perc + F_d,       F_feed = mean_H[F_d] + LP[F_perc]
 //! ```
 //!
-//! The tie (`rock.feed_tie_*`) stands in for the rock-drill body and damper (not modelled);
-//! the feed carries it and the hammer's mean reaction, `LP` a first-order low-pass of the
-//! intervals' mean percussion force with `rock.feed_load_time_constant_s`. Eq. (29) is not
+//! The rock-drill body is the feed's moving mass (`circuits.params.feed.cylinder`: the rock
+//! drill and its cradle): the feed cylinder's force acts on it and its speed is the rod's; the
+//! string's frame moves with it. The damper (`percussion.damper`) between the body and the
+//! shank carries the feed force to the string; the feed carries the damper's mean force over
+//! the last interval and the hammer's mean reaction, `LP` a first-order low-pass of the
+//! intervals' mean percussion force with `rock.feed_load_time_constant_s`
+//! (docs/model/hammer.md, "Body and damper"). Eq. (29) is not
 //! used; eq. (30) loads the rotation while the bit touched the bottom in the last interval.
 //! The bit leaves the bottom when the feed retracts; the depth stays.
 //!
@@ -121,7 +127,7 @@ use crate::control::{CommandValues, Measurements, SensorParams, SensorState};
 pub use crate::control::{Controller, DrillCommands};
 use crate::drill_string::{DrillStringModel, DrillStringParams, ReducedString, StringModel};
 use crate::error::{check_param, check_positive, ModelError, Problems, SimError};
-use crate::hammer::Piston;
+use crate::hammer::{Damper, Piston};
 use crate::hydraulics::circuits::{FeedCircuit, RotationCircuit};
 use crate::hydraulics::runner::CircuitsParams;
 use crate::percussion::{Percussion, PercussionParams};
@@ -365,6 +371,27 @@ pub struct DrillSummary {
     /// The piston's figures (with `percussion.piston`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hammer: Option<HammerSummary>,
+    /// The damper's figures (under `rock.penetration = "indentation"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damper: Option<DamperSummary>,
+}
+
+/// The damper's figures of a coupled run (`percussion.damper`, docs/model/hammer.md, "Body
+/// and damper"): `W_d = E_d + D_d`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DamperSummary {
+    /// δ = −x_d: the damper's compression at the end \[m\].
+    pub compression_m: f64,
+    /// F_d: the damper's force over the last string step \[N\].
+    pub force_n: f64,
+    /// W_d: the work the shank did on the damper, `Σ F_d (δ_e − δ_s)` (the feed's work on the
+    /// string, `feed_work_j`, is `−W_d`) \[J\].
+    pub absorbed_j: f64,
+    /// E_d = k_d δ² / 2: the spring's energy at the end \[J\].
+    pub stored_j: f64,
+    /// D_d = W_d − E_d: dissipated in the dashpot (and the spring's energy lost when the
+    /// damper leaves the shank) \[J\].
+    pub dissipated_j: f64,
 }
 
 /// The piston's figures of a coupled run (`percussion.piston`, docs/model/hammer.md).
@@ -453,6 +480,9 @@ pub struct Drill<S: StringModel = ReducedString, L: ContactLaw = RockContact> {
     held_steps: bool,
     /// The piston striking the drill end (`percussion.piston`; none: the prescribed pulse).
     piston: Option<Piston>,
+    /// The damper between the rock-drill body and the shank (`percussion.damper`, under
+    /// `rock.penetration = "indentation"`; none: the feed force acts at the drill end).
+    damper: Option<Damper>,
 }
 
 impl Drill {
@@ -509,8 +539,12 @@ impl<S: StringModel> Drill<S, RockContact> {
             .clone()
             .map(|p| Piston::new(p, string.dt(), "percussion.piston"))
             .transpose()?;
+        let damper = (rock.penetration == crate::rock::Penetration::Indentation)
+            .then(|| Damper::new(percussion.damper, string.dt()))
+            .transpose()?;
         let drill = Self {
             piston,
+            damper,
             contact,
             axial_modes,
             string: Arc::new(string),
@@ -558,6 +592,7 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
             axial_modes: self.axial_modes,
             held_steps: self.held_steps,
             piston: self.piston,
+            damper: self.damper,
         })
     }
 
@@ -950,6 +985,17 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
             },
             returned_to_piston_j: h.returned_j,
             contact_loss_j: h.contact_loss_j,
+        });
+        sum.damper = self.damper.as_ref().map(|d| {
+            let fl = &state.feed_load;
+            let stored_j = d.stored_j(fl.drill_end_m);
+            DamperSummary {
+                compression_m: -fl.drill_end_m,
+                force_n: fl.damper_n,
+                absorbed_j: fl.damper_work_j,
+                stored_j,
+                dissipated_j: fl.damper_work_j - stored_j,
+            }
         });
         Ok(sum)
     }

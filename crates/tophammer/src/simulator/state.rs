@@ -89,6 +89,10 @@ pub struct RunTotals {
     pub balance: EnergyBalance,
     /// Statistics of the steady-state window (`t >= drilling.steady_state_from_s`).
     pub steady: SteadyTotals,
+    /// The rock's force \[N\] and the bit's displacement \[m\] at the end of the last string
+    /// step, for the rock work's trapezoid in displacement ([`RunTotals::rock_step_in_u`]).
+    #[serde(default)]
+    pub rock_last: (f64, f64),
 }
 
 /// The string's side of the run's energy balance at one instant (`t_s`):
@@ -143,6 +147,23 @@ impl RunTotals {
         }
         self.rock_work_j += 0.5 * (p + self.rock_power_last_w) * dt;
         self.rock_power_last_w = p;
+    }
+
+    /// As [`RunTotals::rock_step`] with the rock work the trapezoid of the force `f` \[N\]
+    /// in the bit's displacement `u` \[m\], `(f_n + f_{n+1}) (u_{n+1} − u_n) / 2`: exact on
+    /// each affine branch of a law whose force depends on the displacement only (the
+    /// indentation law without damping), where the bit's velocity at a step's end, relaxed
+    /// within the step on the string model's stiff built-in damper, gives the trapezoid in
+    /// time an error at each landing and lift-off (0.7 % of a blow against 0.04 %,
+    /// `tests/hammer_body.rs`).
+    #[inline]
+    pub fn rock_step_in_u(&mut self, (f, u): (f64, f64), tensile: bool, dt: f64) {
+        if tensile {
+            self.poor_contact_time_s += dt;
+        }
+        let (f0, u0) = self.rock_last;
+        self.rock_work_j += 0.5 * (f + f0) * (u - u0);
+        self.rock_last = (f, u);
     }
 }
 
@@ -210,47 +231,56 @@ pub struct DrillState<St = StringState, M = <RockContact as ContactLaw>::Memory>
 }
 
 /// The feed's side under `rock.penetration = "indentation"` (the simulator's module docs,
-/// "Penetration from the wave"): the drill end tied to the feed's frame, the percussion's
-/// mean force (the hammer's reaction on the rock-drill body), the bit's mean contact force.
+/// "Penetration from the wave"): the damper between the rock-drill body (the feed's moving
+/// mass) and the shank, the percussion's mean force (the hammer's reaction on the body), the
+/// bit's mean contact force.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct FeedLoad {
     /// The mean contact force of the last whole interval \[N\].
     pub contact_n: f64,
     /// The percussion force low-passed with `rock.feed_load_time_constant_s` \[N\].
     pub percussion_n: f64,
-    /// The drill end's displacement in the string's frame at the start of the last interval
-    /// \[m\] (for the tie's damper).
-    pub drill_end_prev_m: f64,
-    /// The sums of the contact and percussion forces over the string steps of the interval
-    /// under way \[N\].
-    pub sums_n: (f64, f64),
+    /// The damper's mean force on the shank over the last whole interval \[N\]: with the
+    /// percussion's mean, the feed's load over the next.
+    pub damper_mean_n: f64,
+    /// The damper's force over the last string step \[N\] (the next step's guess).
+    pub damper_n: f64,
+    /// x_d: the drill end's displacement in the body's frame at the end of the last string
+    /// step \[m\] (the damper's compression is `−x_d`).
+    pub drill_end_m: f64,
+    /// Σ F_d (δ_e − δ_s): the work the shank did on the damper \[J\].
+    pub damper_work_j: f64,
+    /// The sums of the contact, percussion and damper forces over the string steps of the
+    /// interval under way \[N\].
+    pub sums_n: [f64; 3],
 }
 
 impl FeedLoad {
-    /// Adds a string step's contact and percussion forces \[N\].
+    /// Adds a string step's contact, percussion and damper forces \[N\].
     #[inline]
-    pub fn step(&mut self, contact_n: f64, percussion_n: f64) {
-        self.sums_n.0 += contact_n;
-        self.sums_n.1 += percussion_n;
+    pub fn step(&mut self, contact_n: f64, percussion_n: f64, damper_n: f64) {
+        self.sums_n[0] += contact_n;
+        self.sums_n[1] += percussion_n;
+        self.sums_n[2] += damper_n;
     }
 
-    /// Ends an interval of `n` string steps: the contact force's mean, and the percussion's
-    /// low-pass moved toward its mean by `1 − e^(−H/τ)` (`h_over_tau` = `H/τ`).
+    /// Ends an interval of `n` string steps: the contact and damper forces' means, and the
+    /// percussion's low-pass moved toward its mean by `1 − e^(−H/τ)` (`h_over_tau` = `H/τ`).
     pub fn end_interval(&mut self, n: u64, h_over_tau: f64) {
         let a = -(-h_over_tau).exp_m1();
         let n = n as f64;
-        self.contact_n = self.sums_n.0 / n;
-        self.percussion_n += a * (self.sums_n.1 / n - self.percussion_n);
-        self.sums_n = (0.0, 0.0);
+        self.contact_n = self.sums_n[0] / n;
+        self.percussion_n += a * (self.sums_n[1] / n - self.percussion_n);
+        self.damper_mean_n = self.sums_n[2] / n;
+        self.sums_n = [0.0; 3];
     }
 
-    /// The tie's force on the drill end over the next interval \[N\] (positive into the rock):
-    /// `−k_t x_d − c_t (x_d − x_d,prev)/H` with the drill end at `x_d` \[m\] in the string's
-    /// frame, `(k_t, c_t)` \[N/m, N s/m\], `h` = H \[s\]; remembers `x_d`.
-    pub fn tie_force_n(&mut self, x_d: f64, (k_t, c_t): (f64, f64), h: f64) -> f64 {
-        let v = (x_d - self.drill_end_prev_m) / h;
-        self.drill_end_prev_m = x_d;
-        -k_t * x_d - c_t * v
+    /// The feed's load over the next interval \[N\] (resisting): the damper's mean force
+    /// and the hammer's mean reaction.
+    #[inline]
+    pub fn feed_force_n(&self) -> f64 {
+        self.damper_mean_n + self.percussion_n
     }
 }
 
@@ -270,7 +300,7 @@ pub struct HammerState {
 }
 
 /// Identifies [`DrillState::to_bytes`]' format.
-const FORMAT: &str = "tophammer-drill-state-2";
+const FORMAT: &str = "tophammer-drill-state-3";
 
 #[derive(Serialize, Deserialize)]
 struct Envelope<T> {

@@ -134,7 +134,7 @@ pub struct Stepper<S: StringModel, L: ContactLaw = RockContact> {
     /// `R`: the static flexibility of the truncated modes of the model in force, drill-end
     /// and bit-end displacements per unit drill-end and bit-end force \[m/N\].
     static_flex: [[f64; 2]; 2],
-    /// The drill end's unit response of the model in force (with a piston).
+    /// The drill end's unit response of the model in force (with a piston or a damper).
     drill_end: Option<DrillEnd<S::State>>,
 }
 
@@ -177,7 +177,8 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             end_step: u64::MAX,
             zero: base.zero_state(),
             static_flex: [[0.0; 2]; 2],
-            drill_end: drill.piston.as_ref().map(|_| DrillEnd::new(base.as_ref())),
+            drill_end: (drill.piston.is_some() || drill.damper.is_some())
+                .then(|| DrillEnd::new(base.as_ref())),
         })
         .map(|mut s| {
             s.static_flex = s.static_flexibility();
@@ -437,7 +438,7 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         let (mut f_rock, t_rock) = if plant.on_bottom {
             (
                 if drill.ground_fixed() {
-                    0.0 // set below from the tie
+                    0.0 // set below: the damper's mean
                 } else {
                     drill
                         .rock
@@ -453,12 +454,13 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         } else {
             (0.0, 0.0)
         };
-        let f_string = match tie_loads(drill, state) {
-            Some((f_tie, f_feed)) => {
-                f_rock = f_feed;
-                f_tie
-            }
-            None => f_rock,
+        // on a ground-fixed rock the damper carries the feed force to the string, step by
+        // step; the feed carries its mean and the hammer's reaction
+        let f_string = if drill.ground_fixed() {
+            f_rock = state.feed_load.feed_force_n();
+            0.0
+        } else {
+            f_rock
         };
         let fin = FeedInputs {
             valve_command: cmds.feed_valve,
@@ -863,13 +865,16 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             }
         }
         let old = state.string_inputs;
+        let damper = drill.damper.as_ref();
+        let f_d = damper.map_or(0.0, |_| state.feed_load.damper_n);
         let inputs = &mut state.string_inputs;
-        inputs.drill_axial_force_n = f_perc + f_rock;
+        inputs.drill_axial_force_n = f_perc + f_d + f_rock;
         inputs.bit_axial_force_n = self.bit.input(&state.bit, rock);
         let ts = (step + 1) as f64 * dt;
         let due = obs.string_row_due(ts);
         let mut n_obs = 2;
-        if blow {
+        let end_step = blow || damper.is_some();
+        if end_step {
             self.obs_rows[n_obs] = rows.xd;
             n_obs += 1;
         }
@@ -886,33 +891,27 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         let (obs_rows, out) = (&self.obs_rows[..n_obs], &mut self.obs[..n_obs]);
         self.string
             .step_observe(&mut state.string, inputs, obs_rows, out);
-        let mut piston_work = 0.0;
-        let mut moved = false;
-        if let (Some(p), Some(end), Some(h), true) = (
-            drill.piston.as_ref(),
-            self.drill_end.as_ref(),
-            state.piston.as_mut(),
-            blow,
-        ) {
-            let x_u_v = [out[2], out[0], out[1]];
+        let (mut piston_work, mut moved, mut f_damper) = (0.0, false, f_d);
+        if let Some(end) = self.drill_end.as_ref().filter(|_| end_step) {
+            let (p, h) = (drill.piston.as_ref(), state.piston.as_mut());
+            let piston = p.zip(h.map(|h| &mut h.piston)).filter(|_| blow);
+            let f_g = f_d + if piston.is_some() { f_perc } else { 0.0 };
+            let struck = piston.is_some();
+            let dmp = damper.map(|d| (d, state.feed_load.drill_end_m));
             let s = self.string.as_ref();
-            let hs = contact_step(
-                (p, end),
-                s,
-                &mut state.string,
-                inputs,
-                &mut h.piston,
-                f_perc,
-                x_u_v,
-            );
+            let x_u_v = [out[2], out[0], out[1]];
+            let hs = contact_step(end, piston, dmp, (s, &mut state.string, inputs), f_g, x_u_v);
             [out[2], out[0], out[1]] = hs.x_u_v;
-            moved = hs.force_n != f_perc;
-            f_perc = hs.force_n;
-            state.percussion_force_n = f_perc;
-            piston_work = hs.piston.work_out_j;
-            if !Piston::in_play(&h.piston) {
-                // the return stroke takes the piston
-                h.returned_j += p.energy_j(&h.piston);
+            moved = hs.force_n + hs.damper_n != f_g;
+            f_damper = hs.damper_n;
+            if let (true, Some(p), Some(h)) = (struck, p, state.piston.as_mut()) {
+                f_perc = hs.force_n;
+                state.percussion_force_n = f_perc;
+                piston_work = hs.piston.work_out_j;
+                if !Piston::in_play(&h.piston) {
+                    // the return stroke takes the piston
+                    h.returned_j += p.energy_j(&h.piston);
+                }
             }
         }
         // the frame where the step ends (moved with the feed in a ground-fixed rock)
@@ -954,9 +953,21 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             state.totals.end_blow();
         }
         let fb = cf.rock_force_n;
-        state.totals.rock_step(fb * state.bit.v, cf.tensile, dt);
         if drill.ground_fixed() {
-            state.feed_load.step(fb, f_perc);
+            // a displacement law: the trapezoid in the bit's displacement
+            let fu = (fb, state.bit.u);
+            state.totals.rock_step_in_u(fu, cf.tensile, dt);
+        } else {
+            state.totals.rock_step(fb * state.bit.v, cf.tensile, dt);
+        }
+        if damper.is_some() {
+            // the damper's work on the shank, F_d Δx_d (the feed's work on the string)
+            let fl = &mut state.feed_load;
+            let w = f_damper * (out[2] - fl.drill_end_m);
+            fl.damper_work_j -= w;
+            state.totals.feed_work_j += w;
+            (fl.drill_end_m, fl.damper_n) = (out[2], f_damper);
+            fl.step(fb, f_perc, f_damper);
         }
         self.fast[..n].copy_from_slice(&out[i_rec..i_rec + n]);
         self.fast[n] = fb;
@@ -1025,25 +1036,6 @@ impl<St: Clone, L: ContactLaw, O: Observer> SpanVisitor for QuietVisitor<'_, St,
         }
         Ok(())
     }
-}
-
-/// On a ground-fixed rock (`None` otherwise), the drill end's force besides the percussion and
-/// the feed's load over the next interval \[N\]: the drill end is tied to the feed's frame
-/// (the rock-drill body and damper, not modelled, as a spring and damper held over the
-/// interval); the feed carries the tie's force and the hammer's mean reaction.
-fn tie_loads<S: StringModel, L: ContactLaw>(
-    drill: &Drill<S, L>,
-    state: &mut StateOf<S, L>,
-) -> Option<(f64, f64)> {
-    if !drill.ground_fixed() {
-        return None;
-    }
-    let p = &drill.rock.params;
-    let tie = (p.feed_tie_stiffness_n_per_m, p.feed_tie_damping_n_s_per_m);
-    let h = drill.coupling.exchange_period_s;
-    let x_d = state.totals.drill_end_m;
-    let f = state.feed_load.tie_force_n(x_d, tie, h);
-    Some((f, f + state.feed_load.percussion_n))
 }
 
 /// `Δu^T R Δu / 2` \[J\]: the static correction's loss when the inputs change from `old` to
