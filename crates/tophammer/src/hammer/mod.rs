@@ -50,6 +50,23 @@
 //! within a step (zero once in contact; reported as the contact loss, so the energy balance
 //! closes to rounding). The piston is in play for `contact_window_s` after it strikes; the
 //! return stroke then takes it and its energy counts as returned.
+//!
+//! # Body and damper
+//!
+//! Under `rock.penetration = "indentation"` the feed force reaches the shank through the
+//! rock-drill body (the feed's moving mass; the string's frame moves with it) and a damper
+//! ([`Damper`]): with `δ = −x_d` its compression,
+//!
+//! ```text
+//! F_d = max(0, k_d δ + c_d δ̇)            δ > 0          (the damper pushes the shank)
+//! F_d = 0                                −s_g ≤ δ ≤ 0    (free travel)
+//! F_d = min(0, k_d (δ + s_g) + c_d δ̇)    δ < −s_g       (the front stop holds it back)
+//! ```
+//!
+//! solved at each step's end with the piston's contact ([`end_forces`]): on the damper or the
+//! stop `F_d = B − K x_e` with `K = k_d + c_d/dt`, so the piston sees a drill end of response
+//! `g_x/(1 + g_x K)`. A compressive wave returning to the shank reflects
+//! `(c_d − Z)/(c_d + Z)` of its force from the dashpot (docs/model/hammer.md).
 
 mod damper;
 mod drill_end;
