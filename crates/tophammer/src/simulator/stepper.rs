@@ -270,7 +270,8 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
     /// The quiet-span tables of the model in force, if quiet spans are on for `drill`.
     fn held_tables(&self, drill: &Drill<S, L>) -> Option<S::Held> {
         let n_held = self.n_sub.min(HELD_STEPS_MAX) as usize;
-        if !(drill.held_steps && self.bit.law().is_linear()) {
+        // the damper is solved at every step (a linear law of a user's on a ground-fixed rock)
+        if !(drill.held_steps && self.bit.law().is_linear() && drill.damper.is_none()) {
             return None;
         }
         let mut rows = vec![self.rows.ub, self.rows.vb];
