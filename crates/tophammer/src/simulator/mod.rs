@@ -659,11 +659,12 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
     }
 
     /// Gauge 0's per-blow wave windows (`stress_wave.rs`), with the drill-end echo removed
-    /// where the drill end is free after the pulse (the prescribed percussion force, no
-    /// piston) and the string's waves are the continuous rod's.
+    /// where the drill end is free after the pulse (the prescribed percussion force: no
+    /// piston, no damper) and the string's waves are the continuous rod's.
     pub fn blow_windows(&self) -> Option<BlowWindows> {
         let w = BlowWindows::for_gauge(&self.string_params, 0)?;
-        let echo_free = self.piston.is_none() && self.string.continuous_waves();
+        let free_end = self.piston.is_none() && self.damper.is_none();
+        let echo_free = free_end && self.string.continuous_waves();
         Some(if echo_free { w.with_echo_removal() } else { w })
     }
 
