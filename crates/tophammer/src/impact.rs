@@ -425,8 +425,7 @@ impl ImpactString for WaveString {
         o.map(|o| (o.name.clone(), o.unit.clone())).collect()
     }
     fn stored_energy_j(&self, state: &WaveState, _inputs: &StringInputs) -> f64 {
-        let (kinetic, strain) = self.energy(state);
-        kinetic + strain
+        WaveString::stored_energy_j(self, state)
     }
     fn string_params(&self) -> &DrillStringParams {
         self.params()

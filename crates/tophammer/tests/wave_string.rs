@@ -215,17 +215,20 @@ fn a_spring_end_turns_a_step_wave_from_free_to_rigid_reflection() {
     );
 }
 
-/// Work of the drill-end force = energy in the string (kinetic, strain, rock spring) + work
-/// of the rock's damper, for the default impact pulse on the paper's rod, bit and boundary.
-#[test]
-fn energy_balance_of_a_blow_closes_to_a_thousandth() {
-    let s = string(
-        SegmentParams::paper_rod(),
-        SegmentParams::paper_bit(),
-        300e6,
-        4.63e6,
-        &[1.55],
-    );
+/// The paper's rod, bit and boundary (`k` 300 MN/m, `d` 4.63 MN s/m), with `rayleigh`.
+fn paper_string(rayleigh: tophammer::drill_string::RayleighParams) -> WaveString {
+    let rod = SegmentParams::paper_rod();
+    let mut p = string(rod, SegmentParams::paper_bit(), 300e6, 4.63e6, &[1.55])
+        .params()
+        .clone();
+    p.rayleigh = rayleigh;
+    WaveString::new(&p).unwrap()
+}
+
+/// The default impact pulse for 3 ms on `s`: after each step, the drill-end force's work and
+/// the rock damper's (from the step's mean velocity; the bit's velocity varies by
+/// k dt/(Z + d) = 6e-5 of itself over a step) so far \[J\], and the state.
+fn blow(s: &WaveString, mut after: impl FnMut(f64, f64, &tophammer::drill_string::WaveState)) {
     let pulse = PulseSpec::default();
     let dt = s.dt();
     let (i_x, i_u) = (
@@ -233,8 +236,7 @@ fn energy_balance_of_a_blow_closes_to_a_thousandth() {
         s.output_index("string.bit.displacement").unwrap(),
     );
     let mut st = s.zero_state();
-    let (mut w_in, mut w_damper) = (0.0, 0.0);
-    let (mut x_prev, mut u_prev) = (0.0, 0.0);
+    let (mut w_in, mut w_damper, mut x_prev, mut u_prev) = (0.0, 0.0, 0.0, 0.0);
     for k in 0..3000 {
         let u = StringInputs {
             drill_axial_force_n: pulse.force((k as f64 + 0.5) * dt),
@@ -243,18 +245,56 @@ fn energy_balance_of_a_blow_closes_to_a_thousandth() {
         s.step(&mut st, &u);
         let (x, ub) = (s.output(&st, &u, i_x), s.output(&st, &u, i_u));
         w_in += u.drill_axial_force_n * (x - x_prev);
-        // the damper's work with the step's mean velocity (the bit's velocity varies by
-        // k dt/(Z + d) = 6e-5 of itself over a step)
         let v = (ub - u_prev) / dt;
         w_damper += 4.63e6 * v * v * dt;
         (x_prev, u_prev) = (x, ub);
+        after(w_in, w_damper, &st);
     }
-    let (kin, pot) = s.energy(&st);
-    let out = kin + pot + w_damper;
+}
+
+/// Work of the drill-end force = energy in the string (kinetic, strain, rock spring) + work
+/// of the rock's damper, for the default impact pulse on the paper's rod, bit and boundary.
+#[test]
+fn energy_balance_of_a_blow_closes_to_a_thousandth() {
+    let s = paper_string(no_damping());
+    let (mut w_in, mut out) = (0.0, 0.0);
+    blow(&s, |w, damper, st| {
+        (w_in, out) = (w, s.stored_energy_j(st) + damper);
+    });
     // the 0.1 %: the damper's work from mean velocities and the cells' means of the
     // reflection are second order in k dt/(Z + d) = 6e-5
     assert_close("energy balance [J]", out, w_in, 1e-3 * w_in);
     assert!(w_in > 100.0, "blow energy {w_in} J, expected about 300 J");
+}
+
+/// The damped string (Table I's Rayleigh damping as loss filters) under the default impact
+/// pulse: what the work done leaves after the rock's damper and the stored energy (the cells
+/// not yet fed to a filter, and the filters' storage) is the dissipation, which may never
+/// fall: the filters are passive and their storage satisfies the dissipation inequality
+/// (`wave_loss.rs`).
+#[test]
+fn the_damped_string_dissipation_never_falls_step_by_step() {
+    let s = paper_string(tophammer::drill_string::RayleighParams::default());
+    let (mut w_in, mut peak, mut worst_fall) = (0.0, 0.0_f64, 0.0_f64);
+    blow(&s, |w, damper, st| {
+        let d = w - damper - s.stored_energy_j(st);
+        worst_fall = worst_fall.max(peak - d);
+        peak = peak.max(d);
+        w_in = w;
+    });
+    eprintln!("dissipated {peak:.6e} J of {w_in:.6e} J; worst fall {worst_fall:e} J");
+    // round-off of sums over 1300 cells and the filters' storage (measured 4e-13 J of
+    // 290 J); the damper's work from the step's mean velocity errs by its variance within
+    // the step, (k dt/(Z + d))^2/12 = 3e-10 of it, and only upward: 1e-11 of the work
+    assert!(
+        worst_fall <= 1e-11 * w_in,
+        "dissipation fell by {worst_fall:e} J in a step, expected none (tolerance {:e} J)",
+        1e-11 * w_in
+    );
+    assert!(
+        peak > 0.05 * w_in,
+        "dissipated {peak:e} J of {w_in:e} J: Table I's damping must take a part"
+    );
 }
 
 /// The implicit bit law corrects a step by `delta z_1`, `z_1` the one-step response to a unit

@@ -79,6 +79,15 @@ pub trait StringModel: Clone + Send + Sync + Sized + 'static {
     fn stored_energy_j(&self, _state: &Self::State, _inputs: &StringInputs) -> Option<f64> {
         None
     }
+    /// The rock's work over the last step \[J\] from the rock force `f` \[N\] and the bit
+    /// velocity `v` \[m/s\] at its end and the power `p_last` \[W\] at its start, and the
+    /// power to pass as `p_last` to the next step. The default is the trapezoid, second order
+    /// for a bit velocity continuous in time (the FE string's).
+    #[inline]
+    fn rock_work_step(&self, f: f64, v: f64, p_last: f64) -> (f64, f64) {
+        let p = f * v;
+        (0.5 * (p + p_last) * self.dt(), p)
+    }
     /// The bit-rock boundary built into the model.
     fn boundary(&self) -> &BoundaryParams;
     /// The same model with another boundary (the kept mode shapes projected anew).

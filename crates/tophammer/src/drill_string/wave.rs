@@ -184,6 +184,10 @@ struct BitCoefficients {
     /// dt phi1(-lambda dt), dt phi2(-lambda dt).
     step_gain: f64,
     mean_gain: f64,
+    /// g1 and g2 - g1 of [`WaveString`]'s `rock_work_step`: the step's mean velocity and
+    /// its mean square over those at the step's end.
+    mean_v_gain: f64,
+    work_v2_gain: f64,
 }
 
 impl BitCoefficients {
@@ -192,12 +196,15 @@ impl BitCoefficients {
         let inv_zd = 1.0 / (z + d);
         let x = k * inv_zd * dt;
         let (p1, p2) = phi12(x);
+        let g = |y: f64| if y == 0.0 { 1.0 } else { y.exp_m1() / y };
         Self {
             k,
             d,
             inv_zd,
             step_gain: dt * p1,
             mean_gain: dt * p2,
+            mean_v_gain: g(x),
+            work_v2_gain: g(2.0 * x) - g(x),
         }
     }
 }
@@ -597,23 +604,25 @@ impl WaveString {
         }
     }
 
-    /// Kinetic and strain energy in the string, the rock spring's included \[J\]: per cell of
-    /// length `c dt` holding the waves `a`, `b`, `(b - a)^2 dt/(2 Z)` and `(a + b)^2 dt/(2 Z)`.
-    pub fn energy(&self, state: &WaveState) -> (f64, f64) {
-        let (mut kinetic, mut strain) = (0.0, 0.0);
+    /// The energy the string holds \[J\], the rock spring's included: per direction and
+    /// segment the waves in the cells not yet fed to the exit filter, `x^2 dt/Z` each (a
+    /// cell's kinetic plus strain energy is `(a^2 + b^2) dt/Z`), and what the filter holds,
+    /// `s^T P s dt/Z` (docs/model/wave.md, "Energy"). Undamped, the waves in every cell.
+    /// `O(cells)`: for balances at coarse intervals.
+    pub fn stored_energy_j(&self, state: &WaveState) -> f64 {
+        let mut e = 0.5 * self.bit.k * state.u_bit * state.u_bit;
         for s in &self.segments {
-            let n = s.steps - 1;
-            for c in 0..s.steps {
-                let a = state.waves[s.right(state.step, c)];
-                let b = state.waves[s.left(state.step, n - c)];
-                kinetic += (b - a).powi(2) * self.dt / (2.0 * s.impedance);
-                strain += (a + b).powi(2) * self.dt / (2.0 * s.impedance);
+            let fed = s.exit.first.min(0).unsigned_abs();
+            let n = s.exit.state_len();
+            for dir in 0..2 {
+                let cells: f64 = (0..s.steps - fed)
+                    .map(|age| s.read(&state.waves, state.step, dir, age).powi(2))
+                    .sum();
+                let f = &state.filters[s.exit_state[dir]..s.exit_state[dir] + n];
+                e += (cells + s.exit.stored(f)) * self.dt / s.impedance;
             }
         }
-        (
-            kinetic,
-            strain + 0.5 * self.bit.k * state.u_bit * state.u_bit,
-        )
+        e
     }
 
     /// The boundary values this model was built with.
@@ -672,6 +681,27 @@ impl StringModel for WaveString {
     }
     fn add_scaled(&self, state: &mut WaveState, other: &WaveState, delta: f64) {
         WaveString::add_scaled(self, state, other, delta)
+    }
+    /// The rock's work over the step, exact for the wave string: the bit velocity jumps at
+    /// each step's start (the arriving wave is held over a step), then decays as
+    /// `e^(-lambda t)` (`lambda = k/(Z + d)`) while `u_b` follows, so with `v` its value at
+    /// the step's end, the force `f` there and the model's `k`, `d` within the step (the rest
+    /// of the rock force is the bit force held over the step):
+    /// ```text
+    /// du = v dt g1,  int v^2 = v^2 dt g2,   g1 = (e^(lambda dt) - 1)/(lambda dt),  g2 = (e^(2 lambda dt) - 1)/(2 lambda dt)
+    /// W = f du - k du^2/2 + d v^2 dt (g2 - g1)         (= k (u1^2 - u0^2)/2 + d int v^2 on the linear law)
+    /// ```
+    /// The trapezoid would lag half a step (`P dt/2`, 0.02 J at a blow's peak) and add
+    /// `k dt/(2 d)` of the damper's work (3e-5 on Table I's boundary).
+    #[inline]
+    fn rock_work_step(&self, f: f64, v: f64, _p_last: f64) -> (f64, f64) {
+        let b = &self.bit;
+        let du = v * self.dt * b.mean_v_gain;
+        let w = f * du - 0.5 * b.k * du * du + b.d * v * v * self.dt * b.work_v2_gain;
+        (w, f * v)
+    }
+    fn stored_energy_j(&self, state: &WaveState, _inputs: &StringInputs) -> Option<f64> {
+        Some(WaveString::stored_energy_j(self, state))
     }
     fn boundary(&self) -> &BoundaryParams {
         WaveString::boundary(self)

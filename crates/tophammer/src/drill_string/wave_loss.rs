@@ -43,6 +43,30 @@
 //! [`FIT_TOL`] of the FIR's from 0 to [`FIT_BAND_HZ`] and within ten times that to the Nyquist
 //! frequency, with every pole inside the unit circle. A step then costs about `3 r`
 //! multiply-adds whatever the length (the paper's rod: `r` about 16).
+//!
+//! # Energy
+//!
+//! A wave `z` entering the filter carries `z^2 dt/Z` per step, the output `y` takes
+//! `y^2 dt/Z` away; the filter is passive (`|H| <= 1`: it only dissipates) and holds a
+//! quadratic energy `E(s) = s^T P s` (times `dt/Z`) satisfying the dissipation inequality at
+//! every step, whatever the input:
+//!
+//! ```text
+//! E(s[k+1]) - E(s[k]) <= z[k]^2 - y[k]^2        (the step's dissipation, >= 0)
+//! ```
+//!
+//! `P` is the available storage (the most energy the filter's state can give back), the
+//! limit of the value iteration of the bounded-real Riccati equation from `P = 0`:
+//!
+//! ```text
+//! P <- A^T P A + C^T C + L^T L / R,   L = B^T P A + D C,   R = 1 - D^2 - B^T P B > 0
+//! ```
+//!
+//! (`A` the poles' rotations, `B` their unit inputs, `C` the gains, `D` the direct term, in
+//! the real coordinates of the state). The fit can leave the gain above 1 by its error
+//! (1e-7 near 0 Hz, where `|H_l|` falls from 1 as `beta w^2 l/(2c)`): such a filter is scaled
+//! down by its peak gain (on a grid of 10 Hz to 10 kHz and 1 kHz above) and a margin of 1e-9
+//! (grown a hundredfold while the iteration fails), well within the fit's error.
 
 use faer::{c64, Mat};
 
@@ -62,6 +86,10 @@ pub const FIT_TOL: f64 = 1e-6;
 pub const FIT_TOL_SHORT: f64 = 1e-3;
 /// The band the recursive filter is fitted over \[Hz\]: the pulse's (issue 20: to 50 kHz).
 pub const FIT_BAND_HZ: f64 = 50e3;
+/// The filter's peak gain is brought this far below 1 (module doc, "Energy").
+const PASSIVE_MARGIN: f64 = 1e-9;
+/// Iterations of the storage's value iteration at most.
+const STORAGE_ITERATIONS: usize = 200_000;
 
 /// An FIR filter on a wave's history: `sum_j taps[j - first] x[age + j]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -178,6 +206,10 @@ pub struct LossFilter {
     /// Re and Im of the gains (rho_i, doubled for a pair; Im(rho) taken with a minus sign).
     gain_re: Vec<f64>,
     gain_im: Vec<f64>,
+    /// P: the storage function's matrix (row-major, `state_len` square): the energy the
+    /// filter holds is `s^T P s` in the input's units squared times steps (module doc,
+    /// "Energy").
+    storage: Vec<f64>,
 }
 
 impl LossFilter {
@@ -194,6 +226,7 @@ impl LossFilter {
             pole_im: Vec::new(),
             gain_re: Vec::new(),
             gain_im: Vec::new(),
+            storage: Vec::new(),
         }
     }
 
@@ -203,7 +236,7 @@ impl LossFilter {
     pub fn fit(kernel: &LossKernel, dt: f64) -> Result<Self, ModelError> {
         let g = &kernel.taps;
         if g.len() == 1 {
-            return Ok(Self::direct_only(kernel.first, g[0]));
+            return Self::direct_only(kernel.first, g[0]).passive(dt);
         }
         let era = Realisation::new(g)?;
         let mut best: Option<(f64, LossFilter)> = None;
@@ -213,7 +246,7 @@ impl LossFilter {
             };
             let e = f.error_against(kernel, dt);
             if e <= FIT_TOL {
-                return Ok(f);
+                return f.passive(dt);
             }
             if best.as_ref().is_none_or(|b| e < b.0) {
                 best = Some((e, f));
@@ -224,7 +257,7 @@ impl LossFilter {
         let worst = best.as_ref().map_or(f64::INFINITY, |b| b.0);
         if let Some((e, f)) = best {
             if e <= FIT_TOL_SHORT {
-                return Ok(f);
+                return f.passive(dt);
             }
         }
         Err(ModelError::Numerical {
@@ -255,6 +288,132 @@ impl LossFilter {
                 weight * (self.response(w, dt) - kernel.response(w, dt)).norm()
             })
             .fold(0.0, f64::max)
+    }
+
+    /// The filter made passive and given its storage (module doc, "Energy"): scaled down
+    /// where the fit left its gain above 1 (by that excess and a margin), then the storage
+    /// matrix by value iteration; the margin grows if the iteration fails.
+    fn passive(self, dt: f64) -> Result<Self, ModelError> {
+        let peak = self.peak_gain(dt);
+        // as fitted if its gain is at most 1 (the identity: exactly), else scaled
+        let mut margin = if peak <= 1.0 { 0.0 } else { PASSIVE_MARGIN };
+        for _ in 0..4 {
+            let mut f = self.scaled(((1.0 - margin) / peak).min(1.0));
+            if let Some(p) = f.available_storage() {
+                f.storage = p;
+                return Ok(f);
+            }
+            margin = (margin * 100.0).max(PASSIVE_MARGIN);
+        }
+        Err(ModelError::Numerical {
+            what: "storage of the loss filter (drill_string.rayleigh)".into(),
+            detail: format!(
+                "no storage function within a gain margin of {margin:e} (peak gain {peak}): \
+                 the recursive filter is not passive"
+            ),
+        })
+    }
+
+    /// The largest `|H|` on a grid: every 10 Hz to 10 kHz (where `|H_l|` falls from 1 by
+    /// less than the fit's error), every 1 kHz above to the Nyquist frequency.
+    fn peak_gain(&self, dt: f64) -> f64 {
+        let nyquist = 0.5 / dt;
+        let low = (0..=1000).map(|i| i as f64 * 10.0);
+        let high = (11..=(nyquist / 1e3) as usize).map(|i| i as f64 * 1e3);
+        low.chain(high)
+            .map(|f| self.response(2.0 * std::f64::consts::PI * f, dt).norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// The filter times `k` (its direct term and gains).
+    fn scaled(&self, k: f64) -> Self {
+        let mut f = self.clone();
+        f.direct *= k;
+        f.gain_re.iter_mut().for_each(|g| *g *= k);
+        f.gain_im.iter_mut().for_each(|g| *g *= k);
+        f
+    }
+
+    /// The available storage `P` (module doc, "Energy") by value iteration from 0, or `None`
+    /// if it does not converge (the filter is not passive, or barely).
+    fn available_storage(&self) -> Option<Vec<f64>> {
+        let n = self.state_len();
+        let p = n / 2;
+        if n == 0 {
+            return (self.direct.abs() <= 1.0).then(Vec::new);
+        }
+        // x -> A x in place on a row or column: the 2 x 2 rotation-scaling of each pole
+        let (a, b) = (&self.pole_re, &self.pole_im);
+        let c: Vec<f64> = self.gain_re.iter().chain(&self.gain_im).copied().collect();
+        let d = self.direct;
+        let mut pm = vec![0.0; n * n];
+        let mut pa = vec![0.0; n * n];
+        let mut next = vec![0.0; n * n];
+        let mut l = vec![0.0; n];
+        for _ in 0..STORAGE_ITERATIONS {
+            // PA: columns re_j, im_j of P A
+            for r in 0..n {
+                let row = &pm[r * n..(r + 1) * n];
+                for j in 0..p {
+                    let (x, y) = (row[j], row[p + j]);
+                    pa[r * n + j] = x * a[j] + y * b[j];
+                    pa[r * n + p + j] = y * a[j] - x * b[j];
+                }
+            }
+            // L = B^T P A + D C, B^T P B, R
+            let mut bpb = 0.0;
+            for (col, lc) in l.iter_mut().enumerate() {
+                *lc = d * c[col] + (0..p).map(|i| pa[i * n + col]).sum::<f64>();
+            }
+            for i in 0..p {
+                bpb += (0..p).map(|j| pm[i * n + j]).sum::<f64>();
+            }
+            let rr = 1.0 - d * d - bpb;
+            if rr.is_nan() || rr <= 0.0 {
+                return None;
+            }
+            // next = A^T (P A) + C^T C + L^T L / R
+            let mut change: f64 = 0.0;
+            let mut size: f64 = 0.0;
+            for col in 0..n {
+                for j in 0..p {
+                    let (x, y) = (pa[j * n + col], pa[(p + j) * n + col]);
+                    next[j * n + col] = a[j] * x + b[j] * y;
+                    next[(p + j) * n + col] = a[j] * y - b[j] * x;
+                }
+            }
+            for r in 0..n {
+                for col in 0..n {
+                    let v = next[r * n + col] + c[r] * c[col] + l[r] * l[col] / rr;
+                    next[r * n + col] = v;
+                }
+            }
+            for r in 0..n {
+                for col in 0..n {
+                    let v = 0.5 * (next[r * n + col] + next[col * n + r]);
+                    change = change.max((v - pm[r * n + col]).abs());
+                    size = size.max(v.abs());
+                    pa[r * n + col] = v;
+                }
+            }
+            std::mem::swap(&mut pm, &mut pa);
+            if !size.is_finite() {
+                return None;
+            }
+            if change <= 1e-15 * size {
+                return Some(pm);
+            }
+        }
+        None
+    }
+
+    /// The energy the filter holds in the state `s`, `s^T P s` (module doc, "Energy"), in the
+    /// input's units squared times steps.
+    pub fn stored(&self, s: &[f64]) -> f64 {
+        let n = self.state_len();
+        (0..n)
+            .map(|r| s[r] * (0..n).map(|c| self.storage[r * n + c] * s[c]).sum::<f64>())
+            .sum()
     }
 
     /// The order `r`: the number of poles, a conjugate pair counting two.
@@ -511,5 +670,90 @@ mod tests {
                 f.response(w, dt)
             );
         }
+    }
+
+    /// The rod's filter (3.1 m, Table I) and a seeded input: a smooth pulse, then noise.
+    fn rod_filter_and_input() -> (LossFilter, Vec<f64>) {
+        let (alpha, beta, c, dt) = TABLE_I;
+        let k = LossKernel::fit(alpha, beta, c, (3.1, false), dt, 10_000);
+        let f = LossFilter::fit(&k, dt).unwrap();
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let z = (0..4000)
+            .map(|j| {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                let noise = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                let pulse = (std::f64::consts::PI * j as f64 / 100.0).sin().powi(4);
+                if j < 100 {
+                    pulse
+                } else if (1000..2000).contains(&j) {
+                    noise
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        (f, z)
+    }
+
+    #[test]
+    fn the_filter_dissipates_at_every_step_what_its_storage_does_not_hold() {
+        // the dissipation inequality z^2 - y^2 >= E(s') - E(s) step by step, for a pulse and
+        // for noise (every frequency); round-off of sums of some 30^2 products of the state:
+        // 1e-12 of the input's energy
+        let (f, z) = rod_filter_and_input();
+        let mut s = vec![0.0; f.state_len()];
+        let total: f64 = z.iter().map(|z| z * z).sum();
+        let mut worst = f64::INFINITY;
+        for &zk in &z {
+            let (y, e0) = (f.output(zk, &s), f.stored(&s));
+            f.advance(zk, &mut s);
+            worst = worst.min(zk * zk - y * y - (f.stored(&s) - e0));
+        }
+        assert!(
+            worst >= -1e-12 * total,
+            "rod's loss filter: least dissipation in a step {worst:e}, expected >= 0 \
+             (tolerance {:e})",
+            1e-12 * total
+        );
+    }
+
+    #[test]
+    fn a_pulse_loses_the_energy_parseval_gives_over_the_rod() {
+        // sum z^2 - sum y^2 = (1/pi) int_0^pi (1 - |H_l|^2) |Z|^2 dw (Parseval) for the
+        // continuous rod's H_l, 4096 frequencies (Z of a 100-step pulse is smooth); the
+        // recursive filter's |H| is within 1e-6 of |H_l|: 2e-6 of the pulse's energy, so
+        // 1e-5 of the pulse's energy
+        let (f, z) = rod_filter_and_input();
+        let (alpha, beta, c, dt) = TABLE_I;
+        let z = &z[..100];
+        let mut s = vec![0.0; f.state_len()];
+        let mut out = 0.0;
+        for j in 0..3000 {
+            let zk = z.get(j).copied().unwrap_or(0.0);
+            out += f.output(zk, &s).powi(2);
+            f.advance(zk, &mut s);
+        }
+        let e_in: f64 = z.iter().map(|z| z * z).sum();
+        let n = 4096;
+        let lost_closed: f64 = (0..n)
+            .map(|m| {
+                let w = std::f64::consts::PI * (m as f64 + 0.5) / n as f64;
+                let zw = z.iter().enumerate().fold(c64::new(0.0, 0.0), |a, (j, z)| {
+                    a + c64::new(0.0, -w * j as f64).exp() * *z
+                });
+                let h = LossKernel::continuous(alpha, beta, c, 3.1, w / dt, false);
+                (1.0 - h.norm_sqr()) * zw.norm_sqr()
+            })
+            .sum::<f64>()
+            / n as f64;
+        let lost = e_in - out;
+        assert!(
+            (lost - lost_closed).abs() <= 1e-5 * e_in && lost > 0.01 * e_in,
+            "energy a smooth 100 us pulse loses over 3.1 m: {lost:e} (of {e_in:e}), \
+             Parseval {lost_closed:e}, tolerance {:e}",
+            1e-5 * e_in
+        );
     }
 }

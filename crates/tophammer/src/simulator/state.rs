@@ -144,6 +144,17 @@ impl RunTotals {
         self.rock_work_j += 0.5 * (p + self.rock_power_last_w) * dt;
         self.rock_power_last_w = p;
     }
+
+    /// [`RunTotals::rock_step`] with the step's rock work `w` \[J\] and the power at its end
+    /// `p` \[W\] given (`StringModel::rock_work_step`: the wave string's rule).
+    #[inline]
+    pub fn rock_step_with(&mut self, (w, p): (f64, f64), tensile: bool, dt: f64) {
+        if tensile {
+            self.poor_contact_time_s += dt;
+        }
+        self.rock_work_j += w;
+        self.rock_power_last_w = p;
+    }
 }
 
 /// The complete state of a coupled run: `Clone` (a run can be forked from a warmed-up state)

@@ -954,7 +954,9 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             state.totals.end_blow();
         }
         let fb = cf.rock_force_n;
-        state.totals.rock_step(fb * state.bit.v, cf.tensile, dt);
+        let last = state.totals.rock_power_last_w;
+        let w = self.string.rock_work_step(fb, state.bit.v, last);
+        state.totals.rock_step_with(w, cf.tensile, dt);
         if drill.ground_fixed() {
             state.feed_load.step(fb, f_perc);
         }
