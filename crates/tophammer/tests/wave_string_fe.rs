@@ -23,18 +23,11 @@ const BIT_STEPS: f64 = 29.0;
 fn params(n_rod: usize, damped: bool) -> DrillStringParams {
     let rod = SegmentParams::paper_rod();
     let cdt = rod.wave_speed() * 1e-6;
-    let n_bit = n_rod * 4 / 90;
+    let (rod, bit) = support::segments_on_grid(n_rod, cdt, (ROD_STEPS, BIT_STEPS));
+    let n_bit = bit.n_elements;
     DrillStringParams {
-        rod: SegmentParams {
-            length_m: ROD_STEPS * cdt,
-            n_elements: n_rod,
-            ..rod
-        },
-        bit: SegmentParams {
-            length_m: BIT_STEPS * cdt,
-            n_elements: n_bit,
-            ..SegmentParams::paper_bit()
-        },
+        rod,
+        bit,
         boundary: BoundaryParams::default(),
         rayleigh: if damped {
             RayleighParams::default()

@@ -79,3 +79,24 @@ pub fn uniform_rod(k: f64, d: f64) -> DrillStringModel {
     };
     DrillStringModel::new(&p).unwrap()
 }
+
+/// The paper's rod and bit with lengths of `steps` (rod, bit) cells of `cdt` \[m\] (a wave
+/// grid's: nothing rounded), `n_rod` rod elements and the bit's in proportion (4 per 90).
+pub fn segments_on_grid(
+    n_rod: usize,
+    cdt: f64,
+    steps: (f64, f64),
+) -> (SegmentParams, SegmentParams) {
+    let n_bit = n_rod * 4 / 90;
+    let rod = SegmentParams {
+        length_m: steps.0 * cdt,
+        n_elements: n_rod,
+        ..SegmentParams::paper_rod()
+    };
+    let bit = SegmentParams {
+        length_m: steps.1 * cdt,
+        n_elements: n_bit,
+        ..SegmentParams::paper_bit()
+    };
+    (rod, bit)
+}

@@ -31,6 +31,7 @@ pub mod model;
 pub mod params;
 pub mod reduced;
 pub mod wave;
+mod wave_line;
 pub mod wave_loss;
 
 pub use assembly::{AssembledString, FamilyMatrices, Mesh};
@@ -43,6 +44,7 @@ pub use params::{
 };
 pub use reduced::{EnergyTerms, HeldSteps, OutputDef, ReducedString, StringInputs, StringState};
 pub use wave::{WaveSegment, WaveState, WaveString};
+pub use wave_line::{EndState, WaveFamily};
 
 use crate::error::ModelError;
 
