@@ -5,7 +5,9 @@
 //! Run: `cargo bench -p tophammer --bench wave`. Both models with Table I's damping (the wave
 //! string's recursive loss filters: order 14 at each rod end). For the coupled runs divan's
 //! throughput in `Mitem/s` (one item per simulated microsecond) is the real-time factor; one
-//! core.
+//! core. Before divan's table the bench prints, for docs/performance.md, one coupled run of
+//! each model in turn (three rounds, the best of each): its wall time, real-time factor, and
+//! the wave string's factor over the FE string's (a ratio, fair on a shared machine).
 
 use std::path::PathBuf;
 
@@ -18,7 +20,37 @@ use tophammer::scenario::Scenario;
 use tophammer::simulator::Drill;
 
 fn main() {
+    print_real_time_factors();
     divan::main();
+}
+
+/// One coupled run of each model per round, three rounds: the best wall time of each, its
+/// real-time factor and the ratio, printed.
+fn print_real_time_factors() {
+    let (wave, fe) = (paper("wave"), paper("fe_modal"));
+    let (wave_drill, fe_drill) = (
+        wave.wave_drill().expect("wave drill"),
+        fe.drill().expect("drill"),
+    );
+    let (mut t_wave, mut t_fe) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        t_wave = t_wave.min(timed_run(&wave, &wave_drill));
+        t_fe = t_fe.min(timed_run(&fe, &fe_drill));
+    }
+    let (rtf_wave, rtf_fe) = (SIMULATED_S / t_wave, SIMULATED_S / t_fe);
+    println!(
+        "coupled paper scenario, {SIMULATED_S} s simulated, gauge at 1 MHz, NPZ, one core, best \
+         of 3:\n  wave string: {t_wave:.3} s wall, {rtf_wave:.3} x real time\n  FE string:   \
+         {t_fe:.3} s wall, {rtf_fe:.3} x real time\n  wave / FE:   {:.3}",
+        rtf_wave / rtf_fe
+    );
+}
+
+/// The wall time of one coupled run of `sc` on `drill` \[s\].
+fn timed_run<S: StringModel>(sc: &Scenario, drill: &Drill<S>) -> f64 {
+    let start = std::time::Instant::now();
+    black_box(coupled_run(sc, drill));
+    start.elapsed().as_secs_f64()
 }
 
 /// Rod lengths of the per-step benchmarks [m].
@@ -102,8 +134,11 @@ fn paper(model: &str) -> Scenario {
     Scenario::load(&path, &sets).expect("paper scenario")
 }
 
-/// The coupled paper scenario on `drill`, NPZ streamed into a fresh folder.
-fn run_bench<S: StringModel>(bencher: Bencher, sc: &Scenario, drill: &Drill<S>) {
+/// The coupled paper scenario on `drill`, NPZ streamed into a fresh folder (removed after).
+fn coupled_run<S: StringModel>(
+    sc: &Scenario,
+    drill: &Drill<S>,
+) -> tophammer::simulator::DrillSummary {
     let out = std::env::temp_dir().join(format!("tophammer-bench-wave-{}", std::process::id()));
     let formats = OutputFormats {
         csv: false,
@@ -111,20 +146,23 @@ fn run_bench<S: StringModel>(bencher: Bencher, sc: &Scenario, drill: &Drill<S>) 
         mat: false,
         svg: false,
     };
+    let mut dir = ResultsDir::create_with(&out, true, formats).expect("results");
+    let mut state = drill.initial_state().expect("state");
+    let sum = drill
+        .run(&mut state, &sc.drilling, dir.recorder(), None, |_| {})
+        .expect("run");
+    dir.finish(tophammer::record::RunStatus::Complete)
+        .expect("finish");
+    let _ = std::fs::remove_dir_all(&out);
+    sum
+}
+
+/// The coupled run under divan, one item per simulated microsecond.
+fn run_bench<S: StringModel>(bencher: Bencher, sc: &Scenario, drill: &Drill<S>) {
     let steps = (SIMULATED_S / 1e-6).round() as u64;
     bencher
         .counter(divan::counter::ItemsCount::new(steps))
-        .bench_local(|| {
-            let mut dir = ResultsDir::create_with(&out, true, formats.clone()).expect("results");
-            let mut state = drill.initial_state().expect("state");
-            let sum = drill
-                .run(&mut state, &sc.drilling, dir.recorder(), None, |_| {})
-                .expect("run");
-            dir.finish(tophammer::record::RunStatus::Complete)
-                .expect("finish");
-            sum
-        });
-    let _ = std::fs::remove_dir_all(&out);
+        .bench_local(|| coupled_run(sc, drill));
 }
 
 #[divan::bench(sample_count = 5, sample_size = 1)]

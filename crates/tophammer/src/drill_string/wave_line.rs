@@ -119,44 +119,56 @@ impl WaveSegment {
     pub(super) fn ring(&self) -> usize {
         self.steps + 1
     }
-    /// Slot of the right-going wave of age `age` (emitted `age` steps before step `k`).
+    /// The ring position of step `k`, `k mod ring` (one division; every age's slot follows
+    /// from it by a subtraction).
+    #[inline]
+    pub(super) fn pos(&self, k: u64) -> usize {
+        (k % self.ring() as u64) as usize
+    }
+    /// Slot of the wave of direction `dir` (0: right-going, 1: left-going) of age `age`
+    /// (emitted `age` steps before) at ring position `pos`: `(pos - age) mod ring`,
+    /// `age <= ring`.
+    #[inline]
+    pub(super) fn slot_at(&self, pos: usize, dir: usize, age: usize) -> usize {
+        let r = self.ring();
+        let s = pos + r - age;
+        self.offset + dir * r + if s >= r { s - r } else { s }
+    }
+    /// Slot of the right-going wave of age `age` at step `k`.
     #[inline]
     pub(super) fn right(&self, k: u64, age: usize) -> usize {
-        self.offset + slot(k, age, self.ring())
+        self.slot_at(self.pos(k), 0, age)
     }
-    /// Slot of the left-going wave of age `age`.
+    /// Slot of the left-going wave of age `age` at step `k`.
     #[inline]
     pub(super) fn left(&self, k: u64, age: usize) -> usize {
-        self.offset + self.ring() + slot(k, age, self.ring())
+        self.slot_at(self.pos(k), 1, age)
     }
-    /// The wave of direction `dir` (0: right-going, 1: left-going) of age `age` at step `k`.
+    /// The wave of direction `dir` of age `age` at step `k`.
     #[inline]
     pub(super) fn read(&self, w: &[f64], k: u64, dir: usize, age: usize) -> f64 {
-        w[self.offset + dir * self.ring() + slot(k, age, self.ring())]
+        w[self.slot_at(self.pos(k), dir, age)]
     }
-    /// The wave of direction `dir` arriving at its exit in step `k` (emitted `n - 1` steps
-    /// before the step started) through the exit filter, whose state `f` advances.
+    /// The wave of direction `dir` arriving at its exit in the step at ring position `pos`
+    /// (emitted `n - 1` steps before the step started) through the exit filter, whose state
+    /// `f` advances.
     #[inline]
-    fn arrive(&self, w: &[f64], f: &mut [f64], k: u64, dir: usize) -> f64 {
-        let z = self.read(
-            w,
-            k,
-            dir,
-            (self.steps as isize - 1 + self.exit.first) as usize,
-        );
+    fn arrive(&self, w: &[f64], f: &mut [f64], pos: usize, dir: usize) -> f64 {
+        let age = (self.steps as isize - 1 + self.exit.first) as usize;
+        let z = w[self.slot_at(pos, dir, age)];
         let n = self.exit.state_len();
         let s = &mut f[self.exit_state[dir]..self.exit_state[dir] + n];
         let y = self.exit.output(z, s);
         self.exit.advance(z, s);
         y
     }
-}
-
-/// `(k - age) mod ring`, `age <= ring`.
-#[inline]
-fn slot(k: u64, age: usize, ring: usize) -> usize {
-    let r = ring as u64;
-    ((k % r + r - age as u64 % r) % r) as usize
+    /// The slot the wave of direction `dir` emitted in the step at ring position `pos` goes
+    /// to (age 0 after the step).
+    #[inline]
+    fn emit(&self, pos: usize, dir: usize) -> usize {
+        let next = if pos + 1 == self.ring() { 0 } else { pos + 1 };
+        self.slot_at(next, dir, 0)
+    }
 }
 
 /// The bit end's step coefficients for one boundary `(k, d)`.
@@ -382,9 +394,9 @@ impl Line {
     #[inline]
     fn gauge_inputs(&self, g: &Gauge, k: u64, x: &[f64]) -> [f64; 2] {
         let (s, cells, w) = (&self.segments[g.seg], g.cells, g.w);
-        let n = s.steps - 1;
+        let (n, p) = (s.steps - 1, s.pos(k));
         let at =
-            |d: usize, age: usize| s.read(x, k, d, (age as isize + g.filters[d].first) as usize);
+            |d: usize, age: usize| x[s.slot_at(p, d, (age as isize + g.filters[d].first) as usize)];
         [
             w[0] * at(0, cells[0]) + w[1] * at(0, cells[1]),
             w[0] * at(1, n - cells[0]) + w[1] * at(1, n - cells[1]),
@@ -418,13 +430,13 @@ impl Line {
                 f.advance(z[d], &mut fs[g.state[d]..g.state[d] + n]);
             }
         }
-        let next = k + 1;
         let segs = &self.segments;
         // drill end: arrivals in this step were emitted n - 1 steps before it started
         let s0 = &segs[0];
-        let b_in = s0.arrive(w, fs, k, 1);
+        let p0 = s0.pos(k);
+        let b_in = s0.arrive(w, fs, p0, 1);
         end.arrived[1] = b_in;
-        w[s0.right(next, 0)] = match drill {
+        w[s0.emit(p0, 0)] = match drill {
             DrillEnd::Force(f) => {
                 end.u_drill += dt * (f + 2.0 * b_in) / s0.impedance;
                 -f - b_in
@@ -434,21 +446,23 @@ impl Line {
         // junctions (each ring's read slot differs from its write slot: the ring has n + 1)
         for (i, j) in self.junctions.iter().enumerate() {
             let (s1, s2) = (&segs[i], &segs[i + 1]);
-            let a1 = s1.arrive(w, fs, k, 0);
-            let b2 = s2.arrive(w, fs, k, 1);
-            w[s2.right(next, 0)] = j[0] * a1 + j[1] * b2;
-            w[s1.left(next, 0)] = j[2] * a1 + j[3] * b2;
+            let (p1, p2) = (s1.pos(k), s2.pos(k));
+            let a1 = s1.arrive(w, fs, p1, 0);
+            let b2 = s2.arrive(w, fs, p2, 1);
+            w[s2.emit(p2, 0)] = j[0] * a1 + j[1] * b2;
+            w[s1.emit(p1, 1)] = j[2] * a1 + j[3] * b2;
         }
         // bit end: the local equation solved exactly over the step
         let sb = &segs[segs.len() - 1];
-        let a_in = sb.arrive(w, fs, k, 0);
+        let pb = sb.pos(k);
+        let a_in = sb.arrive(w, fs, pb, 0);
         end.arrived[0] = a_in;
         let b = &self.bit;
         let z = sb.impedance;
         let r = (fx - 2.0 * a_in - b.k * end.u_bit) * b.inv_zd;
         let u_mean = end.u_bit + b.mean_gain * r;
         end.u_bit += b.step_gain * r;
-        w[sb.left(next, 0)] = ((b.d - z) * a_in - z * b.k * u_mean + z * fx) * b.inv_zd;
+        w[sb.emit(pb, 1)] = ((b.d - z) * a_in - z * b.k * u_mean + z * fx) * b.inv_zd;
     }
 
     /// `state += delta * other` on this line's rings (aligned by the step counts `k`,
@@ -511,11 +525,20 @@ mod tests {
 
     #[test]
     fn ring_slots_follow_the_step_count() {
-        // the slot of (k, age) equals that of (k + 1, age + 1): a wave ages one step per step
-        for k in 0..20u64 {
-            for age in 0..6 {
-                assert_eq!(slot(k, age, 7), slot(k + 1, age + 1, 7), "k {k}, age {age}");
+        // the slot of (k, age) is (k - age) mod ring, and equals that of (k + 1, age + 1): a
+        // wave ages one step per step; the emitted one is age 0 of the next step
+        let p = crate::drill_string::DrillStringParams::default();
+        let s = WaveSegment::new(&p.bit, WaveFamily::Axial, &p.rayleigh, 1e-6).unwrap();
+        let r = s.ring() as u64;
+        for k in 0..3 * r {
+            for age in 0..=s.ring() {
+                let expected = ((k + r * 2 - age as u64) % r) as usize;
+                assert_eq!(s.right(k, age), expected, "k {k}, age {age}");
+                if age < s.ring() {
+                    assert_eq!(s.right(k, age), s.right(k + 1, age + 1), "k {k}, age {age}");
+                }
             }
+            assert_eq!(s.emit(s.pos(k), 1), s.left(k + 1, 0), "k {k}");
         }
     }
 }
