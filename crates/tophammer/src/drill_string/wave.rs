@@ -69,9 +69,10 @@
 //! ([`WaveString::add_scaled`], aligning the rings by the step counts).
 //!
 //! Rayleigh damping (eq. 21) is the continuous rod's, applied by a recursive loss filter
-//! ([`LossFilter`], `wave_loss.rs`) where a wave is read: at each segment end over the
-//! segment's length, at a gauge over its distance from either end; the cells hold the waves
-//! as they entered, each filter its own state. Undamped, the filters are the identity.
+//! ([`LossFilter`](super::wave_loss::LossFilter), `wave_loss.rs`) where a wave is read: at
+//! each segment end over the segment's length, at a gauge over its distance from either end;
+//! the cells hold the waves as they entered, each filter its own state. Undamped, the filters
+//! are the identity.
 //!
 //! # Torsion
 //!
