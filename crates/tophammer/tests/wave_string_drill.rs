@@ -116,8 +116,9 @@ fn run_wave(sc: &Scenario) -> tophammer::simulator::DrillSummary {
 fn energy_balance_on_the_undamped_wave_string_dissipates_nothing() {
     // W_perc + W_feed = W_rock + E_string with nothing dissipated: the drill end and the
     // junctions pass the held waves on exactly, the bit end loses the variance of its wave
-    // within a step ((k dt/(Z + d))^2 = 4e-9 of it) and the rock work is the trapezoid of
-    // f v at 1 us (1e-6 of the work, as on the FE string: issue_25_energy_balance.rs)
+    // within a step ((k dt/(Z + d))^2 / 12 = 3e-10 of the damper's work) and the rock's
+    // work per step is exact for the wave string (StringModel::rock_work_step); measured
+    // 7e-9 J of 747 J: 1e-9 of the work
     let s = run_wave(&paper_wave(&[
         "drill_string.rayleigh.alpha_per_s=0",
         "drill_string.rayleigh.beta_s=0",
@@ -129,8 +130,8 @@ fn energy_balance_on_the_undamped_wave_string_dissipates_nothing() {
     );
     assert!(s.blows >= 2 && s.string_energy_j > 0.0, "{} blows", s.blows);
     assert!(
-        s.rayleigh_dissipation_j.abs() <= 1e-6 * w,
-        "dissipation on the undamped wave string {:e} J, expected 0 +- 1e-6 of the work \
+        s.rayleigh_dissipation_j.abs() <= 1e-9 * w,
+        "dissipation on the undamped wave string {:e} J, expected 0 +- 1e-9 of the work \
          {w:.4} J (W_rock {:.4} J, E_string {:.4} J)",
         s.rayleigh_dissipation_j,
         s.rock_energy_j,
@@ -143,7 +144,7 @@ fn energy_balance_on_the_damped_wave_string_is_checked_and_matches_the_fe_string
     // Table I's damping: the run's balance check applies on the wave string (it passed: the
     // dissipation never fell) and the split of the work agrees with the FE string's (the
     // default 90 elements and 50 axial modes: their gauge stress differs by some 1e-2,
-    // docs/model/wave.md; the fractions within 0.02)
+    // docs/model/wave.md; the fractions within 0.01, measured 0.004)
     let sc = paper_wave(&[]);
     let wave = run_wave(&sc);
     let mut fe_sc = sc.clone();
@@ -177,8 +178,8 @@ fn energy_balance_on_the_damped_wave_string_is_checked_and_matches_the_fe_string
         ),
     ] {
         assert!(
-            (w - f).abs() <= 0.02,
-            "{what}: wave string {w:.4}, FE string {f:.4}, tolerance 0.02"
+            (w - f).abs() <= 0.01,
+            "{what}: wave string {w:.4}, FE string {f:.4}, tolerance 0.01"
         );
     }
     assert!(
