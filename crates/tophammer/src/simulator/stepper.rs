@@ -959,7 +959,9 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             let fu = (fb, state.bit.u);
             state.totals.rock_step_in_u(fu, cf.tensile, dt);
         } else {
-            state.totals.rock_step(fb * state.bit.v, cf.tensile, dt);
+            let last = state.totals.rock_power_last_w;
+            let w = self.string.rock_work_step(fb, state.bit.v, last);
+            state.totals.rock_step_with(w, cf.tensile, dt);
         }
         if damper.is_some() {
             // the damper's work on the shank, F_d Δx_d (the feed's work on the string)
