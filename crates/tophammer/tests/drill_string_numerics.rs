@@ -3,8 +3,8 @@
 
 use nalgebra::{DMatrix, DVector};
 use tophammer::drill_string::{
-    DrillStringModel, DrillStringParams, Family, ModeSelection, ModesParams, SegmentParams,
-    StringInputs,
+    DrillStringModel, DrillStringParams, Family, HeldSteps, ModeSelection, ModesParams,
+    SegmentParams, StringInputs, StringState,
 };
 use tophammer::impact::PulseSpec;
 
@@ -403,15 +403,10 @@ fn a_gauge_stress_from_its_strain_equals_its_own_row() {
     );
 }
 
-/// `HeldSteps` (outputs and state after `k` steps from tables of the step's powers) against
-/// `k` sequential steps, on the paper's model in the middle of a blow's ringing: held drill
-/// and bit forces, and a bit force that varies from step to step (as the coupled loop's
-/// boundary remainder does). Tolerance: the tables' powers `a^k` and sums are formed by `k`
-/// products where stepping rounds `k` times too, so the two differ by rounding only, a few
-/// ulps per step: 1e-12 of the largest magnitude of the row (or state) over the run (about
-/// 100 steps of 1e-16 each, with margin for cancellation in the sums of ~100 terms).
-#[test]
-fn held_steps_agree_with_sequential_steps() {
+/// The paper's model, the rows the coupled loop's quiet spans use (bit displacement and
+/// velocity, gauge 0's strain and stress, the drill end's displacement), their held-step
+/// tables for `n` steps, and a state ringing 300 us into a blow.
+fn ringing_with_held_steps(n: usize) -> (DrillStringModel, [usize; 5], HeldSteps, StringState) {
     let model = DrillStringModel::new(&DrillStringParams::default()).unwrap();
     let s = &model.reduced;
     let idx = |n: &str| s.output_index(n).unwrap();
@@ -422,14 +417,27 @@ fn held_steps_agree_with_sequential_steps() {
         idx("string.gauge_0.stress"),
         idx("string.drill_end.displacement"),
     ];
-    let n = 100;
     let held = s.held_steps(&rows, n);
-    assert_eq!(held.max_steps(), n);
-    // a state ringing after a blow
     let mut z0 = s.zero_state();
     for k in 0..300 {
         s.step(&mut z0, &inputs_at(k, s.dt()));
     }
+    (model, rows, held, z0)
+}
+
+/// `HeldSteps` (outputs and state after `k` steps from tables of the step's powers) against
+/// `k` sequential steps, on the paper's model in the middle of a blow's ringing: held drill
+/// and bit forces, and a bit force that varies from step to step (as the coupled loop's
+/// boundary remainder does). Tolerance: the tables' powers `a^k` and sums are formed by `k`
+/// products where stepping rounds `k` times too, so the two differ by rounding only, a few
+/// ulps per step: 1e-12 of the largest magnitude of the row (or state) over the run (about
+/// 100 steps of 1e-16 each, with margin for cancellation in the sums of ~100 terms).
+#[test]
+fn held_steps_agree_with_sequential_steps() {
+    let n = 100;
+    let (model, rows, held, z0) = ringing_with_held_steps(n);
+    let s = &model.reduced;
+    assert_eq!(held.max_steps(), n);
     let held_in = StringInputs {
         drill_axial_force_n: 2.0e4,
         bit_axial_force_n: -3.0e3,
@@ -504,5 +512,77 @@ fn held_steps_agree_with_sequential_steps() {
                 peak[r]
             );
         }
+    }
+}
+
+/// `HeldSteps::span_bounds` (`|y[k] - c| <= sum |h_i| |w_i| + max |b| (sum |M_i| + |f_1|)`
+/// about the held inputs' fixed point) contains every output of a span, as the tables compute
+/// it and as stepping does, on the paper's model ringing after a blow, with and without a
+/// varying bit force, for spans of 2 to 100 steps; and at the fixed point itself (the static
+/// equilibrium under the held inputs: `w = 0`) the bound collapses to its rounding margin and
+/// the outputs stay at its centre, the static deflection (`static_state`), to 1e-9 of the
+/// row's magnitude (the margin).
+#[test]
+fn span_bounds_contain_every_output_and_collapse_at_the_equilibrium() {
+    let n = 100;
+    let (model, rows, held, z0) = ringing_with_held_steps(n);
+    let s = &model.reduced;
+    let held_in = StringInputs {
+        drill_axial_force_n: 2.0e4,
+        ..Default::default()
+    };
+    let varying: Vec<f64> = (0..n).map(|j| 5.0e3 * (0.37 * j as f64).sin()).collect();
+    let nr = rows.len();
+    for bit in [&[][..], &varying[..]] {
+        for m in [2, 17, n] {
+            let b = if bit.is_empty() { bit } else { &bit[..m] };
+            let mut bounds = vec![(0.0, 0.0); nr];
+            assert!(held.span_bounds(s, &z0, m, &held_in, b, 0..nr, &mut bounds));
+            let mut st = z0.clone();
+            let mut out = vec![0.0; nr];
+            for k in 1..=m {
+                let mut u = held_in;
+                if !b.is_empty() {
+                    u.bit_axial_force_n += b[k - 1];
+                }
+                s.step(&mut st, &u);
+                let bk = if b.is_empty() { b } else { &b[..k] };
+                held.outputs_after(s, &z0, k, &held_in, bk, 0..nr, &mut out);
+                for r in 0..nr {
+                    let (c, rad) = bounds[r];
+                    assert!(rad.is_finite() && rad > 0.0, "row {r}: radius {rad}");
+                    for (how, y) in [("tables", out[r]), ("stepped", s.output(&st, &u, rows[r]))] {
+                        assert!(
+                            (y - c).abs() <= rad,
+                            "row {r} after {k} of {m} steps ({how}, varying bit force: {}): \
+                             {y:e} outside {c:e} +- {rad:e}",
+                            !b.is_empty()
+                        );
+                    }
+                }
+            }
+        }
+    }
+    // at the equilibrium under the held inputs the free part is zero
+    let eq = s.static_state(&held_in);
+    let mut bounds = vec![(0.0, 0.0); nr];
+    assert!(held.span_bounds(s, &eq, n, &held_in, &[], 0..nr, &mut bounds));
+    let mut out = vec![0.0; nr];
+    held.outputs_after(s, &eq, n, &held_in, &[], 0..nr, &mut out);
+    for r in [0, 2, 3, 4] {
+        let (c, rad) = bounds[r];
+        let y_static = s.output(&eq, &held_in, rows[r]);
+        let scale = y_static.abs();
+        assert!(scale > 0.0, "row {r}: a static deflection under 20 kN");
+        assert!(
+            rad <= 1e-8 * scale && (c - y_static).abs() <= 1e-9 * scale,
+            "row {r} at the equilibrium: centre {c:e} +- {rad:e} against the static {y_static:e} \
+             (tolerance 1e-9 of it, the margin; radius at most 1e-8)"
+        );
+        assert!(
+            (out[r] - y_static).abs() <= 1e-9 * scale,
+            "row {r} after {n} steps from the equilibrium: {:e} against {y_static:e}",
+            out[r]
+        );
     }
 }

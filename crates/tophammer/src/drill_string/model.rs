@@ -29,6 +29,25 @@ pub trait SpanVisitor {
     fn row_buffer(&mut self) -> &mut [f64];
     /// The recorded rows of step `k` are in the row buffer.
     fn rows_done(&mut self, k: usize) -> Result<(), Self::Error>;
+    /// Whether the recorded rows are wanted after every step of the span that starts at
+    /// string step `step0` (the default). If not, [`SpanVisitor::step`] says which steps want
+    /// them, and after the span's steps [`SpanVisitor::rows_bounded`] is offered bounds of the
+    /// rows over the whole span.
+    fn rows_every_step(&mut self, _step0: u64) -> bool {
+        true
+    }
+    /// Bounds `(c, rad)` of the first two recorded rows (fewer if there are fewer) over the
+    /// span's steps (every value within `rad` of `c`): returns
+    /// whether the rows of every step must still be seen (then [`SpanVisitor::rows_checked`]
+    /// is called for each). The default: they must.
+    fn rows_bounded(&mut self, _bounds: &[(f64, f64)]) -> bool {
+        true
+    }
+    /// The recorded rows of step `k` (ending at string step `step`) are in the row buffer, to
+    /// be checked, not recorded (a span whose bounds did not clear it).
+    fn rows_checked(&mut self, _k: usize, _step: u64) -> Result<(), Self::Error> {
+        Ok(())
+    }
 }
 
 /// A drill-string model the coupled drill can step: outputs by index, exact steps with held
@@ -122,6 +141,8 @@ pub struct ModalHeld {
     span_rows: usize,
     dynamic: Vec<f64>,
     bits: Vec<f64>,
+    /// The bounds of the first recorded rows over a span.
+    bounds: [(f64, f64); 2],
 }
 
 impl StringModel for ReducedString {
@@ -172,9 +193,8 @@ impl StringModel for ReducedString {
     fn add_scaled(&self, state: &mut StringState, other: &StringState, delta: f64) {
         ReducedString::add_scaled(self, state, other, delta)
     }
-    fn stored_energy_j(&self, state: &StringState, inputs: &StringInputs) -> Option<f64> {
-        let e = ReducedString::energy(self, state, inputs);
-        Some(e.kinetic_j + e.potential_j)
+    fn stored_energy_j(&self, state: &StringState, _inputs: &StringInputs) -> Option<f64> {
+        Some(ReducedString::stored_energy(self, state))
     }
     fn boundary(&self) -> &BoundaryParams {
         ReducedString::boundary(self)
@@ -199,6 +219,7 @@ impl StringModel for ReducedString {
             span_rows,
             dynamic: vec![0.0; n * span_rows],
             bits: vec![0.0; n],
+            bounds: [(0.0, 0.0); 2],
         })
     }
     fn quiet_span_max(
@@ -224,12 +245,14 @@ impl StringModel for ReducedString {
         visitor: &mut V,
     ) -> Result<f64, V::Error> {
         let h = &held.tables;
-        let nr = held.span_rows;
+        let step0 = state.step;
+        let every = visitor.rows_every_step(step0);
+        let nr = if every { held.span_rows } else { 2 };
         let model_rock = bit0.is_none();
         let bits = &mut held.bits[..m];
         bits[0] = bit0.unwrap_or(0.0);
-        let step0 = state.step;
-        // the bit's motion after each step: modal parts in one pass
+        // the bit's motion after each step (and every row, if wanted at every step): modal
+        // parts in one pass
         let dynamic = &mut held.dynamic[..m * nr];
         h.span_dynamic(self, state, nr, dynamic);
         let n_rec = h.rows().len() - 2;
@@ -253,9 +276,43 @@ impl StringModel for ReducedString {
             }
         }
         let b: &[f64] = if model_rock { &[] } else { &bits[..m] };
+        if !every && n_rec > 0 {
+            let bounds = &mut held.bounds[..n_rec.min(2)];
+            check_rows(self, h, bounds, state, m, inputs, b, visitor)?;
+        }
         h.advance(self, state, m, inputs, b);
-        Ok(if model_rock { 0.0 } else { bits[m - 1] })
+        Ok(if model_rock { 0.0 } else { b[m - 1] })
     }
+}
+
+/// The recorded rows of a span of `m` steps from `state` that were not evaluated at every
+/// step: the bounds of the first ones over the span offered to `visitor`, and the rows of
+/// every step evaluated and checked if it wants them ([`SpanVisitor::rows_bounded`]).
+// the tables and their scratch, the span and the visitor: each is needed
+#[allow(clippy::too_many_arguments)]
+fn check_rows<V: SpanVisitor>(
+    string: &ReducedString,
+    h: &HeldSteps,
+    bounds: &mut [(f64, f64)],
+    state: &StringState,
+    m: usize,
+    inputs: &StringInputs,
+    bit: &[f64],
+    visitor: &mut V,
+) -> Result<(), V::Error> {
+    let recorded = 2..h.rows().len();
+    let first = 2..2 + bounds.len();
+    let bounded = h.span_bounds(string, state, m, inputs, bit, first, bounds);
+    if bounded && !visitor.rows_bounded(bounds) {
+        return Ok(());
+    }
+    for k in 1..=m {
+        let bk = if bit.is_empty() { bit } else { &bit[..k] };
+        let out = &mut visitor.row_buffer()[..recorded.len()];
+        h.outputs_after(string, state, k, inputs, bk, recorded.clone(), out);
+        visitor.rows_checked(k, state.step + k as u64)?;
+    }
+    Ok(())
 }
 
 /// The dense baseline steps every step (no quiet-span tables).

@@ -130,6 +130,21 @@ impl ReducedFamily {
     fn chunk_range(&self) -> std::ops::Range<usize> {
         self.chunk0..self.chunk0 + self.lanes.len()
     }
+    /// The reduced coordinates `(q, q')`, `x_k = sum_i w_i Re(V_ki z_i)` summed over `i` in
+    /// order (column by column of `V`, each sum from -0.0 as `Iterator::sum`).
+    fn coordinates(&self, state: &StringState) -> (Vec<f64>, Vec<f64>) {
+        let r = self.r();
+        let mut x = vec![-0.0; 2 * r];
+        for i in 0..self.m() {
+            let (z, w) = (self.z(state, i), self.weight[i]);
+            for (xk, v) in x.iter_mut().zip(self.v.col(i).iter()) {
+                *xk += w * (v * z).re;
+            }
+        }
+        let qd = x[r..].iter().map(|v| v * self.w_s).collect();
+        x.truncate(r);
+        (x, qd)
+    }
     fn z(&self, state: &StringState, i: usize) -> c64 {
         let c = self.chunk_range();
         lanes::get(&state.re[c.clone()], &state.im[c], i)
@@ -607,17 +622,7 @@ impl ReducedString {
         family: Family,
     ) -> Option<(Vec<f64>, Vec<f64>)> {
         let f = self.families.iter().find(|f| f.family == family)?;
-        let r = f.r();
-        let z: Vec<c64> = (0..f.m()).map(|i| f.z(state, i)).collect();
-        let mut x = vec![0.0; 2 * r];
-        for (k, xk) in x.iter_mut().enumerate() {
-            *xk = (0..f.m())
-                .map(|i| f.weight[i] * (f.v[(k, i)] * z[i]).re)
-                .sum();
-        }
-        let q = x[..r].to_vec();
-        let qd = x[r..].iter().map(|v| v * f.w_s).collect();
-        Some((q, qd))
+        Some(f.coordinates(state))
     }
 
     /// Sets one family's modal state from reduced coordinates `(q, q')` (the inverse of
@@ -659,6 +664,30 @@ impl ReducedString {
             .map(|i| (0..f.r()).map(|j| f.shapes[(i, j)] * qd[j]).sum())
             .collect();
         Some((u, v))
+    }
+
+    /// The stored energy `q'^T q' / 2 + q^T K_r q / 2` summed over the families \[J\]: the
+    /// `kinetic_j + potential_j` of [`ReducedString::energy`], to the bit (the same products
+    /// summed in the same order), for the run's energy balance. A family at rest
+    /// (`moving` false: its state is exactly zero) adds only zeros there and is skipped here,
+    /// and neither the dissipation nor the input power is formed. Allocates (the reduced
+    /// coordinates).
+    pub fn stored_energy(&self, state: &StringState) -> f64 {
+        let (mut kinetic, mut potential) = (0.0, 0.0);
+        for (fi, f) in self.families.iter().enumerate() {
+            if !state.moving[fi] {
+                continue;
+            }
+            let (q, qd) = f.coordinates(state);
+            for i in 0..f.r() {
+                kinetic += 0.5 * qd[i] * qd[i];
+                let k_row = f.k_r.row(i);
+                for j in 0..f.r() {
+                    potential += 0.5 * q[i] * k_row[j] * q[j];
+                }
+            }
+        }
+        kinetic + potential
     }
 
     /// Energy terms summed over the families (allocates: for recording, not the inner loop).
@@ -1034,4 +1063,61 @@ pub(crate) fn standard_outputs(params: &DrillStringParams, s: &AssembledString) 
         vec![(0, 1.0)],
     ));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{DrillStringModel, DrillStringParams};
+    use super::*;
+
+    /// The balance's stored energy is the energy terms' `kinetic + potential` to the bit, and
+    /// the reduced coordinates summed column by column are the row-by-row sums
+    /// `x_k = sum_i w_i Re(V_ki z_i)` to the bit (the same terms added in the same order), on
+    /// a ringing string with the axial and lateral families moving and the roll family at
+    /// rest (skipped).
+    #[test]
+    fn stored_energy_is_kinetic_plus_strain_energy_to_the_bit() {
+        let model = DrillStringModel::new(&DrillStringParams::default()).unwrap();
+        let s = &model.reduced;
+        let mut st = s.zero_state();
+        let inp = StringInputs {
+            drill_axial_force_n: 2.0e5,
+            bit_lateral_force_n: 1.0e3,
+            ..Default::default()
+        };
+        for _ in 0..150 {
+            s.step(&mut st, &inp);
+        }
+        assert!(!st.moving[2], "the roll family is at rest");
+        for f in &s.families {
+            let (q, qd) = f.coordinates(&st);
+            let r = f.r();
+            for k in 0..2 * r {
+                let x: f64 = (0..f.m())
+                    .map(|i| f.weight[i] * (f.v[(k, i)] * f.z(&st, i)).re)
+                    .sum();
+                let (got, x) = if k < r {
+                    (q[k], x)
+                } else {
+                    (qd[k - r], x * f.w_s)
+                };
+                assert_eq!(
+                    got.to_bits(),
+                    x.to_bits(),
+                    "reduced coordinate {k} of {:?}: {got:e} against the row sum {x:e} \
+                     (tolerance: bit for bit)",
+                    f.family
+                );
+            }
+        }
+        let e = s.energy(&st, &inp);
+        let want = e.kinetic_j + e.potential_j;
+        let got = s.stored_energy(&st);
+        assert!(want > 1.0, "the blow stores energy ({want} J)");
+        assert_eq!(
+            got.to_bits(),
+            want.to_bits(),
+            "stored energy {got:e} J against kinetic + potential {want:e} J (bit for bit)"
+        );
+    }
 }

@@ -752,6 +752,7 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             ts: 0.0,
             fb: 0.0,
             due: false,
+            every: true,
             r_bit,
             bit_last: first.bit_axial_force_n,
             bit_next: first.bit_axial_force_n,
@@ -983,6 +984,8 @@ struct QuietVisitor<'a, St, L: ContactLaw, O> {
     ts: f64,
     fb: f64,
     due: bool,
+    /// Whether the span evaluates the gauges at every step ([`SpanVisitor::rows_every_step`]).
+    every: bool,
     /// `R_bb`, the bit force over the last step and the one returned for the next: the
     /// static correction's loss as the bit force changes within the span.
     r_bit: f64,
@@ -998,6 +1001,10 @@ impl<St: Clone, L: ContactLaw, O: Observer> SpanVisitor for QuietVisitor<'_, St,
         self.ts = step as f64 * self.dt;
         let cf = self.bit.observe(self.bit_state, uv, self.rock);
         self.fb = cf.rock_force_n;
+        if !self.fb.is_finite() {
+            // what `check_string_row` finds at a recorded step
+            return Err(non_finite(self.ts));
+        }
         self.totals
             .rock_step(self.fb * self.bit_state.v, cf.tensile, self.dt);
         self.due = self.obs.string_row_due(self.ts);
@@ -1007,8 +1014,7 @@ impl<St: Clone, L: ContactLaw, O: Observer> SpanVisitor for QuietVisitor<'_, St,
         self.totals.static_correction_loss_j += 0.5 * self.r_bit * db * db;
         self.bit_last = self.bit_next;
         self.bit_next = cf.bit_input_n;
-        // every step's gauges: the peaks and the strain bound
-        Ok((cf.bit_input_n, true))
+        Ok((cf.bit_input_n, self.due || self.every))
     }
 
     fn row_buffer(&mut self) -> &mut [f64] {
@@ -1024,6 +1030,37 @@ impl<St: Clone, L: ContactLaw, O: Observer> SpanVisitor for QuietVisitor<'_, St,
             self.obs.string_row(self.ts, self.fast)?;
         }
         Ok(())
+    }
+
+    /// The gauges at every step only when the rows are recorded at every step (its first two
+    /// steps due); else only where recorded, and the span's bounds stand for the other steps
+    /// (the peaks and the strain bound see every step).
+    fn rows_every_step(&mut self, step0: u64) -> bool {
+        let due = |k: u64| self.obs.string_row_due((step0 + k) as f64 * self.dt);
+        self.every = due(1) && due(2);
+        self.every
+    }
+
+    /// The bounds of gauge 0's strain and stress clear the span if no strain in it can pass
+    /// [`MAX_STRAIN`] and no stress can be below the peak so far (every value is then finite
+    /// too); else every step's gauges are checked.
+    fn rows_bounded(&mut self, bounds: &[(f64, f64)]) -> bool {
+        let [(ce, re), (cs, rs)] = bounds else {
+            return true;
+        };
+        let clear = ce.abs() + re <= MAX_STRAIN && cs - rs >= self.totals.peak_gauge_stress_pa;
+        !clear
+    }
+
+    fn rows_checked(&mut self, _k: usize, step: u64) -> Result<(), SimError> {
+        let n = self.n;
+        let ts = step as f64 * self.dt;
+        check_string_row(
+            ts,
+            &self.fast[..n],
+            n,
+            &mut self.totals.peak_gauge_stress_pa,
+        )
     }
 }
 
@@ -1153,6 +1190,16 @@ fn check_bit(u: f64, t: f64) -> Result<(), SimError> {
     })
 }
 
+/// A non-finite value of the string's outputs at `t` \[s\].
+fn non_finite(t: f64) -> SimError {
+    SimError::NonFinite {
+        subsystem: "drill_string".into(),
+        quantity: "gauge strain".into(),
+        value: f64::NAN,
+        t,
+    }
+}
+
 /// Checks a strain-group row with `gauge_rows` gauge channels at `t` (finite, gauge 0's strain within
 /// [`MAX_STRAIN`]) and keeps the most compressive gauge-0 stress (`row[1]`) in `peak`.
 #[inline]
@@ -1163,12 +1210,7 @@ fn check_string_row(
     peak: &mut f64,
 ) -> Result<(), SimError> {
     if !row.iter().all(|v| v.is_finite()) {
-        return Err(SimError::NonFinite {
-            subsystem: "drill_string".into(),
-            quantity: "gauge strain".into(),
-            value: f64::NAN,
-            t,
-        });
+        return Err(non_finite(t));
     }
     if gauge_rows == 0 {
         return Ok(());

@@ -28,6 +28,22 @@
 //!
 //! The tables cover one family, the family of the rows; the other families must be at rest
 //! with zero inputs ([`HeldSteps::applies`]).
+//!
+//! # Bounds over a span
+//!
+//! With every `|a_i| < 1` the held inputs have the fixed point `z* = (1 - a)^-1 (g0 u0 +
+//! g1 u1)`, and `a^k z[0] + S_k (g0 u0 + g1 u1) = a^k w + z*` with `w = z[0] - z*`, so every
+//! output of a span of `m` steps stays within
+//!
+//! ```text
+//! |y[k] - c| <= sum_i |h_i| |w_i| + max_j |b[j]| (sum_{i<m} |M_i| + |f_1|),
+//! c = Re(h . z*) + f . u                                   (k = 1..=m)
+//! ```
+//!
+//! (`|a_i|^k <= 1`; [`HeldSteps::span_bounds`]: `O(r)` per row whatever the span's length,
+//! with a margin of 1e-9 of the terms' moduli for rounding). The coupled loop uses it to skip
+//! the gauges at the steps it does not record when no peak and no runaway bound can be
+//! reached in the span.
 
 use std::ops::Range;
 
@@ -60,6 +76,94 @@ pub struct HeldSteps {
     jumps: Vec<StepLanes>,
     /// `a^i g1` for `i = 0..n`.
     bit_gains: Vec<RowLanes>,
+    /// The span bounds' coefficients, if every `|a_i| < 1`.
+    bounds: Option<BoundTables>,
+}
+
+/// What [`HeldSteps::span_bounds`] needs: the fixed points per unit input in lanes and, per
+/// row, the moduli of its coefficients.
+#[derive(Debug, Clone)]
+struct BoundTables {
+    /// `z*_c = (1 - a)^-1 g_c` of the two inputs: real, then imaginary chunks.
+    fixed: [(Vec<Lane>, Vec<Lane>); 2],
+    /// Per row: `|h_i|` in chunks.
+    h_abs: Vec<Vec<Lane>>,
+    /// Per row: `Re(h . z*_c)` and `sum_i |h_i| |z*_c,i|` of the two inputs.
+    centre: Vec<[f64; 2]>,
+    scale: Vec<[f64; 2]>,
+    /// Per row: `sum_{i<k} |M_i|` at `k - 1`.
+    markov_abs: Vec<Vec<f64>>,
+}
+
+/// Margin of [`HeldSteps::span_bounds`] for rounding, relative to the sum of the moduli of
+/// an output's terms: the tables' values and the stepped states agree to about 1e-14 of it
+/// (tested), so 1e-9 keeps the bound safe for the values either path computes.
+const BOUND_MARGIN: f64 = 1e-9;
+
+impl BoundTables {
+    /// The tables for rows `hs` of a step `a`, `g0`, `g1` with Markov parameters `markov`, or
+    /// `None` if a mode has `|a_i| >= 1` (no fixed point, or no decay to bound by).
+    fn new(a: &[c64], g: [&[c64]; 2], hs: &[Vec<c64>], markov: &[Vec<f64>]) -> Option<Self> {
+        if !a.iter().all(|x| x.norm() < 1.0) {
+            return None;
+        }
+        let one = c64::new(1.0, 0.0);
+        let fixed: [Vec<c64>; 2] =
+            g.map(|gc| gc.iter().zip(a).map(|(g, a)| g / (one - a)).collect());
+        let dot = |h: &[c64], z: &[c64]| -> f64 { h.iter().zip(z).map(|(x, y)| (x * y).re).sum() };
+        let dot_abs = |h: &[c64], z: &[c64]| -> f64 {
+            h.iter().zip(z).map(|(x, y)| x.norm() * y.norm()).sum()
+        };
+        let h_abs = hs
+            .iter()
+            .map(|h| {
+                let moduli: Vec<c64> = h.iter().map(|x| c64::new(x.norm(), 0.0)).collect();
+                lanes::to_lanes(&moduli).0
+            })
+            .collect();
+        let centre = hs
+            .iter()
+            .map(|h| [dot(h, &fixed[0]), dot(h, &fixed[1])])
+            .collect();
+        let scale = hs
+            .iter()
+            .map(|h| [dot_abs(h, &fixed[0]), dot_abs(h, &fixed[1])])
+            .collect();
+        let markov_abs = markov
+            .iter()
+            .map(|mr| {
+                mr.iter()
+                    .scan(0.0, |s, x| {
+                        *s += x.abs();
+                        Some(*s)
+                    })
+                    .collect()
+            })
+            .collect();
+        Some(Self {
+            fixed: fixed.map(|z| lanes::to_lanes(&z)),
+            h_abs,
+            centre,
+            scale,
+            markov_abs,
+        })
+    }
+
+    /// `sum_i |h_i| |w_i|` of row `r`, `w = z - z*_0 u0 - z*_1 u1` (NaN or infinite if a
+    /// state is).
+    fn free_radius(&self, r: usize, re: &[Lane], im: &[Lane], u: [f64; 2]) -> f64 {
+        let [(f0r, f0i), (f1r, f1i)] = &self.fixed;
+        let mut acc = [0.0; lanes::LANES];
+        for c in 0..re.len() {
+            let h = &self.h_abs[r][c];
+            for l in 0..lanes::LANES {
+                let wr = re[c][l] - f0r[c][l] * u[0] - f1r[c][l] * u[1];
+                let wi = im[c][l] - f0i[c][l] * u[0] - f1i[c][l] * u[1];
+                acc[l] += h[l] * (wr * wr + wi * wi).sqrt();
+            }
+        }
+        acc.iter().sum()
+    }
 }
 
 impl ReducedString {
@@ -130,6 +234,7 @@ impl ReducedString {
             .iter()
             .flat_map(|mr| mr.iter().rev().copied())
             .collect();
+        let bounds = BoundTables::new(&a, [&g0, &g1], &hs, &markov);
         HeldSteps {
             family: fi,
             chunks: f.chunk_range(),
@@ -141,6 +246,7 @@ impl ReducedString {
             markov_rev,
             jumps,
             bit_gains,
+            bounds,
         }
     }
 }
@@ -366,6 +472,67 @@ impl HeldSteps {
             y += feed[0] * u[0] + feed[1] * u1;
         }
         y
+    }
+
+    /// Bounds `(c, rad)` of rows `rows` (positions in [`HeldSteps::rows`]) over the `m` steps
+    /// of a span from `state` with `inputs` held and the bit forces `bit` (empty, or the
+    /// span's `m` forces as in [`HeldSteps::advance`]), into `out` (of the length of `rows`):
+    /// every value of a row after steps `1..=m`, as [`HeldSteps::outputs_after`] computes it,
+    /// is within `rad` of `c` (module docs). A row that is `c` times an earlier one is bounded
+    /// as that. Returns `false` (`out` unspecified) if the model has no such bound (a mode
+    /// with `|a_i| >= 1`). `O(r)` per row; allocation-free.
+    ///
+    /// # Panics
+    /// If `m` or `rows` is out of range, `out` has another length than `rows`, or `bit` has
+    /// another non-zero length (programmer errors).
+    // the state, the span, its inputs and the rows: each is needed
+    #[allow(clippy::too_many_arguments)]
+    pub fn span_bounds(
+        &self,
+        string: &ReducedString,
+        state: &StringState,
+        m: usize,
+        inputs: &StringInputs,
+        bit: &[f64],
+        rows: Range<usize>,
+        out: &mut [(f64, f64)],
+    ) -> bool {
+        assert!((1..=self.n).contains(&m) && rows.end <= self.rows.len());
+        assert!(out.len() == rows.len() && (bit.is_empty() || bit.len() == m));
+        let Some(bt) = &self.bounds else {
+            return false;
+        };
+        let u = inputs.of(string.families[self.family].family);
+        let b_max = bit.iter().fold(0.0f64, |x, b| x.max(b.abs()));
+        let c = self.chunks.clone();
+        let (re, im) = (&state.re[c.clone()], &state.im[c]);
+        let first = rows.start;
+        for (i, r) in rows.enumerate() {
+            out[i] = match self.multiple[r] {
+                Some((p, k)) if p >= first => {
+                    let (cp, rp) = out[p - first];
+                    let centre = k * cp;
+                    (
+                        centre,
+                        k.abs() * rp + BOUND_MARGIN * (centre.abs() + k.abs() * rp),
+                    )
+                }
+                _ => {
+                    let free = bt.free_radius(r, re, im, u);
+                    let feed = string.rows[self.rows[r]].feed;
+                    let [c0, c1] = bt.centre[r];
+                    let [s0, s1] = bt.scale[r];
+                    let centre = (c0 + feed[0]) * u[0] + (c1 + feed[1]) * u[1];
+                    let forced = b_max * (bt.markov_abs[r][m - 1] + feed[1].abs());
+                    let terms = free
+                        + forced
+                        + (s0 + feed[0].abs()) * u[0].abs()
+                        + (s1 + feed[1].abs()) * u[1].abs();
+                    (centre, free + forced + BOUND_MARGIN * terms)
+                }
+            };
+        }
+        true
     }
 
     /// Entry `k` of row `r`'s table of powers.
