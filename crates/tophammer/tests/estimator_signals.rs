@@ -6,8 +6,10 @@
 mod support;
 
 use support::*;
+use tophammer::estimator::blows::robust_noise;
 use tophammer::estimator::{
-    estimate_signal, Estimator, EstimatorParams, GaussianNoise, Tracker, TrackingParams,
+    estimate_signal, BlowEstimate, Estimator, EstimatorParams, GaussianNoise, Tracker,
+    TrackingParams,
 };
 use tophammer::{ModelError, SimError};
 
@@ -183,4 +185,76 @@ fn a_doubled_d_is_detected_within_three_blows_without_false_alarms_over_1000_blo
             "seed {seed}: first alarm at {first:?}, change at blow 50"
         );
     }
+}
+
+/// The estimates of `n` blows at 60 Hz on boundary `(k, d)` with white noise of `noise_rel`
+/// of the signal's peak, that noise's standard deviation and the signal.
+fn blows_at_60_hz(k: f64, d: f64, n: usize, noise_rel: f64) -> (Vec<BlowEstimate>, f64, Vec<f64>) {
+    let p = paper_string(1e-6);
+    let period = 1.0 / 60.0;
+    let times: Vec<f64> = (0..n).map(|i| 0.5e-3 + i as f64 * period).collect();
+    let clean = simulate(&reference(&p), k, d, &times, n as f64 * period);
+    let sigma = noise_rel * peak(&clean);
+    let x = noisy(&clean, sigma, 21);
+    let est = paper_estimator().run(&x).expect("estimate");
+    assert_eq!(est.len(), n, "blows found {}, struck {n}", est.len());
+    (est, sigma, x)
+}
+
+#[test]
+fn later_noise_free_blows_give_d_without_bias_where_the_ringing_model_holds() {
+    // The target (no bias above 1 % on noise-free data) on blows 1..4 at 60 Hz, each
+    // meeting the earlier blows' ringing (a quarter of the peak on Table I's boundary),
+    // which the estimator predicts and subtracts. Before the noise was measured on the quiet
+    // part minus the predicted ringing, and floored, the second blow onwards read a noise of
+    // the ringing's slope, held a k fitted without noise, and drifted (Table I: -7 % by the
+    // sixth blow). Boundaries where the ringing model's k is the rock's or k is identifiable
+    // per blow; where k is neither (d = 10 MN s/m with k off the starting guess) the later
+    // blows are still biased (docs/model/estimator.md).
+    for (k, d) in [(300e6, 4.63e6), (100e6, 0.5e6), (1000e6, 0.5e6)] {
+        for e in blows_at_60_hz(k, d, 4, 0.0).0 {
+            let err = e.model.d_n_s_per_m / d - 1.0;
+            assert!(
+                err.abs() < 0.01,
+                "boundary ({k:e}, {d:e}), blow {}: d {:.5e} N s/m, error {:+.3} % (tolerance 1 %)",
+                e.blow,
+                e.model.d_n_s_per_m,
+                100.0 * err
+            );
+        }
+    }
+}
+
+#[test]
+fn the_noise_is_measured_on_the_quiet_part_without_the_earlier_blows_ringing() {
+    // Noise of 1e-5 of the peak on five blows at 60 Hz of Table I's boundary: the later
+    // blows' quiet parts hold the earlier blows' ringing (27 % of the peak), whose slope
+    // per sample is above this noise (at 1 % noise it is not: 1.04 of the true either way).
+    // Measured on the quiet part minus the predicted ringing, the noise of blows 1..4 is the
+    // true one: mean within 12 % (the median of 199 differences scatters by about 8 % per
+    // blow, 4 % over four: 3 sd). A noise read from the ringing made k look identifiable or
+    // not at random on noise-free and low-noise signals.
+    let (est, sigma, x) = blows_at_60_hz(300e6, 4.63e6, 5, 1e-5);
+    let mean = est[1..].iter().map(|e| e.noise_std).sum::<f64>() / 4.0 / sigma;
+    assert!(
+        (mean - 1.0).abs() < 0.12,
+        "noise measured on blows 1..4: {mean:.3} of the true (tolerance 12 %); per blow {:?}",
+        est.iter().map(|e| e.noise_std / sigma).collect::<Vec<_>>()
+    );
+    // The test can fail: the same measure on the raw quiet parts reads the ringing's slope.
+    let n_q = 200; // EstimatorParams::quiet_s at 1 MHz
+    let mut scratch = vec![0.0; n_q];
+    let raw = est[1..]
+        .iter()
+        .map(|e| {
+            let s0 = (e.t_s / 1e-6).round() as usize;
+            robust_noise(&x[s0 - n_q..s0], &mut scratch)
+        })
+        .sum::<f64>()
+        / 4.0
+        / sigma;
+    assert!(
+        raw > 1.12,
+        "the raw quiet parts' noise {raw:.3} of the true, expected above 1.12 (the ringing); without {mean:.3}"
+    );
 }

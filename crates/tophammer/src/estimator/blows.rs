@@ -127,17 +127,7 @@ impl BlowFinder {
             self.quiet[k] = self.at(start - q + k as u64);
         }
         let baseline = self.quiet.iter().sum::<f64>() / q as f64;
-        for k in 0..self.scratch.len() {
-            let j = start - q + k as u64;
-            self.scratch[k] = (self.at(j + 1) - self.at(j)).abs();
-        }
-        let noise_std = if self.scratch.is_empty() {
-            0.0
-        } else {
-            let mid = self.scratch.len() / 2;
-            let (_, m, _) = self.scratch.select_nth_unstable_by(mid, f64::total_cmp);
-            1.4826 * *m / std::f64::consts::SQRT_2
-        };
+        let noise_std = robust_noise(&self.quiet, &mut self.scratch);
         let (mut extreme, mut run, mut best_run, mut prev) = (0.0_f64, 0, 0, f64::NAN);
         for k in 0..n {
             let raw = self.at(start + k as u64);
@@ -171,4 +161,19 @@ impl BlowFinder {
     pub fn samples_seen(&self) -> u64 {
         self.seen
     }
+}
+
+/// The noise standard deviation of `x` from its differences (module doc): `1.4826
+/// median |x[j+1] - x[j]| / sqrt(2)`, robust to a slow drift. `scratch` holds `x.len() - 1`
+/// values (allocation-free); zero for fewer than two samples.
+pub fn robust_noise(x: &[f64], scratch: &mut [f64]) -> f64 {
+    let n = x.len().saturating_sub(1).min(scratch.len());
+    if n == 0 {
+        return 0.0;
+    }
+    for (s, w) in scratch.iter_mut().zip(x.windows(2)) {
+        *s = (w[1] - w[0]).abs();
+    }
+    let (_, m, _) = scratch[..n].select_nth_unstable_by(n / 2, f64::total_cmp);
+    1.4826 * *m / std::f64::consts::SQRT_2
 }

@@ -239,6 +239,10 @@ pub struct EstimatorParams {
     /// The ringing model is re-projected when the tracked `k` or `d` moves by more than this
     /// fraction \[-\].
     pub ringing_rebuild_rel: f64,
+    /// Floor of the noise the fits assume, relative to the blow's incident peak \[-\]: the
+    /// model's own error (grid interpolation, the ridge-smoothed force), so that noise-free
+    /// input gives bounds, and `k`'s identifiability, of that precision instead of zero.
+    pub noise_floor_rel: f64,
     /// Longest sampling period accepted \[s\].
     pub max_sample_period_s: f64,
     /// The filter over blows.
@@ -266,6 +270,7 @@ impl Default for EstimatorParams {
             grid_step: [0.5, 0.35], // docs/model/estimator.md: the interpolation error (0.2 % of d)
             subtract_ringing: true,
             ringing_rebuild_rel: 0.1, // chosen: 10 %, a re-projection only at a layer change
+            noise_floor_rel: 1e-3,    // chosen: docs/model/estimator.md (the noise-free residual)
             max_sample_period_s: 5e-6, // 200 kHz: four samples on a 20 us front
             tracking: TrackingParams::default(),
         }
@@ -303,6 +308,12 @@ impl EstimatorParams {
             check_positive(
                 "estimator.k_identifiable_rel_std",
                 self.k_identifiable_rel_std,
+            ),
+            check_param(
+                "estimator.noise_floor_rel",
+                self.noise_floor_rel,
+                self.noise_floor_rel >= 0.0,
+                "must be at least 0",
             ),
             check_positive("estimator.max_sample_period_s", self.max_sample_period_s),
             check_positive("estimator.ringing_rebuild_rel", self.ringing_rebuild_rel),
@@ -405,6 +416,9 @@ pub struct Estimator {
     ringing: Option<Ringing>,
     start: [f64; 2],
     record: Vec<f64>,
+    /// The quiet part minus the predicted ringing, and the noise measure's scratch.
+    quiet_residual: Vec<f64>,
+    noise_scratch: Vec<f64>,
     blows: u64,
 }
 
@@ -473,6 +487,8 @@ impl Estimator {
             ringing,
             start: [b.k_axial_n_per_m, b.d_axial_n_s_per_m],
             record: vec![0.0; geo.record_steps],
+            quiet_residual: vec![0.0; quiet],
+            noise_scratch: vec![0.0; quiet],
             blows: 0,
         })
     }
@@ -497,16 +513,20 @@ impl Estimator {
             return Ok(None);
         };
         self.record.copy_from_slice(rec.strain);
-        let (start, noise, clipped) = (rec.start_sample, rec.noise_std, rec.clipped);
+        let (start, mut noise, clipped) = (rec.start_sample, rec.noise_std, rec.clipped);
         if let Some(r) = &mut self.ringing {
             r.predict(start);
-            let (pq, pr) = r.predicted.split_at(rec.quiet.len());
-            let q = rec.quiet.iter().zip(pq).map(|(e, p)| e - p);
-            let shift = q.sum::<f64>() / pq.len() as f64 - rec.baseline;
+            let nq = rec.quiet.len();
+            let q = &mut self.quiet_residual;
+            minus(q, rec.quiet, &r.predicted[..nq]);
+            let shift = q.iter().sum::<f64>() / nq as f64 - rec.baseline;
             self.record
                 .iter_mut()
-                .zip(pr)
+                .zip(&r.predicted[nq..])
                 .for_each(|(e, p)| *e -= p + shift);
+            // the noise of the quiet part without the ringing: the ringing's own slope in
+            // the differences would read as noise (and hide k's identifiability)
+            noise = blows::robust_noise(q, &mut self.noise_scratch);
         }
         let e = self.estimate(start, noise, clipped)?;
         if let Some(r) = &mut self.ringing {
@@ -530,10 +550,13 @@ impl Estimator {
         let incident_peak = self.record[self.geo.incident_range()]
             .iter()
             .fold(0.0_f64, |a, v| a.max(-v));
+        // the fits' noise: the measured one, floored at the model's own error (module doc)
+        let measured = noise;
+        let noise = noise.max(p.noise_floor_rel * incident_peak);
         let mut e = BlowEstimate {
             blow: self.blows,
             t_s: start as f64 * self.geo.dt_s,
-            noise_std: noise,
+            noise_std: measured,
             incident_peak,
             clipped,
             ..Default::default()
@@ -629,6 +652,13 @@ impl Estimator {
     pub fn incident_force(&self) -> &[f64] {
         self.model.force()
     }
+}
+
+/// `out = a - b`, element by element.
+fn minus(out: &mut [f64], a: &[f64], b: &[f64]) {
+    out.iter_mut()
+        .zip(a.iter().zip(b))
+        .for_each(|(o, (a, b))| *o = a - b);
 }
 
 /// The row of gauge `gauge`'s strain in `model`.
