@@ -13,7 +13,30 @@ use tophammer::impact::PulseSpec;
 
 fn main() {
     cpu_time_per_blow();
+    cpu_time_per_blow_at_60_hz();
     divan::main();
+}
+
+/// Prints the CPU time per blow of the default estimator (ringing predicted and subtracted)
+/// over 20 blows at 60 Hz of Table I's rock, the first included: the steady state of a rig.
+fn cpu_time_per_blow_at_60_hz() {
+    let x = blows_signal(&DrillStringParams::default(), 300e6, 4.63e6, 20, 1.0 / 60.0);
+    let mut est = estimator(&EstimatorParams::default());
+    let (Some(t0), w0) = (thread_cpu_s(), std::time::Instant::now()) else {
+        return;
+    };
+    let mut blows = 0;
+    for &v in &x {
+        blows += usize::from(black_box(est.push(v).unwrap()).is_some());
+    }
+    let cpu = (thread_cpu_s().unwrap_or(t0) - t0) / blows as f64;
+    let wall = w0.elapsed().as_secs_f64() / blows as f64;
+    println!(
+        "per blow at 60 Hz, default (ringing subtracted), {blows} blows: {:.0} ns cpu time \
+         ({:.0} ns wall)",
+        cpu * 1e9,
+        wall * 1e9
+    );
 }
 
 /// This thread's CPU time \[s\] (Linux `/proc/thread-self/schedstat`, ns on the CPU), or
@@ -49,15 +72,22 @@ fn cpu_time_per_blow() {
         let cpu = (thread_cpu_s().unwrap_or(t0) - t0) / n as f64;
         let wall = w0.elapsed().as_secs_f64() / n as f64;
         println!(
-            "cpu time per blow at ({k:e}, {d:e}): {:.3} ms (wall {:.3} ms)",
-            cpu * 1e3,
-            wall * 1e3
+            "per blow at ({k:e}, {d:e}), tabulated, no ringing: {:.0} ns cpu time ({:.0} ns \
+             wall)",
+            cpu * 1e9,
+            wall * 1e9
         );
     }
 }
 
 /// One blow at 0.5 ms in 3 ms of gauge-0 strain at boundary `(k, d)`, 1 % noise.
 fn signal(p: &DrillStringParams, k: f64, d: f64) -> Vec<f64> {
+    blows_signal(p, k, d, 1, 0.0)
+}
+
+/// `blows` blows every `period` s from 0.5 ms, and 2.5 ms after the last, of gauge-0 strain at
+/// boundary `(k, d)`, 1 % noise of the peak.
+fn blows_signal(p: &DrillStringParams, k: f64, d: f64, blows: usize, period: f64) -> Vec<f64> {
     let s = DrillStringModel::new(p).unwrap().reduced;
     let b = BoundaryParams {
         k_axial_n_per_m: k,
@@ -68,10 +98,12 @@ fn signal(p: &DrillStringParams, k: f64, d: f64) -> Vec<f64> {
     let g = s.output_index("string.gauge_0.strain").unwrap();
     let pulse = PulseSpec::default();
     let mut st = s.zero_state();
-    let mut x = vec![0.0; 3000];
+    let n = 3000 + ((blows - 1) as f64 * period / 1e-6).round() as usize;
+    let mut x = vec![0.0; n];
     for (i, o) in x.iter_mut().enumerate().skip(1) {
+        let t = (i as f64 - 0.5) * 1e-6 - 0.5e-3;
         let u = StringInputs {
-            drill_axial_force_n: pulse.force((i as f64 - 0.5) * 1e-6 - 0.5e-3),
+            drill_axial_force_n: (0..blows).map(|j| pulse.force(t - j as f64 * period)).sum(),
             ..Default::default()
         };
         s.step(&mut st, &u);
