@@ -1,15 +1,27 @@
-//! The controller's record and plot (issue 24): with a controller in the loop a run writes the
-//! `control` group (what the controller measured, its set points, the commands) and
-//! `control.png`; without one, neither.
+//! The plots of `tophammer run` besides Figs. 8-10. The controller's record and plot (issue
+//! 24): with a controller in the loop a run writes the `control` group (what the controller
+//! measured, its set points, the commands) and `control.png`; without one, neither. A blow's
+//! plots (issue 21): `blow_loop.png` (the force-penetration loop) and `hammer_motion.png`
+//! (the piston, shank, bit and body) for a run with the piston and the indentation law,
+//! checked through their SVGs' text (titles, panels, axis units, legends); none for the paper
+//! scenario, whose strain group has no motion channels.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// Runs `tophammer run` on the bundled anti-jamming scenario with `sets`; its folder.
 fn run(tag: &str, sets: &[&str]) -> PathBuf {
+    run_scenario("anti_jamming.toml", tag, sets)
+}
+
+/// Runs `tophammer run` on the bundled `name` with `sets` (`tag` names its folder); its
+/// folder.
+fn run_scenario(name: &str, tag: &str, sets: &[&str]) -> PathBuf {
     let out = std::env::temp_dir().join(format!("tophammer-ctlplot-{}-{tag}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/anti_jamming.toml");
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(name);
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_tophammer"));
     cmd.arg("run").arg(scenario).arg("--out").arg(&out);
     for s in sets {
@@ -145,5 +157,66 @@ fn an_open_loop_run_writes_no_control_record_or_plot() {
         assert!(!out.join(f).exists(), "open loop wrote {f}");
     }
     assert!(out.join("drill.csv").exists(), "missing drill.csv");
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn a_hammer_rock_run_plots_its_last_blows_loop_and_motion() {
+    // two strikes (0 and 16.7 ms): the first blow is the last complete one
+    let sets = [
+        "drilling.duration_s=0.02",
+        "drilling.strain_period_s=1e-5",
+        "output.svg=true",
+        "output.csv=false",
+    ];
+    let out = run_scenario("hammer_rock.toml", "blow", &sets);
+    let expect = [
+        (
+            "blow_loop",
+            &[
+                "force-penetration loop of one blow",
+                "force [kN]",
+                "penetration below the hole bottom [mm]",
+                "bit-rock force (permanent indentation ",
+            ][..],
+        ),
+        (
+            "hammer_motion",
+            &[
+                "piston, shank and body motion over one blow",
+                "position [mm]",
+                "body position [mm]",
+                "time since the blow [ms]",
+                "piston (impact face)",
+                "shank (drill end)",
+                "rock-drill body",
+            ][..],
+        ),
+    ];
+    for (file, texts) in expect {
+        assert!(
+            out.join(format!("{file}.png")).exists(),
+            "missing {file}.png"
+        );
+        let svg = std::fs::read_to_string(out.join(format!("{file}.svg")))
+            .unwrap_or_else(|e| panic!("{file}.svg: {e}"));
+        for text in texts {
+            assert!(svg.contains(text), "{file}.svg lacks the text `{text}`");
+        }
+    }
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn the_paper_run_has_no_blow_plots() {
+    let sets = ["drilling.duration_s=0.04", "output.csv=false"];
+    let out = run_scenario("paper.toml", "blow-paper", &sets);
+    assert!(
+        out.join("drilling.png").exists(),
+        "the paper run wrote no drilling.png"
+    );
+    for file in ["blow_loop.png", "hammer_motion.png"] {
+        assert!(!out.join(file).exists(), "the paper run wrote {file}");
+    }
     std::fs::remove_dir_all(&out).ok();
 }

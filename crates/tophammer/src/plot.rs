@@ -14,6 +14,8 @@
 //! needed. Long series are reduced by [`decimate_min_max`] to at most two points per pixel
 //! column (the smallest and largest value of each column), which keeps every peak visible.
 //! Constant series get a range padded around their value; non-finite points are skipped.
+//! A series whose x goes back somewhere (an x-y curve such as a force-penetration loop) is
+//! drawn whole, point by point in order (it is not decimated: pixel columns do not bin it).
 //!
 //! Data too long to hold (a long run's strain group) is drawn with [`line_plot_streamed`]: each
 //! series is a source of points read twice, once for the x extent and once through a
@@ -34,7 +36,8 @@ static FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
 pub struct Series<'a> {
     /// Legend text, e.g. `gauge 0`.
     pub label: &'a str,
-    /// Abscissae, non-decreasing (usually time \[s\]).
+    /// Abscissae (usually time \[s\]): non-decreasing, or any order for an x-y curve (e.g.
+    /// force against penetration), which is drawn whole, without decimation.
     pub x: &'a [f64],
     /// Ordinates, same length as `x`.
     pub y: &'a [f64],
@@ -230,7 +233,13 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
         );
         for (k, s) in panel.series.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
-            let points = decimate_min_max(s.x, s.y, x0, x1, columns);
+            let points = if s.x.windows(2).all(|w| w[0] <= w[1]) {
+                decimate_min_max(s.x, s.y, x0, x1, columns)
+            } else {
+                // an x-y curve (x going back, e.g. a force-penetration loop): every finite
+                // point, in order; pixel columns do not bin it
+                finite_points(s.x, s.y)
+            };
             chart
                 // One pixel wide: plotters joins wider polylines with unbounded miters, which
                 // shoot spikes out of the panel where a decimated curve zigzags.
@@ -254,6 +263,15 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
     }
     root.present().map_err(e)?;
     Ok(())
+}
+
+/// The finite points of the curve `(x, y)`, in order.
+fn finite_points(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    x.iter()
+        .zip(y)
+        .map(|(&a, &b)| (a, b))
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .collect()
 }
 
 /// Tick text: plain decimals for magnitudes in [1e-3, 1e4), otherwise `1.5e8` style, with no

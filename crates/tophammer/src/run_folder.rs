@@ -8,13 +8,16 @@ use serde::Serialize;
 
 use crate::control::{MeasurementId, COMMAND_CHANNELS};
 use crate::error::SimError;
-use crate::plot::{column_series, line_plot_streamed_and_svg, StreamedPanel};
+use crate::plot::{
+    column_series, line_plot_and_svg, line_plot_streamed_and_svg, Figure, Panel, Series,
+    StreamedPanel,
+};
 use crate::record::{Columns, ResultsDir, RunStatus, StopFlag};
 use crate::scenario::Scenario;
 use crate::scenario_use::ScenarioUse;
 use crate::simulator::{
-    drill_channel, gauge_channel, strain_channel, Drill, DrillSummary, CONTROL_GROUP, DRILL_GROUP,
-    STRAIN_GROUP,
+    drill_channel, gauge_channel, motion_channel, motion_channels, strain_channel, Drill,
+    DrillSummary, MotionRow, CONTROL_GROUP, DRILL_GROUP, STRAIN_GROUP,
 };
 use crate::units::display_unit;
 
@@ -246,7 +249,9 @@ pub fn plot_drill(
             drill("boundary d [MN s/m]", "d_x", d, 1e-6),
         ],
     )?;
-    if let [(i0, t0), (i1, _), _] = last_blow_starts(cols)?[..] {
+    let starts = last_blow_starts(cols)?;
+    let has_motion = cols.has(STRAIN_GROUP, motion_channel::bit);
+    if let [(i0, t0), (i1, _), _] = starts[..] {
         line_plot_streamed_and_svg(
             &out.join("impact_cycle.png"),
             svg,
@@ -255,10 +260,152 @@ pub fn plot_drill(
             vec![stress(1e3, Some((i0..i1, t0)))],
         )?;
     }
+    if has_motion {
+        if let [i0, i1] = last_strikes(cols)?[..] {
+            plot_blow(cols, out, (name, svg), i0..i1)?;
+        }
+    }
     if cols.sample_count(CONTROL_GROUP).is_some() {
         plot_control(cols, out, name, svg)?;
     }
     Ok(())
+}
+
+/// The rows of the `strain` group where the last two blows struck: the first row whose
+/// percussion force turns positive after the `drill` group's blow count (sampled at interval
+/// starts) last rose twice, from the sample before each rise on (a piston's contact flickers
+/// within its blow: the force's own turns are not blows). Fewer than two: fewer struck.
+fn last_strikes(cols: &Columns) -> Result<Vec<u64>, SimError> {
+    let (mut rises, mut before) = (Vec::new(), None::<(f64, f64)>);
+    cols.for_each_row(DRILL_GROUP, &["t", drill_channel::percussion_blows], |r| {
+        if let Some((t, _)) = before.filter(|b| r[1] > b.1) {
+            rises.push(t);
+        }
+        before = Some((r[0], r[1]));
+        Ok(())
+    })?;
+    let from = &rises[rises.len().saturating_sub(2)..];
+    let (mut rows, mut i, mut f_before) = (Vec::new(), 0u64, None::<f64>);
+    cols.for_each_row(
+        STRAIN_GROUP,
+        &["t", strain_channel::percussion_force],
+        |r| {
+            let next = from.get(rows.len());
+            if next.is_some_and(|&t| r[0] >= t) && f_before.is_some_and(|b| b <= 0.0) && r[1] > 0.0
+            {
+                rows.push(i);
+            }
+            (i, f_before) = (i + 1, Some(r[1]));
+            Ok(())
+        },
+    )?;
+    Ok(rows)
+}
+
+/// One blow's rows of the `strain` group (`rows`: its indices): time, the bit-rock force and
+/// the motion channels ([`MotionRow`]; the piston's when recorded), column by column.
+fn blow_rows(cols: &Columns, rows: std::ops::Range<u64>) -> Result<Vec<Vec<f64>>, SimError> {
+    let mut names = vec!["t", strain_channel::bit_boundary_force];
+    names.extend(motion_channels(MotionRow::N).iter().map(|(n, _)| *n));
+    names.retain(|n| cols.has(STRAIN_GROUP, n));
+    let mut data = vec![Vec::new(); names.len()];
+    let mut i = 0u64;
+    cols.for_each_row(STRAIN_GROUP, &names, |r| {
+        if rows.contains(&i) {
+            data.iter_mut().zip(r).for_each(|(c, v)| c.push(*v));
+        }
+        i += 1;
+        Ok(())
+    })?;
+    Ok(data)
+}
+
+/// `blow_loop.png` (the bit-rock force against the bit's penetration below the hole bottom
+/// at the blow's start, with the permanent indentation the blow left) and `hammer_motion.png`
+/// (the piston's, the shank's, the bit's and the body's positions from the body's at the
+/// blow's start, against the time since the blow) of the blow in `rows` of the `strain`
+/// group, titled with `name`; with `svg` an SVG beside each.
+fn plot_blow(
+    cols: &Columns,
+    out: &std::path::Path,
+    (name, svg): (&str, bool),
+    rows: std::ops::Range<u64>,
+) -> Result<(), SimError> {
+    let d = blow_rows(cols, rows)?;
+    let [t, force, bit, bottom, shank, body, ..] = &d[..] else {
+        return Ok(());
+    };
+    let (Some(&t0), Some(&h0), Some(&h1), Some(&r0)) =
+        (t.first(), bottom.first(), bottom.last(), body.first())
+    else {
+        return Ok(());
+    };
+    let mm = |v: &[f64], from: f64| v.iter().map(|x| (x - from) * 1e3).collect::<Vec<_>>();
+    let (u, f_kn) = (
+        mm(bit, h0),
+        force.iter().map(|f| f * 1e-3).collect::<Vec<_>>(),
+    );
+    let label = format!(
+        "bit-rock force (permanent indentation {:.4} mm)",
+        (h1 - h0) * 1e3
+    );
+    let fig = Figure::new(
+        &format!("{name}: force-penetration loop of one blow"),
+        "penetration below the hole bottom [mm]",
+        vec![Panel {
+            y_label: "force [kN]".into(),
+            series: vec![Series {
+                label: &label,
+                x: &u,
+                y: &f_kn,
+            }],
+        }],
+    );
+    line_plot_and_svg(&out.join("blow_loop.png"), svg, &fig)?;
+    let ms: Vec<f64> = t.iter().map(|x| (x - t0) * 1e3).collect();
+    let (shank, bit, body) = (mm(shank, r0), mm(bit, r0), mm(body, r0));
+    let piston = d.get(6).map(|p| mm(p, r0));
+    let mut top = vec![
+        Series {
+            label: "shank (drill end)",
+            x: &ms,
+            y: &shank,
+        },
+        Series {
+            label: "bit",
+            x: &ms,
+            y: &bit,
+        },
+    ];
+    if let Some(p) = piston.as_ref() {
+        top.insert(
+            0,
+            Series {
+                label: "piston (impact face)",
+                x: &ms,
+                y: p,
+            },
+        );
+    }
+    let fig = Figure::new(
+        &format!("{name}: piston, shank and body motion over one blow"),
+        "time since the blow [ms]",
+        vec![
+            Panel {
+                y_label: "position [mm]".into(),
+                series: top,
+            },
+            Panel {
+                y_label: "body position [mm]".into(),
+                series: vec![Series {
+                    label: "rock-drill body",
+                    x: &ms,
+                    y: &body,
+                }],
+            },
+        ],
+    );
+    line_plot_and_svg(&out.join("hammer_motion.png"), svg, &fig)
 }
 
 /// `control.png` of a run with a controller in the loop (the `control` group,

@@ -136,9 +136,10 @@ use crate::rock::{ContactLaw, RockContact, RockModel, RockModelParams, RockProfi
 use crate::stress_wave::{BlowAnalyser, BlowWindows};
 
 pub use observer::{
-    blow_channel, control_channels, describe_gauges, drill_channel, gauge_channel, strain_channel,
-    strain_channels, BlowRow, ControlSample, DrillRow, IntervalView, Observer, Recording,
-    BLOWS_GROUP, CONTROL_GROUP, DRILL_GROUP, STRAIN_GROUP,
+    blow_channel, control_channels, describe_gauges, drill_channel, gauge_channel, motion_channel,
+    motion_channels, strain_channel, strain_channels, BlowRow, ControlSample, DrillRow,
+    IntervalView, MotionRow, Observer, Recording, BLOWS_GROUP, CONTROL_GROUP, DRILL_GROUP,
+    STRAIN_GROUP,
 };
 pub use state::{
     ControllerClock, DrillState, EnergyBalance, FeedLoad, HammerState, Projection, ProjectionKey,
@@ -608,6 +609,26 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
         self.rock.params.penetration == crate::rock::Penetration::Indentation
     }
 
+    /// Whether quiet spans of the string come from tables ([`Drill::with_held_steps`]): on,
+    /// with the linear contact law and no damper (the damper is solved at every step).
+    pub fn quiet_spans(&self) -> bool {
+        self.held_steps && self.contact.is_linear() && self.damper.is_none()
+    }
+
+    /// How many of [`MotionRow`]'s channels the `strain` group records after the forces: all
+    /// with the piston, all but the piston's with a law that indents the rock, none otherwise
+    /// and none in a run with quiet spans ([`Drill::quiet_spans`]: they evaluate only the bit
+    /// and the gauges; the channels would be wrong there).
+    pub fn motion_channels(&self) -> usize {
+        let indents = self.contact.crater(&L::Memory::default()).is_some();
+        match (self.piston.is_some(), indents) {
+            _ if self.quiet_spans() => 0,
+            (true, _) => MotionRow::N,
+            (false, true) => MotionRow::N - 1,
+            (false, false) => 0,
+        }
+    }
+
     /// The drill with the sensors `sensors` (sample period, delay, noise): what
     /// [`Drill::advance`] reports and a controller reads.
     pub fn with_sensors(mut self, sensors: SensorParams) -> Result<Self, ModelError> {
@@ -868,6 +889,7 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
         let dt = self.string.dt();
         let periods = (plan.strain_period_s, plan.drill_period_s, dt);
         let mut obs = Recording::new(rec, self.gauge_count(), self.analyses_blows(), periods)?;
+        obs.add_motion(self.motion_channels())?;
         obs.describe_gauges(self.string_params())?;
         if let Some(c) = ctrl.as_deref() {
             obs.add_control(c.set_points(), c.sample_period())?;

@@ -148,6 +148,25 @@ impl From<&BlowEnergies> for BlowRow {
     }
 }
 
+record_row! {
+    /// The motion of a blow in the `strain` group, after the forces, in runs with the piston
+    /// or a law that indents the rock and no quiet spans ([`crate::simulator::Drill::motion_channels`]:
+    /// the piston's only with the piston). Positions in the contact law's coordinates
+    /// (positive into the rock; the ground, 0 the hole bottom at the start, under
+    /// `rock.penetration = "indentation"`; the rock surface's frame, which moves with the
+    /// feed, under `"rate_law"`). The string's frame is the rock-drill body's: the body is at
+    /// `r` (`BitState::frame_m`), the shank at `r + x_d`, the piston's impact face at
+    /// `r + x_p` (where the return stroke took it, once out of play), the bit at `r + u_b`;
+    /// the hole bottom `h` is the indentation law's (0 under a law without one).
+    MotionRow, motion_channel {
+        bit: "bit.position" ["m"],
+        hole_bottom: "rock.hole_bottom" ["m"],
+        shank: "shank.position" ["m"],
+        body: "body.position" ["m"],
+        piston: "piston.position" ["m"],
+    }
+}
+
 /// The channels of the `strain` group other than the gauges'.
 #[allow(non_upper_case_globals)]
 pub mod strain_channel {
@@ -169,6 +188,11 @@ pub fn strain_channels(n_gauges: usize) -> Vec<(String, &'static str)> {
     v.push((strain_channel::bit_boundary_force.to_string(), "N"));
     v.push((strain_channel::percussion_force.to_string(), "N"));
     v
+}
+
+/// The first `k` channels of [`MotionRow`] (`k` clamped to their number).
+pub fn motion_channels(k: usize) -> &'static [(&'static str, &'static str)] {
+    &MotionRow::CHANNELS[..k.min(MotionRow::N)]
 }
 
 /// `string.gauge_<i>.<quantity>`: a gauge's output and channel name.
@@ -250,7 +274,8 @@ pub trait Observer {
     fn string_row_due(&self, _t: f64) -> bool {
         false
     }
-    /// The string row at `t` \[s\]: [`strain_channels`]' values.
+    /// The string row at `t` \[s\]: [`strain_channels`]' values, then the motion's
+    /// ([`MotionRow`], as many as [`crate::simulator::Drill::motion_channels`]).
     fn string_row(&mut self, _t: f64, _row: &[f64]) -> Result<(), SimError> {
         Ok(())
     }
@@ -313,6 +338,15 @@ impl<'r> Recording<'r> {
             blows,
             control: None,
         })
+    }
+
+    /// Adds the first `k` channels of [`MotionRow`] to the `strain` group (after the forces;
+    /// none for `k = 0`), before the first row.
+    pub fn add_motion(&mut self, k: usize) -> Result<(), SimError> {
+        for (n, u) in motion_channels(k) {
+            self.rec.add_channel(self.strain, n, u)?;
+        }
+        Ok(())
     }
 
     /// Adds the `control` group ([`control_channels`]) for a controller with `set_points`,

@@ -20,7 +20,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use super::observer::{gauge_channel, IntervalView, Observer};
+use super::observer::{gauge_channel, IntervalView, MotionRow, Observer};
 use super::state::{EnergyBalance, Projection, ProjectionKey, RunTotals};
 use super::{Drill, StateOf};
 use crate::control::{CommandValues, Measurements};
@@ -171,7 +171,7 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             held: None,
             obs_rows,
             obs: vec![0.0; n_obs],
-            fast: vec![0.0; rows.gauges.len() + 2],
+            fast: vec![0.0; rows.gauges.len() + 2 + drill.motion_channels()],
             rows,
             n_sub,
             end_step: u64::MAX,
@@ -271,7 +271,7 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
     fn held_tables(&self, drill: &Drill<S, L>) -> Option<S::Held> {
         let n_held = self.n_sub.min(HELD_STEPS_MAX) as usize;
         // the damper is solved at every step (a linear law of a user's on a ground-fixed rock)
-        if !(drill.held_steps && self.bit.law().is_linear() && drill.damper.is_none()) {
+        if !drill.quiet_spans() {
             return None;
         }
         let mut rows = vec![self.rows.ub, self.rows.vb];
@@ -641,6 +641,8 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             let v = self.string.output(st, inp, self.rows.vb);
             self.fast[n] = self.bit.forces_at(&state.bit, (u, v), rock).rock_force_n;
             self.fast[n + 1] = state.percussion_force_n;
+            let xd = self.string.output(st, inp, self.rows.xd);
+            self.motion_row(drill, state, xd);
             check_string_row(ts, &self.fast, n, &mut state.totals.peak_gauge_stress_pa)?;
             obs.string_row(ts, &self.fast)?;
         }
@@ -772,6 +774,25 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         }
         state.totals.held_steps += m as u64;
         Ok(Some(m))
+    }
+
+    /// The motion channels of the string row ([`MotionRow`], those after the forces in
+    /// `fast`), with `xd` the drill end's displacement in the string's frame \[m\].
+    fn motion_row(&mut self, drill: &Drill<S, L>, state: &StateOf<S, L>, xd: f64) {
+        let k = self.fast.len() - self.rows.gauges.len() - 2;
+        let r = state.bit.frame_m;
+        let m = MotionRow {
+            bit: r + state.bit.u,
+            hole_bottom: drill
+                .contact
+                .crater(&state.bit.memory)
+                .map_or(0.0, |c| c.bottom_m),
+            shank: r + xd,
+            body: r,
+            piston: r + state.piston.as_ref().map_or(0.0, |h| h.piston.face_m),
+        };
+        let n = self.fast.len() - k;
+        self.fast[n..].copy_from_slice(&m.values()[..k]);
     }
 
     /// The piston's force to step with (its contact is solved after the step): it strikes
@@ -973,6 +994,14 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         self.fast[..n].copy_from_slice(&out[i_rec..i_rec + n]);
         self.fast[n] = fb;
         self.fast[n + 1] = f_perc;
+        if due && self.fast.len() > n + 2 {
+            let xd = if end_step {
+                out[2]
+            } else {
+                self.string.output(&state.string, inputs, rows.xd)
+            };
+            self.motion_row(drill, state, xd);
+        }
         check_string_row(ts, &self.fast, n, &mut state.totals.peak_gauge_stress_pa)?;
         if due {
             obs.string_row(ts, &self.fast)?;
