@@ -150,7 +150,7 @@ fn law(k_l: f64, ratio: f64) -> IndentationParams {
     IndentationParams {
         loading_stiffness_n_per_m: k_l,
         unloading_stiffness_n_per_m: ratio * k_l,
-        damping_n_s_per_m: 0.0,
+        ..Default::default()
     }
 }
 

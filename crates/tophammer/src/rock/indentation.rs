@@ -31,10 +31,26 @@
 //! the radiation of waves into the rock; Lundberg's analyses take none (the rock's
 //! irreversible work is the loop area), so neither does the default.
 //!
+//! # Power-law loading
+//!
+//! With `α = loading_exponent ≠ 1` (`δ = z − h`, `δ_m = z_m − h`, `δ_r = reference_depth_m`):
+//!
+//! ```text
+//! loading    (z ≥ z_m):        f_e = F_l(δ) = k_l δ_r (δ/δ_r)^α,   F_m = F_l(δ_m)
+//! unloading  (z_p ≤ z < z_m):  f_e = k (z − z_p),   k = max(k_u, α F_m / δ_m),   z_p = z_m − F_m / k
+//! W_crater = F_m δ_m / (α + 1) − F_m (z_m − z_p) / 2
+//! ```
+//!
+//! `α = 1` takes the bilinear formulas above, bit for bit. The loading branch the implicit
+//! step solves is the tangent at `z_m` (first order in the step, below).
+//!
 //! # As a contact law
 //!
 //! Piecewise affine in `(z, v)` (`ContactLaw`): branch 0 loading `(k_l, d_c, −k_l h)`, branch
-//! 1 unloading `(k_u, d_c, −k_u z_p)`, branch 2 free `(0, 0, 0)`.
+//! 1 unloading `(k_u, d_c, −k_u z_p)`, branch 2 free `(0, 0, 0)`. Under a power law branch 0
+//! is the tangent at the deepest point, where a loading step starts,
+//! `(α F_m/δ_m, d_c, F_m − α F_m/δ_m z_m)` (slope 0 at `δ_m = 0`): its error over a step is
+//! `F_l'' Δz² / 2`; the force reported and remembered is the power law's own.
 
 use serde::{Deserialize, Serialize};
 
@@ -50,6 +66,11 @@ pub struct IndentationParams {
     pub unloading_stiffness_n_per_m: f64,
     /// d_c: damping in contact \[N s/m\].
     pub damping_n_s_per_m: f64,
+    /// α: the loading exponent \[-\] (1: the linear law).
+    pub loading_exponent: f64,
+    /// δ_r: the depth at which `k_l` is the power law's secant stiffness \[m\] (read for
+    /// `α ≠ 1` only).
+    pub reference_depth_m: f64,
 }
 
 impl Default for IndentationParams {
@@ -63,6 +84,10 @@ impl Default for IndentationParams {
             unloading_stiffness_n_per_m: 3.0e9,
             // Lundberg's law has none: the rock's work is the loop's area
             damping_n_s_per_m: 0.0,
+            // the linear law of Lundberg's analyses
+            loading_exponent: 1.0,
+            // a tenth of a millimetre: the order of a blow's indentation in hard rock
+            reference_depth_m: 1.0e-4,
         }
     }
 }
@@ -88,6 +113,17 @@ impl IndentationParams {
             check_non_negative(
                 "rock_model.indentation.damping_n_s_per_m",
                 self.damping_n_s_per_m,
+            ),
+            check_param(
+                "rock_model.indentation.loading_exponent",
+                self.loading_exponent,
+                (1.0..=3.0).contains(&self.loading_exponent),
+                "must be in [1, 3] (1: linear; 1.5: Hertz's sphere; below 1 the tangent of \
+                 the loading branch at the hole bottom is infinite)",
+            ),
+            check_positive(
+                "rock_model.indentation.reference_depth_m",
+                self.reference_depth_m,
             ),
         ])
     }
@@ -117,14 +153,49 @@ pub(crate) enum Branch {
 }
 
 impl IndentationParams {
-    /// z_p of `m` \[m\].
+    /// Whether the loading is linear (`α = 1`: every formula the bilinear law's, bit for bit).
     #[inline]
-    pub fn permanent_bottom_m(&self, m: &Crater) -> f64 {
+    fn linear(&self) -> bool {
+        self.loading_exponent == 1.0
+    }
+
+    /// F_l(δ) = k_l δ_r (δ/δ_r)^α: the loading force at depth `δ >= 0` below the bottom \[N\].
+    #[inline]
+    pub fn loading_force_n(&self, depth: f64) -> f64 {
+        let (kl, dr) = (self.loading_stiffness_n_per_m, self.reference_depth_m);
+        if self.linear() {
+            kl * depth
+        } else {
+            kl * dr * (depth.max(0.0) / dr).powf(self.loading_exponent)
+        }
+    }
+
+    /// The unloading line of `m`: its stiffness and z_p \[N/m, m\]. From the peak
+    /// `(z_m, F_m)` along `k = max(k_u, α F_m / δ_m)`, `z_p = z_m − F_m / k`: never shallower
+    /// than the loading curve's tangent at the peak (a power law stiffens with depth), so
+    /// `z_p >= z_m − δ_m / α >= h` and the loop's work is never negative.
+    #[inline]
+    fn unloading(&self, m: &Crater) -> (f64, f64) {
         let (kl, ku) = (
             self.loading_stiffness_n_per_m,
             self.unloading_stiffness_n_per_m,
         );
-        m.deepest_m - kl * (m.deepest_m - m.bottom_m) / ku
+        let depth = m.deepest_m - m.bottom_m;
+        if self.linear() {
+            return (ku, m.deepest_m - kl * depth / ku);
+        }
+        if depth <= 0.0 {
+            return (ku, m.deepest_m);
+        }
+        let f_m = self.loading_force_n(depth);
+        let k = ku.max(self.loading_exponent * f_m / depth);
+        (k, m.deepest_m - f_m / k)
+    }
+
+    /// z_p of `m` \[m\].
+    #[inline]
+    pub fn permanent_bottom_m(&self, m: &Crater) -> f64 {
+        self.unloading(m).1
     }
 
     /// The branch of index `i` (the order the implicit step tries them in).
@@ -137,16 +208,37 @@ impl IndentationParams {
     /// `(α, β, γ)` of branch `b`.
     #[inline]
     pub(crate) fn coefficients(&self, m: &Crater, b: Branch) -> [f64; 3] {
-        let (kl, ku, d) = (
-            self.loading_stiffness_n_per_m,
-            self.unloading_stiffness_n_per_m,
-            self.damping_n_s_per_m,
-        );
+        let (kl, d) = (self.loading_stiffness_n_per_m, self.damping_n_s_per_m);
         match b {
-            Branch::Loading => [kl, d, -kl * m.bottom_m],
-            Branch::Unloading => [ku, d, -ku * self.permanent_bottom_m(m)],
+            Branch::Loading if self.linear() => [kl, d, -kl * m.bottom_m],
+            Branch::Loading => {
+                // the tangent at the deepest point, where a loading step starts
+                let depth = m.deepest_m - m.bottom_m;
+                let f_m = self.loading_force_n(depth);
+                let slope = if depth > 0.0 {
+                    self.loading_exponent * f_m / depth
+                } else {
+                    0.0
+                };
+                [slope, d, f_m - slope * m.deepest_m]
+            }
+            Branch::Unloading => {
+                let (k, z_p) = self.unloading(m);
+                [k, d, -k * z_p]
+            }
             Branch::Free => [0.0, 0.0, 0.0],
         }
+    }
+
+    /// The force of branch `b` at `(z, v)` \[N\]: its affine form, but the power law itself
+    /// on loading.
+    #[inline]
+    fn branch_force(&self, m: &Crater, b: Branch, (z, v): (f64, f64)) -> f64 {
+        if b == Branch::Loading && !self.linear() {
+            return self.loading_force_n(z - m.bottom_m) + self.damping_n_s_per_m * v;
+        }
+        let [a, bt, g] = self.coefficients(m, b);
+        a * z + bt * v + g
     }
 
     /// The branch that holds at `(z, v)`.
@@ -159,8 +251,7 @@ impl IndentationParams {
         } else {
             return Branch::Free;
         };
-        let [a, bt, g] = self.coefficients(m, b);
-        if a * z + bt * v + g >= 0.0 {
+        if self.branch_force(m, b, (z, v)) >= 0.0 {
             b
         } else {
             Branch::Free
@@ -184,9 +275,7 @@ impl IndentationParams {
     #[inline]
     pub fn force(&self, m: &Crater, (z, v): (f64, f64)) -> (f64, bool) {
         let b = self.branch_at(m, (z, v));
-        let [a, bt, g] = self.coefficients(m, b);
-        let f = a * z + bt * v + g;
-        (f, b == Branch::Free)
+        (self.branch_force(m, b, (z, v)), b == Branch::Free)
     }
 
     /// The memory after a step ended at `z`: a deeper point on loading; the crater done once
@@ -203,7 +292,8 @@ impl IndentationParams {
         }
     }
 
-    /// W_crater of the blow under way, `k_l (z_m − h)^2 / 2 (1 − k_l/k_u)` \[J\].
+    /// W_crater of the blow under way \[J\]: `k_l (z_m − h)^2 / 2 (1 − k_l/k_u)` (linear),
+    /// `k_l δ_r^(1−α) δ_m^(α+1) / (α+1) − F_m (z_m − z_p) / 2` (power law, `δ_m = z_m − h`).
     #[inline]
     pub fn loop_work_j(&self, m: &Crater) -> f64 {
         let (kl, ku) = (
@@ -211,7 +301,12 @@ impl IndentationParams {
             self.unloading_stiffness_n_per_m,
         );
         let depth = m.deepest_m - m.bottom_m;
-        0.5 * kl * depth * depth * (1.0 - kl / ku)
+        if self.linear() {
+            return 0.5 * kl * depth * depth * (1.0 - kl / ku);
+        }
+        let f_m = self.loading_force_n(depth);
+        let loading = f_m * depth / (self.loading_exponent + 1.0);
+        loading - 0.5 * f_m * (m.deepest_m - self.permanent_bottom_m(m))
     }
 }
 
@@ -227,7 +322,7 @@ mod tests {
         let p = IndentationParams {
             loading_stiffness_n_per_m: 1e9,
             unloading_stiffness_n_per_m: 4e9,
-            damping_n_s_per_m: 0.0,
+            ..Default::default()
         };
         let mut m = Crater::default();
         for z in [10e-6, 25e-6, 40e-6] {
@@ -261,6 +356,88 @@ mod tests {
         assert!(
             (f - 5e3).abs() < 1e-8,
             "reloading f(35 um) = {f} N, expected 5 kN"
+        );
+    }
+
+    #[test]
+    fn a_power_law_loop_loads_along_k_l_delta_r_power_alpha_and_its_work_is_the_loops_area() {
+        // alpha = 1.5 (Hertz's sphere), k_l = 1 GN/m secant at delta_r = 0.1 mm, k_u = 3 GN/m:
+        // quasi-statically to 0.2 mm and back. The peak F_m = 1e9 * 1e-4 * 2^1.5 = 282.8 kN;
+        // its tangent 1.5 F_m / 0.2 mm = 2.12 GN/m < k_u, so z_p = z_m - F_m / k_u.
+        let p = IndentationParams {
+            loading_exponent: 1.5,
+            ..Default::default()
+        };
+        let (z_max, n) = (2e-4, 20_000);
+        let mut m = Crater::default();
+        // the loop's area by the trapezoid in z along the path, an independent measure
+        let (mut area, mut last) = (0.0, (0.0, 0.0));
+        let path = (0..=n)
+            .map(|i| z_max * i as f64 / n as f64)
+            .chain((0..=n).rev().map(|i| z_max * i as f64 / n as f64));
+        for z in path {
+            let (f, _) = p.force(&m, (z, 0.0));
+            if z >= m.deepest_m && z > 0.0 {
+                let expected = 1e9 * 1e-4 * (z / 1e-4_f64).powf(1.5);
+                // rounding of the power: 1e-12 relative
+                assert!(
+                    (f - expected).abs() <= 1e-12 * expected,
+                    "loading force at z = {z} m: measured {f} N, expected {expected} N"
+                );
+            }
+            area += 0.5 * (f + last.1) * (z - last.0);
+            last = (z, f);
+            p.remember(&mut m, z);
+        }
+        let f_m = 1e9 * 1e-4 * 2f64.powf(1.5);
+        let z_p = z_max - f_m / 3e9;
+        // the crater closed once the bit was above z_p: exact to rounding
+        assert!(
+            (m.bottom_m - z_p).abs() <= 1e-15,
+            "permanent bottom: measured {} m, expected z_m - F_m/k_u = {z_p} m, tol 1e-15 m",
+            m.bottom_m
+        );
+        // closed form F_m z_m / (alpha + 1) - F_m (z_m - z_p) / 2 against the trapezoid's
+        // area: its error is of order (z_max / n)^2 F'' (1e-8 relative at n = 2e4; the kink
+        // at z_p within one interval adds F_m dz / 2 at most: 5e-5 relative)
+        let w = f_m * z_max / 2.5 - 0.5 * f_m * (z_max - z_p);
+        assert!(
+            (m.crater_work_j - w).abs() <= 1e-12 * w,
+            "loop work: measured {} J, expected the closed form {w} J",
+            m.crater_work_j
+        );
+        assert!(
+            (area - w).abs() <= 1e-4 * w,
+            "loop work: closed form {w} J, the path's trapezoid {area} J, tol 1e-4 relative"
+        );
+    }
+
+    #[test]
+    fn the_power_laws_loading_branch_is_its_tangent_at_the_deepest_point() {
+        // the affine branch the implicit step solves: exact at z_m, error of second order in
+        // the step (F'' dz^2 / 2), so the step converges to first order in dt
+        let p = IndentationParams {
+            loading_exponent: 1.5,
+            ..Default::default()
+        };
+        let m = Crater {
+            deepest_m: 1e-4,
+            ..Default::default()
+        };
+        let [a, _, g] = p.coefficients(&m, Branch::Loading);
+        let exact = |z: f64| p.loading_force_n(z);
+        assert!(
+            (a * 1e-4 + g - exact(1e-4)).abs() <= 1e-9,
+            "the tangent at z_m: {} N against F(z_m) = {} N",
+            a * 1e-4 + g,
+            exact(1e-4)
+        );
+        let err = |dz: f64| (a * (1e-4 + dz) + g - exact(1e-4 + dz)).abs();
+        let ratio = err(2e-7) / err(1e-7);
+        // second order: the ratio 4 to 1e-2 (the third-order term of dz / z_m = 1e-3)
+        assert!(
+            (ratio - 4.0).abs() < 1e-2,
+            "tangent error ratio for a doubled step: measured {ratio}, expected 4 (second order)"
         );
     }
 }
