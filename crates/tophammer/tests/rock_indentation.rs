@@ -96,22 +96,24 @@ fn impedance_and_arrival(model: &DrillStringModel) -> (f64, f64) {
 /// The rigid-bit theory for any incident force `f_in(τ)` (τ from the arrival at the bit), an
 /// independent method: `Z dz/dτ = 2 f_in(τ) − f(z)` with the bilinear law (loading `k_l z`
 /// while `z` grows past its deepest point, unloading `k_u (z − z_p)`), integrated by RK4 at
-/// `h` = 10 ns to `tau_end`. Returns the force at each multiple of `dt_out` and the rock
+/// `h` = 10 ns to `tau_end` (the law `p`'s force: its loading and unloading lines, or its
+/// power law). Returns the force at each multiple of `dt_out` and the rock
 /// work `∫ f dz`.
 fn rigid_bit(
     f_in: impl Fn(f64) -> f64,
-    (k_l, k_u, z): (f64, f64, f64),
+    (p, z): (&IndentationParams, f64),
     tau_end: f64,
     dt_out: f64,
 ) -> (Vec<f64>, f64) {
     let h = 1e-8;
     let (mut y, mut y_max, mut work, mut t) = (0.0f64, 0.0f64, 0.0, 0.0);
+    // the law's force of the blow's loop, the crater kept open (no new bottom within a blow)
     let force = |y: f64, y_max: f64| {
-        if y >= y_max {
-            k_l * y
-        } else {
-            (k_u * (y - y_max * (1.0 - k_l / k_u))).max(0.0)
-        }
+        let m = tophammer::rock::Crater {
+            deepest_m: y_max,
+            ..Default::default()
+        };
+        p.force(&m, (y, 0.0)).0
     };
     let per_out = (dt_out / h).round() as usize;
     let mut out = Vec::new();
@@ -171,7 +173,7 @@ fn the_rigid_bit_theory_gives_lundbergs_closed_form_for_a_rectangular_pulse() {
     for x in [0.5, 1.2564, 3.0] {
         let k_l = x * z / t_p;
         let rect = |t: f64| if t < t_p { f_i } else { 0.0 };
-        let (f, w) = rigid_bit(rect, (k_l, 4.0 * k_l, z), t_p + 600e-6, 1e-6);
+        let (f, w) = rigid_bit(rect, (&law(k_l, 4.0), z), t_p + 600e-6, 1e-6);
         let f_max = f.iter().cloned().fold(0.0, f64::max);
         let want_f = 2.0 * f_i * (1.0 - (-x).exp());
         let eta = 2.0 * (1.0 - (-x).exp()).powi(2) / x * 0.75;
@@ -201,7 +203,7 @@ fn a_single_blow_follows_the_bilinear_loop_of_the_rigid_bit_theory() {
     let n = ((t_a + t_p + 600e-6) / dt) as usize;
     let pulse = smooth_pulse(f_i, t_p, 10e-6);
     let b = blow(&model, law(k_l, ratio), &pulse, n);
-    let (f_ref, _) = rigid_bit(&pulse, (k_l, ratio * k_l, z), t_p + 600e-6, dt);
+    let (f_ref, _) = rigid_bit(&pulse, (&law(k_l, ratio), z), t_p + 600e-6, dt);
     let f_max = f_ref.iter().cloned().fold(0.0, f64::max);
     let u_max = f_max / k_l;
     let u_p = u_max * (1.0 - 1.0 / ratio);
@@ -298,7 +300,7 @@ fn rock_work_of_a_pulse_is_the_rigid_bit_efficiency_and_peaks_at_lundbergs_optim
         let k_l = x * z / t_p;
         let p = law(k_l, ratio);
         let b = blow(&model, p, &pulse, n);
-        let (_, w_ref) = rigid_bit(&pulse, (k_l, ratio * k_l, z), t_p + 600e-6, dt);
+        let (_, w_ref) = rigid_bit(&pulse, (&law(k_l, ratio), z), t_p + 600e-6, dt);
         let loop_j = loop_work(&p, &b.bit.memory);
         eprintln!(
             "x = {x}: trapezoid {:.4} E_i, loop {:.4} E_i, rigid-bit theory {:.4} E_i, craters {}",
@@ -328,4 +330,57 @@ fn rock_work_of_a_pulse_is_the_rigid_bit_efficiency_and_peaks_at_lundbergs_optim
         etas[1] > etas[0] && etas[1] > etas[2],
         "the efficiency peaks at x* = 1.2564: measured {etas:?} at x = 0.5, 1.2564, 3"
     );
+}
+
+#[test]
+fn a_single_blow_on_a_power_law_follows_the_rigid_bit_theory_of_the_same_law() {
+    // The pulse of the bilinear test above on loading_exponent 1.5 (delta_r = 0.1 mm, k_l the
+    // secant there, k_u = 3 GN/m): the FE bit end, stepped with the power law's tangent at the
+    // deepest point, against the rigid-bit ODE integrated with the law itself (RK4, 10 ns).
+    // The permanent indentation within 3 % (measured 1.7 %; the bilinear case's 2 % for the
+    // end node's mass and the mesh's dispersion, plus the tangent's first-order error); the
+    // peak force within 7 % (measured 5.8 % high: the bilinear test's bound for the end node
+    // ringing on the contact, here up to 3 GN/m stiff at the peak; the cause of the excess
+    // is not isolated from the tangent's error: a convergence in dt is not done).
+    let model = uniform_rod(300e6, 4.63e6);
+    let (z, t_a) = impedance_and_arrival(&model);
+    let (f_i, t_p) = (200e3, 200e-6);
+    let p = IndentationParams {
+        loading_exponent: 1.5,
+        ..law(1e9, 3.0)
+    };
+    let dt = model.reduced.dt();
+    let n = ((t_a + t_p + 600e-6) / dt) as usize;
+    let pulse = smooth_pulse(f_i, t_p, 10e-6);
+    let b = blow(&model, p, &pulse, n);
+    let (f_ref, _) = rigid_bit(&pulse, (&p, z), t_p + 600e-6, dt);
+    let f_max = f_ref.iter().cloned().fold(0.0, f64::max);
+    // the theory's permanent indentation from its peak, by the law's unloading line
+    let deepest_ref = 1e-4 * (f_max / (1e9 * 1e-4)).powf(1.0 / 1.5);
+    let m_ref = tophammer::rock::Crater {
+        deepest_m: deepest_ref,
+        ..Default::default()
+    };
+    let u_p = p.permanent_bottom_m(&m_ref);
+    let peak = b.f.iter().cloned().fold(0.0, f64::max);
+    let m = &b.bit.memory;
+    let i_max = (0..b.u.len()).fold(0, |k, i| if b.u[i] > b.u[k] { i } else { k });
+    let h0 = b.h[i_max];
+    let permanent = if m.bottom_m > h0 {
+        m.bottom_m - h0
+    } else {
+        p.permanent_bottom_m(m) - m.bottom_m
+    };
+    eprintln!(
+        "peak {peak:.5e} N (theory {f_max:.5e}), permanent {permanent:.5e} m (theory {u_p:.5e})"
+    );
+    for (what, got, want, tol) in [
+        ("peak contact force [N]", peak, f_max, 0.07),
+        ("permanent indentation [m]", permanent, u_p, 0.03),
+    ] {
+        assert!(
+            (got - want).abs() <= tol * want,
+            "{what}: measured {got:.5e}, expected the rigid-bit theory's {want:.5e}, tol {tol}"
+        );
+    }
 }
