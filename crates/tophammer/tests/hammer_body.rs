@@ -232,3 +232,36 @@ fn energy_is_conserved_over_a_blow_of_the_combined_drill() {
          0 within {tol:.3e} J (0.1 % of the energy struck)"
     );
 }
+
+#[test]
+fn figures_per_blow_do_not_depend_on_where_in_a_cycle_the_run_ends() {
+    // The craters are counted per complete blow cycle (a blow's start to the next's: its
+    // crater forms after its force has ended, and the string lands again after its rebound).
+    // Two runs of hammer_rock.toml ending 36 ms and 48 ms in, within the same cycle (the third
+    // blow's, from about 33 ms to 50 ms: 60 Hz), give the same per-blow figures to the bit:
+    // the cycles before the last blow's start are the same two. Counting every crater so far
+    // over the blows whose force had ended gave a figure that moved as the third blow's crater
+    // and landings came in (and 1.21 of efficiency at 20 ms).
+    let at = |t: f64| {
+        let sc = support::scenario("hammer_rock.toml", &[&format!("drilling.duration_s={t}")]);
+        support::run(&sc).0
+    };
+    let (a, b) = (at(0.036), at(0.048));
+    assert_eq!(a.blows, b.blows, "both runs end in the same cycle");
+    assert!(a.blows >= 3, "{} blows", a.blows);
+    for (name, x, y) in [
+        (
+            "indentation_per_blow_m",
+            a.indentation_per_blow_m,
+            b.indentation_per_blow_m,
+        ),
+        (
+            "rock_work_per_blow_j",
+            a.rock_work_per_blow_j,
+            b.rock_work_per_blow_j,
+        ),
+    ] {
+        assert!(x > 0.0, "{name} = {x}");
+        assert_eq!(x, y, "{name}: {x} at 36 ms, {y} at 48 ms");
+    }
+}

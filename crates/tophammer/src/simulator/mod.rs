@@ -343,10 +343,11 @@ pub struct DrillSummary {
     /// (a blow's, and the string's landings after its rebound; `rock.bit_contact =
     /// "indentation"`; 0 under the other laws).
     pub craters: u64,
-    /// The depth drilled (the permanent indentations) per completed blow \[m\].
+    /// The depth drilled (the permanent indentations) per complete blow cycle (a blow's
+    /// start to the next's: its crater and the landings after it) \[m\].
     pub indentation_per_blow_m: f64,
-    /// The indentation law's loop work per completed blow, the energy the rock took for good
-    /// (`Σ k_l (z_m − h)^2 / 2 (1 − k_l/k_u)` over the craters) \[J\].
+    /// The indentation law's loop work per complete blow cycle, the energy the rock took for
+    /// good (the craters' loop work, docs/model/rock.md) \[J\].
     pub rock_work_per_blow_j: f64,
     /// `rock_work_per_blow_j / percussion_work_per_blow_j`: the fraction of a blow's percussion work
     /// that the rock took for good \[-\].
@@ -1017,7 +1018,7 @@ impl<S: StringModel, L: ContactLaw> Drill<S, L> {
         }
         sum.energy_balance(tot);
         if let Some(c) = self.contact.crater(&state.bit.memory) {
-            sum.craters(&c, tot.completed_blows);
+            sum.craters(&c, tot.craters_at_blow);
         }
         sum.steady_state(tot, state.t, self.coupling.steady_state_from_s);
         sum.hammer = state.piston.as_ref().map(|h| HammerSummary {
@@ -1064,16 +1065,19 @@ impl DrillSummary {
         }
     }
 
-    /// The indentation law's figures per completed blow (`blows` of them;
-    /// `percussion_work_per_blow_j` already in `self`).
-    fn craters(&mut self, c: &crate::rock::Crater, blows: u64) {
+    /// The indentation law's figures: the craters `c` made so far, and per complete blow
+    /// cycle (from a blow's start to the next's: its crater and the landings after it) from
+    /// `(b, at)`, the blows started and the craters when the last one started
+    /// ([`RunTotals::craters_at_blow`]: those of the `b - 1` cycles before it).
+    /// `percussion_work_per_blow_j` is already in `self`.
+    fn craters(&mut self, c: &crate::rock::Crater, (b, at): (u64, crate::rock::Crater)) {
         self.craters = c.craters;
-        if blows == 0 {
+        if b < 2 {
             return;
         }
-        let n = blows as f64;
-        self.indentation_per_blow_m = c.bottom_m / n;
-        self.rock_work_per_blow_j = c.crater_work_j / n;
+        let n = (b - 1) as f64;
+        self.indentation_per_blow_m = at.bottom_m / n;
+        self.rock_work_per_blow_j = at.crater_work_j / n;
         if self.percussion_work_per_blow_j > 0.0 {
             self.blow_efficiency = self.rock_work_per_blow_j / self.percussion_work_per_blow_j;
         }

@@ -13,7 +13,7 @@ use crate::error::SimError;
 use crate::hammer::PistonState;
 use crate::hydraulics::circuits::{FeedInputs, FeedState, RotationInputs, RotationState};
 use crate::percussion::PercussionState;
-use crate::rock::{BitState, ContactLaw, RockContact};
+use crate::rock::{BitState, ContactLaw, Crater, RockContact};
 use crate::stress_wave::BlowAnalyser;
 
 /// The key of a re-projected string model: its axial `k`, `d` on a logarithmic grid of step
@@ -50,6 +50,10 @@ pub struct RunTotals {
     pub completed_blows: u64,
     /// The percussion work of the completed blows \[J\].
     pub completed_blow_work_j: f64,
+    /// The blows started and the craters of the indentation law when the last one started:
+    /// those of the blows before it, whose cycles are complete (a blow's crater forms after
+    /// its force has ended, and the string's landings between blows indent too).
+    pub craters_at_blow: (u64, Crater),
     /// Work on the bit-rock boundary, the trapezoid of `f_c v_b` \[J\].
     pub rock_work_j: f64,
     /// `f_c v_b` at the end of the last string step \[W\].

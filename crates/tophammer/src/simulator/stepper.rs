@@ -865,6 +865,12 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         let f_table = drill
             .percussion
             .force_held(&mut state.percussion, ts, dt, &hold);
+        if state.percussion.blows != blows {
+            // a blow starts in this step: the craters so far are the earlier blows'
+            if let Some(c) = self.bit.law().crater(&state.bit.memory) {
+                state.totals.craters_at_blow = (state.percussion.blows, c);
+            }
+        }
         // with a piston: the force is its contact's, solved after the step from this guess
         let mut f_perc = match drill.piston.as_ref() {
             Some(p) => self.piston_guess(drill, p, state, blows, hold.amplitude_n),
