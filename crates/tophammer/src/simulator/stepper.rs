@@ -777,6 +777,47 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         Ok(Some(m))
     }
 
+    /// The work terms of a step that ended at `w`: the percussion's on the drill end (and the
+    /// piston's contact loss) while a blow is on, the rock's on the bit, the damper's on the
+    /// shank (the feed's work on the string).
+    fn account_work(
+        string: &S,
+        drill: &Drill<S, L>,
+        state: &mut StateOf<S, L>,
+        w: &StepWork,
+        dt: f64,
+    ) {
+        if w.blow {
+            let x_prev = state.blow_drill_end_m.unwrap_or(w.xd);
+            if let Some(h) = state.piston.as_mut() {
+                // the piston gives up F v_p dt, the string receives F dx_d
+                h.contact_loss_j += w.piston_work - w.f_perc * (w.xd - x_prev);
+            }
+            state.totals.blow_step(w.f_perc * (w.xd - x_prev));
+            state.blow_drill_end_m = Some(w.xd);
+        } else if state.blow_drill_end_m.take().is_some() {
+            state.totals.end_blow();
+        }
+        if drill.ground_fixed() {
+            // a displacement law: the trapezoid in the bit's displacement
+            let fu = (w.fb, state.bit.u);
+            state.totals.rock_step_in_u(fu, w.tensile, dt);
+        } else {
+            let last = state.totals.rock_power_last_w;
+            let r = string.rock_work_step(w.fb, state.bit.v, last);
+            state.totals.rock_step_with(r, w.tensile, dt);
+        }
+        if let Some(f_damper) = w.f_damper {
+            // the damper's work on the shank, F_d Δx_d (the feed's work on the string)
+            let fl = &mut state.feed_load;
+            let dw = f_damper * (w.xd - fl.drill_end_m);
+            fl.damper_work_j -= dw;
+            state.totals.feed_work_j += dw;
+            (fl.drill_end_m, fl.damper_n) = (w.xd, f_damper);
+            fl.step(w.fb, w.f_perc, f_damper);
+        }
+    }
+
     /// The motion channels of the string row ([`MotionRow`], those after the forces in
     /// `fast`), with `xd` the drill end's displacement in the string's frame \[m\].
     fn motion_row(&mut self, drill: &Drill<S, L>, state: &StateOf<S, L>, xd: f64) {
@@ -969,37 +1010,17 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
                 w.push(step, out[i]);
             }
         }
-        if blow {
-            let xd = out[2];
-            let x_prev = state.blow_drill_end_m.unwrap_or(xd);
-            if let Some(h) = state.piston.as_mut() {
-                // the piston gives up F v_p dt, the string receives F dx_d
-                h.contact_loss_j += piston_work - f_perc * (xd - x_prev);
-            }
-            state.totals.blow_step(f_perc * (xd - x_prev));
-            state.blow_drill_end_m = Some(xd);
-        } else if state.blow_drill_end_m.take().is_some() {
-            state.totals.end_blow();
-        }
         let fb = cf.rock_force_n;
-        if drill.ground_fixed() {
-            // a displacement law: the trapezoid in the bit's displacement
-            let fu = (fb, state.bit.u);
-            state.totals.rock_step_in_u(fu, cf.tensile, dt);
-        } else {
-            let last = state.totals.rock_power_last_w;
-            let w = self.string.rock_work_step(fb, state.bit.v, last);
-            state.totals.rock_step_with(w, cf.tensile, dt);
-        }
-        if damper.is_some() {
-            // the damper's work on the shank, F_d Δx_d (the feed's work on the string)
-            let fl = &mut state.feed_load;
-            let w = f_damper * (out[2] - fl.drill_end_m);
-            fl.damper_work_j -= w;
-            state.totals.feed_work_j += w;
-            (fl.drill_end_m, fl.damper_n) = (out[2], f_damper);
-            fl.step(fb, f_perc, f_damper);
-        }
+        let work = StepWork {
+            blow,
+            xd: out[2],
+            f_perc,
+            piston_work,
+            f_damper: damper.map(|_| f_damper),
+            fb,
+            tensile: cf.tensile,
+        };
+        Self::account_work(self.string.as_ref(), drill, state, &work, dt);
         self.fast[..n].copy_from_slice(&out[i_rec..i_rec + n]);
         self.fast[n] = fb;
         self.fast[n + 1] = f_perc;
@@ -1007,6 +1028,7 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
             let xd = if end_step {
                 out[2]
             } else {
+                let inputs = &state.string_inputs;
                 self.string.output(&state.string, inputs, rows.xd)
             };
             self.motion_row(drill, state, xd);
@@ -1017,6 +1039,24 @@ impl<S: StringModel, L: ContactLaw> Stepper<S, L> {
         }
         Ok(())
     }
+}
+
+/// What a string step ended with, for its work terms (`Stepper::account_work`).
+struct StepWork {
+    /// A blow is on (its force acts on the drill end).
+    blow: bool,
+    /// x_d: the drill end's displacement at the step's end \[m\].
+    xd: f64,
+    /// The percussion force over the step \[N\].
+    f_perc: f64,
+    /// The work the piston gave up over the step \[J\].
+    piston_work: f64,
+    /// F_d: the damper's force over the step, with a damper \[N\].
+    f_damper: Option<f64>,
+    /// f_c: the rock's force on the bit at the step's end \[N\].
+    fb: f64,
+    /// Whether that force is tensile (poor contact).
+    tensile: bool,
 }
 
 /// The coupled loop's side of a quiet span: the contact law, the energy accounting and the
