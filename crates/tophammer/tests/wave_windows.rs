@@ -7,6 +7,21 @@
 mod support;
 
 use support::{run, scenario};
+use tophammer::scenario::Scenario;
+
+/// The paper's first blow into a quiet, undamped rod (4 ms), gauge 0 at `x` \[m\], with
+/// `sets` added.
+fn first_blow(x: f64, sets: &[&str]) -> Scenario {
+    let gauge = format!("drill_string.gauge_positions_m=[{x}]");
+    let base = [
+        "drilling.duration_s=0.004",
+        "drilling.strain_period_s=1e-4",
+        "drill_string.rayleigh.alpha_per_s=0",
+        "drill_string.rayleigh.beta_s=0",
+        gauge.as_str(),
+    ];
+    scenario("paper.toml", &[&base[..], sets].concat())
+}
 
 #[test]
 fn first_blow_reflection_at_gauges_along_the_rod_matches_the_transmission_line_value() {
@@ -27,16 +42,7 @@ fn first_blow_reflection_at_gauges_along_the_rod_matches_the_transmission_line_v
     // (the echo's 1.2 m round trip on the mesh is not the inverted copy it assumes); two
     // gauges separate the waves (issue 16).
     for (x, tol) in [(1.0, 0.01), (1.55, 0.01), (2.0, 0.01), (0.6, 0.025)] {
-        let sc = scenario(
-            "paper.toml",
-            &[
-                "drilling.duration_s=0.004",
-                "drilling.strain_period_s=1e-4",
-                "drill_string.rayleigh.alpha_per_s=0",
-                "drill_string.rayleigh.beta_s=0",
-                &format!("drill_string.gauge_positions_m=[{x}]"),
-            ],
-        );
+        let sc = first_blow(x, &[]);
         let (sum, rec) = run(&sc);
         let r = rec.column("blows", "wave.reflected_fraction").unwrap();
         assert!(!r.is_empty(), "gauge at {x} m: no blow analysed");
@@ -60,17 +66,7 @@ fn on_the_wave_string_the_analysis_removes_the_drill_end_echo_and_reads_the_theo
     // Without the echo removal the window at 0.6 m keeps 0.871 (theory in that window: 0.868),
     // so the FE string's 0.907 there (the test above) is its mesh's.
     for x in [0.6, 0.8, 1.0, 1.55, 2.0] {
-        let sc = scenario(
-            "paper.toml",
-            &[
-                "drilling.duration_s=0.004",
-                "drilling.strain_period_s=1e-4",
-                "drill_string.rayleigh.alpha_per_s=0",
-                "drill_string.rayleigh.beta_s=0",
-                "drill_string.model=\"wave\"",
-                &format!("drill_string.gauge_positions_m=[{x}]"),
-            ],
-        );
+        let sc = first_blow(x, &["drill_string.model=\"wave\""]);
         let mut rec = tophammer::record::Recorder::in_memory();
         let drill = sc.wave_drill().unwrap();
         sc.run_on(&drill, &mut rec, None, None, |_| {}).unwrap();
